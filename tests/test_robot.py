@@ -1,0 +1,220 @@
+"""Robot model layer: closed forms of the paper's arm, Jacobians, task-space dynamics, errors."""
+
+import numpy as np
+import pytest
+
+import vicontrol as vc
+from vicontrol.robot import paper as P
+from vicontrol.robot.uncertainty import LinkPerturbation, link_inertials
+
+from .conftest import random_states
+
+I_ROT = 1e-6  # rotational inertia of each link of robots/two_link_paper.urdf [kg m^2]
+
+
+@pytest.mark.parametrize("nominal", [False, True])
+def test_two_link_matches_closed_forms(paper_true, paper_nominal, nominal):
+    robot = paper_nominal if nominal else paper_true
+    par = P.NOMINAL_PARAMS if nominal else P.TRUE_PARAMS
+    for q, v in random_states(robot, 50, seed=1):
+        M = robot.mass_matrix(q)
+        np.testing.assert_allclose(M, P.mass_matrix(q, **par, i1=I_ROT, i2=I_ROT), atol=1e-8)
+        np.testing.assert_allclose(robot.gravity_vector(q), P.gravity_vector(q, **par), atol=1e-8)
+        np.testing.assert_allclose(robot.coriolis_vector(q, v), P.coriolis_vector(q, v, **par),
+                                   atol=1e-8)
+        # the Coriolis matrix gives the same vector, and Mdot - 2C is skew-symmetric
+        C = robot.coriolis_matrix(q, v)
+        np.testing.assert_allclose(C @ v, P.coriolis_vector(q, v, **par), atol=1e-8)
+        h = 1e-6
+        Mdot = (robot.mass_matrix(q + h * v) - robot.mass_matrix(q - h * v)) / (2 * h)
+        S = Mdot - 2 * C
+        np.testing.assert_allclose(S, -S.T, atol=1e-6)
+
+
+def test_paper_closed_form_with_printed_lengths(paper_true):
+    """With r = l the general closed form is the paper's corrected Eq. (50)."""
+    q = np.array([0.4, -1.1])
+    m1 = m2 = l1 = l2 = 1.0
+    c2 = np.cos(q[1])
+    m11 = (m1 + m2) * l1**2 + m2 * l2**2 + 2 * m2 * l1 * l2 * c2
+    np.testing.assert_allclose(paper_true.mass_matrix(q)[0, 0], m11 + 2 * I_ROT, atol=1e-12)
+
+
+def test_true_model_never_modified(paper_true):
+    before = link_inertials(paper_true)
+    M_before = paper_true.mass_matrix(np.array([0.2, 0.3]))
+    nominal = vc.perturb_inertials(paper_true, {"link1": {"mass_scale": 0.5}})
+    after = link_inertials(paper_true)
+    assert before["link1"]["mass"] == after["link1"]["mass"] == 1.0
+    np.testing.assert_array_equal(M_before, paper_true.mass_matrix(np.array([0.2, 0.3])))
+    assert link_inertials(nominal)["link1"]["mass"] == pytest.approx(0.5)
+    assert nominal.total_mass == pytest.approx(1.5)
+
+
+def _fd_checks(robot, seed, n=10):
+    h = 1e-6
+    for q, v in random_states(robot, n, seed=seed, vel_scale=1.0):
+        state = robot.compute(q, v)
+        # J against central differences of the task position: error O(h^2)
+        J_fd = np.column_stack([
+            (robot.task_position(q + h * e) - robot.task_position(q - h * e)) / (2 * h)
+            for e in np.eye(robot.nv)
+        ])
+        np.testing.assert_allclose(state.J, J_fd, atol=1e-7)
+        # Jdot v against the second derivative of X(q + t v) at t = 0
+        t = 1e-4
+        x_p, x_0, x_m = (robot.task_position(q + s * v) for s in (t, 0.0, -t))
+        acc_fd = (x_p - 2 * x_0 + x_m) / t**2
+        np.testing.assert_allclose(state.Jdot_v, acc_fd, atol=1e-5)
+        # Jdot against differences of J along v
+        Jdot_fd = (robot.task_jacobian(q + h * v) - robot.task_jacobian(q - h * v)) / (2 * h)
+        np.testing.assert_allclose(state.Jdot, Jdot_fd, atol=1e-6)
+        np.testing.assert_allclose(state.X, robot.task_position(q), atol=1e-12)
+
+
+def test_jacobians_two_link(paper_true):
+    _fd_checks(paper_true, seed=2)
+
+
+def test_jacobians_panda(panda):
+    _fd_checks(panda, seed=3)
+
+
+def test_jacobians_ur5(ur5):
+    _fd_checks(ur5, seed=4)
+
+
+def test_task_inertia_square(paper_true):
+    for q, v in random_states(paper_true, 20, seed=5):
+        s = paper_true.compute(q, v)
+        if abs(np.linalg.det(s.J)) < 0.1:
+            continue
+        td = paper_true.task_dynamics(s)
+        Jinv = np.linalg.inv(s.J)
+        np.testing.assert_allclose(td.M_x, Jinv.T @ s.M @ Jinv, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(td.G_x, Jinv.T @ s.G, atol=1e-9)
+        C_x = Jinv.T @ (s.C - s.M @ Jinv @ s.Jdot) @ Jinv
+        np.testing.assert_allclose(td.C_x, C_x, atol=1e-8)
+        assert td.damping == 0.0
+        assert td.manipulability == pytest.approx(abs(np.linalg.det(s.J)))
+
+
+def test_task_dynamics_reproduce_plant(paper_true):
+    """M_x Xdd + C_x Xd + G_x = F for the free arm driven by tau = J^T F (Eq. 13)."""
+    q, v = np.array([0.3, 1.2]), np.array([0.4, -0.7])
+    F = np.array([3.0, -2.0])
+    s = paper_true.compute(q, v)
+    td = paper_true.task_dynamics(s)
+    qdd = paper_true.forward_dynamics(q, v, s.J.T @ F)
+    Xdd = s.J @ qdd + s.Jdot_v
+    np.testing.assert_allclose(td.M_x @ Xdd + td.C_x @ s.Xdot + td.G_x, F, atol=1e-8)
+
+
+def test_task_inertia_panda_spd_and_virtual_work(panda):
+    rng = np.random.default_rng(6)
+    for q, v in random_states(panda, 10, seed=6):
+        s = panda.compute(q, v)
+        td = panda.task_dynamics(s)
+        assert td.M_x.shape == (3, 3)
+        np.testing.assert_allclose(td.M_x, td.M_x.T, atol=1e-12)
+        assert np.linalg.eigvalsh(td.M_x)[0] > 0
+        F = rng.normal(size=3)
+        tau = s.J.T @ F
+        dq = rng.normal(size=panda.nv)
+        # virtual work: F . (J dq) == tau . dq
+        assert F @ (s.J @ dq) == pytest.approx(tau @ dq, rel=1e-12, abs=1e-12)
+        # J_bar is a generalised inverse of J
+        np.testing.assert_allclose(s.J @ td.J_bar, np.eye(3), atol=1e-8)
+
+
+def test_damped_inverse_at_singularity(paper_true):
+    q = np.array([0.3, 0.0])  # straight arm: J is singular
+    s = paper_true.compute(q, np.zeros(2))
+    td = paper_true.task_dynamics(s)
+    assert td.manipulability < 1e-6
+    assert td.damping > 0.0
+    assert np.all(np.isfinite(td.M_x))
+
+
+def test_limits_from_urdf(paper_true, panda):
+    np.testing.assert_allclose(paper_true.limits.effort, [1000, 1000])
+    np.testing.assert_allclose(paper_true.limits.upper, [3.14159, 3.14159])
+    assert panda.nv == 9 and np.all(panda.limits.effort > 0)
+
+
+def test_locked_fingers_panda():
+    robot = vc.RobotModel.from_example_robot_data(
+        "panda", "panda_hand_tcp",
+        locked_joints={"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0})
+    assert robot.nv == 7
+    nominal = vc.perturb_inertials(robot, {"panda_link3": {"mass_scale": 1.2}})
+    assert nominal.nv == 7
+    q = robot.q0
+    assert not np.allclose(nominal.mass_matrix(q), robot.mass_matrix(q))
+
+
+def test_inverse_kinematics(paper_true):
+    target = np.array([0.8, 1.6 * np.sin(np.pi / 3)])
+    q = paper_true.inverse_kinematics(target, q_init=np.array([0.5, 0.5]))
+    np.testing.assert_allclose(paper_true.task_position(q), target, atol=1e-9)
+    with pytest.raises(ValueError, match="out of reach"):
+        paper_true.inverse_kinematics(np.array([3.0, 0.0]))
+
+
+def test_random_perturbation_seeded(paper_true):
+    a = vc.random_perturbation(paper_true, seed=7)
+    b = vc.random_perturbation(paper_true, seed=7)
+    c = vc.random_perturbation(paper_true, seed=8)
+    assert a == b and a != c
+    m = vc.perturb_inertials(paper_true, a)
+    for name, p in a.items():
+        assert 0.8 <= p.mass_scale <= 1.2
+        assert link_inertials(m)[name]["mass"] == pytest.approx(p.mass_scale)
+
+
+# ----------------------------------------------------------------------------- bad input
+def test_missing_urdf(tmp_path):
+    with pytest.raises(vc.RobotLoadError, match="not found"):
+        vc.RobotModel.from_urdf(tmp_path / "nope.urdf", "ee")
+
+
+def test_malformed_urdf(tmp_path):
+    p = tmp_path / "bad.urdf"
+    p.write_text('<robot name="x">\n  <link name="a">\n</robot>\n')
+    with pytest.raises(vc.RobotLoadError, match=r"line 3"):
+        vc.RobotModel.from_urdf(p, "a")
+
+
+def test_frame_not_found_lists_frames():
+    with pytest.raises(vc.FrameNotFound) as err:
+        vc.RobotModel.from_urdf(P.TWO_LINK_URDF, "tool", ("x", "y"))
+    msg = str(err.value)
+    assert "'tool'" in msg and "ee" in msg and "link2" in msg
+
+
+def test_unknown_example_robot():
+    with pytest.raises(vc.RobotLoadError) as err:
+        vc.RobotModel.from_example_robot_data("pandaa")
+    msg = str(err.value)
+    assert "did you mean 'panda'" in msg and "ur5" in msg
+
+
+def test_bad_task_axis():
+    with pytest.raises(vc.RobotLoadError, match="allowed: x, y, z"):
+        vc.RobotModel.from_urdf(P.TWO_LINK_URDF, "ee", ("x", "w"))
+
+
+@pytest.mark.parametrize("pert, match", [
+    ({"link1": {"mass": -0.1}}, "positive mass"),
+    ({"link1": {"mass_scale": 0.0}}, "positive mass"),
+    ({"link2": {"inertia_scale": -1.0}}, "positive factor"),
+    ({"link9": {"mass": 1.0}}, "link 'link9' is not in the model"),
+])
+def test_invalid_perturbation(paper_true, pert, match):
+    with pytest.raises(vc.VicontrolError, match=match):
+        vc.perturb_inertials(paper_true, pert)
+
+
+def test_perturbation_unknown_field():
+    with pytest.raises(vc.ParameterError, match="one of the keys"):
+        LinkPerturbation.from_dict({"masss": 1.0})

@@ -1,0 +1,91 @@
+"""One error tree for vicontrol.
+
+Every error raised on bad user input derives from :class:`VicontrolError`. Messages say what was
+wrong, the value that was found and what is allowed, so that a user can fix the input without
+reading the code. The command line turns any :class:`VicontrolError` into a one-line message and
+exit code 2.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+
+class VicontrolError(Exception):
+    """Base class of every error vicontrol raises on purpose."""
+
+
+class ConfigError(VicontrolError, ValueError):
+    """A scenario or parameter value is invalid.
+
+    Attributes:
+        key_path: Dotted path of the offending key (``"generator.alpha"``), or ``""``.
+        source: The file the value came from, or ``None`` when built in code.
+    """
+
+    def __init__(self, message: str, key_path: str = "", source: str | None = None):
+        self.key_path = key_path
+        self.source = source
+        self.detail = message
+        where = ""
+        if source:
+            where += f"{source}: "
+        if key_path:
+            where += f"{key_path}: "
+        super().__init__(where + message)
+
+
+class ParameterError(ConfigError):
+    """A numerical parameter is out of its allowed range (raised by constructors)."""
+
+    def __init__(self, name: str, value: object, allowed: str, *, key_path: str = ""):
+        self.name = name
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"{name} = {value!r} is invalid: expected {allowed}", key_path=key_path)
+
+
+class StabilityError(ParameterError):
+    """A gain violates a stability bound (for example the Routh bound of Eq. 27)."""
+
+
+class RobotLoadError(VicontrolError):
+    """A robot description could not be loaded (missing file, malformed URDF, unknown name)."""
+
+
+class FrameNotFound(VicontrolError, KeyError):
+    """A frame name is not in the model.
+
+    Attributes:
+        name: The name asked for.
+        frames: The frame names the model has.
+    """
+
+    def __init__(self, name: str, frames: Iterable[str], what: str = "frame"):
+        self.name = name
+        self.frames = list(frames)
+        hint = suggest(name, self.frames)
+        msg = f"{what} {name!r} is not in the model{hint}; the model has: {', '.join(self.frames)}"
+        super().__init__(msg)
+
+    def __str__(self) -> str:  # KeyError would add quotes around the message
+        return str(self.args[0])
+
+
+class InvalidInertia(ParameterError):
+    """A perturbed inertial would not be physically valid."""
+
+
+class SimulationStopped(VicontrolError):
+    """Raised inside the loop to stop a run; the simulator records the reason."""
+
+    def __init__(self, reason: str, message: str):
+        self.reason = reason
+        super().__init__(message)
+
+
+def suggest(name: str, choices: Iterable[str]) -> str:
+    """Return ``" (did you mean 'x'?)"`` for the closest choice, or ``""``."""
+    close = difflib.get_close_matches(str(name), list(choices), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
