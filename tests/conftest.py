@@ -1,6 +1,6 @@
 """Shared fixtures: the paper's arm (true and nominal) and example-robot-data arms, cached."""
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -8,7 +8,7 @@ import pytest
 import vicontrol as vc
 
 
-@lru_cache(maxsize=None)
+@cache
 def _erd(name, frame):
     return vc.RobotModel.from_example_robot_data(name, frame)
 

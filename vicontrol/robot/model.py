@@ -129,7 +129,8 @@ def parse_urdf_xml(xml: str, source: str) -> ET.Element:
             f"malformed URDF {source}: XML error at line {line}, column {col}: {exc}"
         ) from None
     if root.tag != "robot":
-        raise RobotLoadError(f"malformed URDF {source}: root element is <{root.tag}>, expected <robot>")
+        raise RobotLoadError(
+            f"malformed URDF {source}: root element is <{root.tag}>, expected <robot>")
     return root
 
 
@@ -306,8 +307,8 @@ class RobotModel:
         )
 
     @classmethod
-    def load(cls, source: str | os.PathLike, task_frame: str | None = None, task_axes=("x", "y", "z"),
-             gravity=None, **kwargs) -> RobotModel:
+    def load(cls, source: str | os.PathLike, task_frame: str | None = None,
+             task_axes=("x", "y", "z"), gravity=None, **kwargs) -> RobotModel:
         """Build from a URDF path (anything ending in ``.urdf`` or an existing file) or a name."""
         s = str(source)
         if s.endswith(".urdf") or os.path.sep in s or Path(s).exists():

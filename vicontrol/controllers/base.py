@@ -1,0 +1,175 @@
+"""Task-space controllers: one small base, torque limits and the null-space posture term.
+
+A controller sees only the *nominal* model (the controller's ``M0, C0, G0``), the measured
+state, the reference of a generator and the measured contact force. It returns joint torques;
+the base class clips them to the URDF effort limits (and optionally a torque-rate limit) and
+reports what it did.
+
+Conventions: ``E_s = X_r - X`` (Eq. 30), ``F`` the measured force the robot exerts on the
+environment in task coordinates, ``f`` its normal component, ``tau = J^T F_cmd`` (Eq. 36).
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vicontrol.exceptions import ParameterError
+from vicontrol.generators.base import Reference
+from vicontrol.robot.model import RobotModel, RobotState, TaskDynamics
+
+
+@dataclass
+class ControlOutput:
+    """One controller step.
+
+    Attributes:
+        tau: Torque sent to the joints after limits [N m].
+        tau_cmd: Torque the control law asked for, before limits [N m].
+        saturated: True where a joint was clipped (effort or rate limit).
+        info: Scalars and small arrays to record (composite error ``s``, ``|Theta|``, ...).
+    """
+
+    tau: np.ndarray
+    tau_cmd: np.ndarray
+    saturated: np.ndarray
+    info: dict[str, object] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class NullSpace:
+    """Posture task in the null space of the task (used only when ``nv > m``).
+
+    ``tau_0 = N^T (k (q_0 - q) - b v)`` with the dynamically consistent
+    ``N^T = I - J^T J_bar^T``, so it does not disturb the task-space dynamics.
+
+    Attributes:
+        stiffness: Joint stiffness towards the posture [N m/rad].
+        damping: Joint damping [N m s/rad].
+        posture: Target posture ``q_0`` [rad]; ``None`` uses the model's reference posture.
+    """
+
+    stiffness: float = 10.0
+    damping: float = 2.0
+    posture: tuple[float, ...] | None = None
+
+
+#: Default posture task for redundant arms.
+DEFAULT_NULL_SPACE = NullSpace()
+
+
+class Controller(ABC):
+    """Base controller.
+
+    Args:
+        model: The controller's nominal model.
+        effort_limit: Per-joint torque limit [N m]; default the URDF's effort limits.
+        rate_limit: Per-joint torque-rate limit [N m/s] or ``None``.
+        null_space: Posture task for redundant arms (``None`` disables it).
+    """
+
+    #: Names of scalar ``info`` entries recorded as signals ``ctrl_<name>``.
+    info_keys: tuple[str, ...] = ()
+
+    def __init__(self, model: RobotModel, effort_limit=None, rate_limit=None,
+                 null_space: NullSpace | None = DEFAULT_NULL_SPACE):
+        self.model = model
+        lim = model.limits.effort if effort_limit is None else effort_limit
+        lim = np.broadcast_to(np.asarray(lim, dtype=float), (model.nv,)).copy()
+        if not np.all(lim > 0):
+            raise ParameterError("effort_limit", lim.tolist(), "positive torques [N m]")
+        self.effort_limit = lim
+        if rate_limit is not None:
+            rate_limit = np.broadcast_to(np.asarray(rate_limit, dtype=float), (model.nv,)).copy()
+            if not np.all(rate_limit > 0):
+                raise ParameterError("rate_limit", rate_limit.tolist(), "positive [N m/s]")
+        self.rate_limit = rate_limit
+        self.null_space = null_space if model.nv > model.n_task else None
+        if self.null_space is not None and self.null_space.posture is not None:
+            p = np.asarray(self.null_space.posture, float)
+            if p.shape != (model.nv,):
+                raise ParameterError("null_space.posture", list(p),
+                                     f"{model.nv} joint positions [rad]")
+        self._tau_prev: np.ndarray | None = None
+
+    def reset(self) -> None:
+        """Forget the state of a previous run."""
+        self._tau_prev = None
+
+    def __call__(self, t: float, state: RobotState, ref: Reference, F: np.ndarray, f: float,
+                 period: float) -> ControlOutput:
+        """Compute, limit and report the torque at one controller step.
+
+        Args:
+            t: Time [s].
+            state: Nominal-model terms at the measured ``(q, v)``.
+            ref: The generator's reference.
+            F: Measured force on the environment, task coordinates [N].
+            f: Its component along the force direction [N].
+            period: Controller period ``lambda`` [s].
+        """
+        td = self.model.task_dynamics(state)
+        F_cmd, info = self.task_force(t, state, td, ref, F, f, period)
+        tau_cmd = state.J.T @ F_cmd
+        if self.null_space is not None:
+            tau_cmd = tau_cmd + self._null_space_torque(state, td)
+        tau, sat = self._limit(tau_cmd, period)
+        info["manipulability"] = td.manipulability
+        return ControlOutput(tau=tau, tau_cmd=tau_cmd, saturated=sat, info=info)
+
+    @abstractmethod
+    def task_force(self, t, state: RobotState, td: TaskDynamics, ref: Reference, F, f, period):
+        """Return the commanded task force ``F_cmd`` [N] and a dict of values to record."""
+
+    # -------------------------------------------------------------- shared
+    def _null_space_torque(self, state: RobotState, td: TaskDynamics) -> np.ndarray:
+        ns = self.null_space
+        q0 = self.model.q0 if ns.posture is None else np.asarray(ns.posture, float)
+        tau0 = ns.stiffness * (q0 - state.q) - ns.damping * state.v
+        return tau0 - state.J.T @ (td.J_bar.T @ tau0)
+
+    def _limit(self, tau_cmd: np.ndarray, period: float):
+        tau = tau_cmd
+        if self.rate_limit is not None and self._tau_prev is not None:
+            step = self.rate_limit * period
+            tau = np.clip(tau, self._tau_prev - step, self._tau_prev + step)
+        tau = np.clip(tau, -self.effort_limit, self.effort_limit)
+        sat = tau != tau_cmd
+        self._tau_prev = tau
+        return tau, sat
+
+
+def robust_term(s: np.ndarray, gain: np.ndarray, kind: str, width: float) -> np.ndarray:
+    """The robust term of Eq. (40): ``w0 sgn(s)``, or ``w0 sat(s/phi)``, ``w0 tanh(s/phi)``."""
+    if kind == "sign":
+        return gain * np.sign(s)
+    if kind == "sat":
+        return gain * np.clip(s / width, -1.0, 1.0)
+    return gain * np.tanh(s / width)
+
+
+ROBUST_KINDS = ("sign", "sat", "tanh")
+
+
+def positive_vector(name: str, value, n: int, allow_zero: bool = False) -> np.ndarray:
+    """A per-axis gain as an array of ``n``, positive (or non-negative) and finite."""
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy() if np.ndim(value) == 0 \
+        else np.asarray(value, dtype=float)
+    if arr.shape != (n,):
+        raise ParameterError(name, value, f"one value or {n} values (one per task axis)")
+    ok = np.all(np.isfinite(arr)) and (np.all(arr >= 0) if allow_zero else np.all(arr > 0))
+    if not ok:
+        raise ParameterError(name, value, "non-negative values" if allow_zero
+                             else "positive values")
+    return arr
+
+
+def finite_positive(name: str, value) -> float:
+    """A positive finite scalar, else :class:`ParameterError`."""
+    v = float(value)
+    if not (math.isfinite(v) and v > 0):
+        raise ParameterError(name, value, "a positive number")
+    return v

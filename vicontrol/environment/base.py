@@ -1,0 +1,113 @@
+"""Contact models, the contact state and the environment (a surface plus a contact model).
+
+A :class:`ContactModel` maps the penetration depth ``D`` [m] and its rate ``D'`` [m/s] to the
+magnitude of the normal force [N]. Every model is unilateral: the force is exactly 0 for
+``D <= 0`` and never negative (the environment pushes, it never pulls).
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+from vicontrol.environment.surface import Surface
+from vicontrol.exceptions import ParameterError
+
+
+def check_real(name: str, value: object, minimum: float = 0.0, strict: bool = False) -> float:
+    """Return ``value`` as a finite float ``>= minimum`` (``> minimum`` if ``strict``).
+
+    Raises:
+        ParameterError: naming ``name`` and the allowed range.
+    """
+    allowed = f"a finite number {'>' if strict else '>='} {minimum:g}"
+    try:
+        x = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ParameterError(name, value, allowed) from None
+    if not math.isfinite(x) or x < minimum or (strict and x == minimum):
+        raise ParameterError(name, value, allowed)
+    return x
+
+
+class ContactModel(ABC):
+    """Normal-force law of a compliant environment.
+
+    Attributes:
+        name: Registry name of the model (``"linear"``, ``"duffing"``, ...).
+    """
+
+    name: str = "contact"
+
+    @abstractmethod
+    def force(self, depth: float, depth_rate: float = 0.0) -> float:
+        """Normal force magnitude [N] at depth ``depth`` [m] and rate ``depth_rate`` [m/s].
+
+        Exactly 0 for ``depth <= 0`` and never negative.
+        """
+
+    @abstractmethod
+    def stiffness(self, depth: float) -> float:
+        """Local stiffness ``dF/dD`` at zero rate [N/m] (right derivative at 0, 0 for D < 0)."""
+
+    @staticmethod
+    def _clip(force: float) -> float:
+        """Clip a force to be non-negative (the environment never pulls); NaN propagates."""
+        return 0.0 if force < 0.0 else float(force)
+
+
+@dataclass(frozen=True)
+class ContactState:
+    """The contact at one instant.
+
+    Attributes:
+        depth: Penetration depth ``D`` [m], 0 outside.
+        depth_rate: ``dD/dt`` [m/s] (also reported when not in contact).
+        force: Normal force magnitude [N], ``>= 0``.
+        force_on_robot: Force the environment exerts on the robot, ``force * normal``, world [N].
+        in_contact: ``depth > 0``.
+    """
+
+    depth: float
+    depth_rate: float
+    force: float
+    force_on_robot: np.ndarray
+    in_contact: bool
+
+
+class Environment:
+    """A surface with a contact model.
+
+    Args:
+        surface: The contact plane.
+        model: The normal-force law.
+    """
+
+    __slots__ = ("surface", "model")
+
+    def __init__(self, surface: Surface, model: ContactModel):
+        if not isinstance(surface, Surface):
+            raise ParameterError("surface", surface, "a vicontrol.environment.Surface")
+        if not isinstance(model, ContactModel):
+            raise ParameterError("model", model, "a vicontrol.environment.ContactModel")
+        self.surface = surface
+        self.model = model
+
+    def contact(self, p, v) -> ContactState:
+        """Contact state of the contact point at world position ``p`` [m], velocity ``v`` [m/s]."""
+        depth = self.surface.penetration(p)
+        rate = self.surface.penetration_rate(v)
+        f = self.model.force(depth, rate)
+        return ContactState(
+            depth=depth,
+            depth_rate=rate,
+            force=f,
+            force_on_robot=f * self.surface.normal,
+            in_contact=depth > 0.0,
+        )
+
+    def __repr__(self) -> str:
+        return f"Environment({self.surface!r}, {self.model!r})"

@@ -1,0 +1,139 @@
+"""Sigma-modification adaptive law of the paper's Eq. (41), with an optional projection.
+
+    ``Theta' = Gamma (xi s^T - eta Theta)``
+
+integrated by one explicit Euler step per control period. ``Theta`` has shape ``(p, m)``: ``p``
+fuzzy rules, ``m`` outputs (task axes). Either one basis ``xi`` (shape ``(p,)``) is shared by all
+outputs, or each output column ``j`` has its own basis ``xi[j]`` (shape ``(m, p)``), as when
+each task axis feeds its own inputs ``(x1, x2, Lambda e*)`` to the FLS.
+
+Units: ``xi`` is dimensionless; if ``Theta`` is in ``[U]`` (the unit of the approximated
+function, e.g. N) and ``s`` in ``[S]``, then ``Gamma`` is in ``[U / (S s)]`` and ``eta`` in
+``[S / U]``, so that ``Gamma * eta`` is a rate [1/s]: with ``s = 0`` every entry decays as
+``exp(-Gamma eta t)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vicontrol.exceptions import ParameterError
+
+#: The paper's adaptation gain (Step 3).
+PAPER_GAMMA = 100.0
+
+
+class AdaptiveLaw:
+    """Eq. (41): ``Theta' = Gamma (xi s^T - eta Theta)``, explicit Euler, optional projection.
+
+    Args:
+        gamma: Adaptation gain ``Gamma > 0`` [U / (S s)] (paper: 100).
+        eta: Sigma-modification (leakage) coefficient ``eta >= 0`` [S / U] (not given in the
+            paper; ``0`` is the pure gradient law, which can drift).
+        theta_bound: Optional bound ``E_Theta > 0`` on the Frobenius norm of ``Theta`` [U];
+            after every step a ``Theta`` outside the ball is scaled back onto it.
+
+    Raises:
+        ParameterError: ``gamma <= 0``, ``eta < 0``, ``theta_bound <= 0`` or non-finite values.
+    """
+
+    def __init__(self, gamma: float = PAPER_GAMMA, eta: float = 0.0,
+                 theta_bound: float | None = None) -> None:
+        gamma = _as_float("gamma", gamma)
+        eta = _as_float("eta", eta)
+        if not gamma > 0.0:
+            raise ParameterError("gamma", gamma, "a finite number > 0 (paper: 100)")
+        if not eta >= 0.0:
+            raise ParameterError("eta", eta, "a finite number >= 0")
+        if theta_bound is not None:
+            theta_bound = _as_float("theta_bound", theta_bound)
+            if not theta_bound > 0.0:
+                raise ParameterError("theta_bound", theta_bound, "None or a finite number > 0")
+        self.gamma = gamma
+        self.eta = eta
+        self.theta_bound = theta_bound
+
+    def __repr__(self) -> str:
+        return (f"AdaptiveLaw(gamma={self.gamma!r}, eta={self.eta!r}, "
+                f"theta_bound={self.theta_bound!r})")
+
+    @property
+    def decay_rate(self) -> float:
+        """Leak rate ``Gamma * eta`` [1/s]: with ``s = 0``, ``Theta(t) = Theta(0) e^(-rate t)``."""
+        return self.gamma * self.eta
+
+    @property
+    def units(self) -> str:
+        """A one-line description of the units of the law's quantities."""
+        return ("Theta [U], xi [-], s [S], gamma [U/(S s)], eta [S/U], gamma*eta [1/s], "
+                "theta_bound [U], dt [s]")
+
+    def rate(self, theta, xi, s) -> np.ndarray:
+        """Return ``Theta' = Gamma (xi s^T - eta Theta)``, same shape as ``theta`` [U/s].
+
+        Args:
+            theta: Current parameters, shape ``(p, m)`` (or ``(p,)`` with a scalar ``s``).
+            xi: Basis, shape ``(p,)`` (shared) or ``(m, p)`` (one row per output column).
+            s: Composite error, shape ``(m,)`` (or a scalar for a 1-D ``theta``) [S].
+        """
+        theta = np.asarray(theta, dtype=float)
+        one_d = theta.ndim == 1
+        th = theta[:, None] if one_d else theta
+        if th.ndim != 2:
+            raise ParameterError("theta", theta.shape, "shape (p, m) or (p,)")
+        p, m = th.shape
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        if s.shape != (m,):
+            raise ParameterError("s", s.shape, f"shape ({m},) to match theta of shape {th.shape}")
+        xi = np.asarray(xi, dtype=float)
+        if xi.shape == (p,):
+            drive = np.outer(xi, s)
+        elif xi.shape == (m, p):
+            drive = xi.T * s
+        else:
+            raise ParameterError(
+                "xi", xi.shape, f"shape ({p},) (shared basis) or ({m}, {p}) (one per output)"
+            )
+        out = self.gamma * (drive - self.eta * th)
+        return out[:, 0] if one_d else out
+
+    def step(self, theta, xi, s, dt: float) -> np.ndarray:
+        """One explicit Euler step of Eq. (41), then the projection (if ``theta_bound``).
+
+        Args:
+            theta: Current parameters, shape ``(p, m)`` (or ``(p,)`` with a scalar ``s``) [U];
+                not modified.
+            xi: Basis, shape ``(p,)`` (shared) or ``(m, p)`` (one row per output column) [-].
+            s: Composite error, shape ``(m,)`` [S].
+            dt: Step length [s], ``> 0``. The leakage is stable for ``Gamma eta dt < 2``.
+
+        Returns:
+            The new parameters, a new array of the shape of ``theta`` [U].
+        """
+        if not (isinstance(dt, (int, float, np.floating, np.integer)) and math.isfinite(dt)
+                and dt > 0):
+            raise ParameterError("dt", dt, "a finite number > 0 [s]")
+        theta = np.asarray(theta, dtype=float)
+        new = theta + dt * self.rate(theta, xi, s)
+        return self.project(new)
+
+    def project(self, theta) -> np.ndarray:
+        """Scale ``theta`` onto the ball ``||Theta||_F <= theta_bound`` (a new array)."""
+        theta = np.array(theta, dtype=float)
+        if self.theta_bound is not None:
+            norm = float(np.linalg.norm(theta))
+            if norm > self.theta_bound:
+                theta *= self.theta_bound / norm
+        return theta
+
+
+def _as_float(name: str, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(name, value, "a finite number") from None
+    if not math.isfinite(v):
+        raise ParameterError(name, value, "a finite number")
+    return v

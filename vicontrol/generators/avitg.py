@@ -1,0 +1,71 @@
+"""AVITG: adaptive variable impedance trajectory generator of Duan et al. (2018).
+
+The paper's Example 1 baseline. Along the force direction the stiffness is zero and only the
+damping adapts, driven by the integral of the force error:
+
+    m_d e'' + (b_d + Delta b_d(t)) e' = Delta f,   e = x_e - x_r,
+    Delta b_d(t) = b_d Phi(t) / e'(t),   Phi(t) = Phi(t - lambda) - sigma Delta f(t - lambda) / b_d.
+
+Only the product ``Delta b_d e' = b_d Phi`` enters, so nothing divides by ``e'``. The sign of the
+``Phi`` update is the one that makes the loop stable (checked by a test): with a linear spring
+``k_e`` and an ideal inner loop, the characteristic equation is
+``lambda m_d s^3 + lambda b_d s^2 + lambda k_e (1 - sigma) s + sigma k_e = 0``, which is the
+paper's Eq. (26) with ``alpha -> sigma``, hence the same Routh bound
+``0 < sigma < lambda b_d / (lambda b_d + m_d)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from vicontrol.generators.base import (
+    PAPER_CONTACT,
+    PAPER_FREE,
+    Impedance,
+    ReferenceGenerator,
+    check_integral_gain,
+)
+
+
+class AVITG(ReferenceGenerator):
+    """Duan et al.'s generator. ``contact.k_d`` is ignored (zero stiffness along the force).
+
+    Args:
+        force_direction, surface_offset, period, free: see :class:`ReferenceGenerator`;
+            ``surface_offset`` is the generator's estimate of the environment position ``x_e``.
+        contact: ``m_d, b_d`` in contact (default the paper's ``1, 1``).
+        sigma: Adaptation rate [-], ``0 < sigma < lambda b_d / (lambda b_d + m_d)``.
+        allow_unstable: Accept a ``sigma`` outside the bound, with a warning.
+    """
+
+    info_keys = ("m_d", "b_d", "k_d", "phi", "B_d_t")
+
+    def __init__(self, force_direction, surface_offset, period, free: Impedance = PAPER_FREE,
+                 contact: Impedance = PAPER_CONTACT, sigma: float = 0.0009,
+                 allow_unstable: bool = False):
+        super().__init__(force_direction, surface_offset, period, free)
+        self.contact = contact
+        self.sigma = float(sigma)
+        check_integral_gain("sigma", self.sigma, contact, self.period, allow_unstable,
+                            self.warnings)
+
+    def _enter_contact(self, x_r, xd_r, f_d, f_meas):
+        self._e = self.x_e - x_r
+        self._ed = -xd_r
+        self._phi = 0.0
+        self._df_prev = f_meas - f_d
+
+    def _contact_step(self, t, xd_n, xdd_n, xddd_n, f_d, f_meas):
+        imp = self.contact
+        df = f_meas - f_d
+        self._phi -= self.sigma * self._df_prev / imp.b_d
+        self._df_prev = df
+        edd = (df - imp.b_d * self._ed - imp.b_d * self._phi) / imp.m_d
+        self._ed += self.period * edd
+        self._e += self.period * self._ed
+        B_t = imp.b_d + imp.b_d * self._phi / self._ed if abs(self._ed) > 1e-9 else math.nan
+        info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": 0.0, "phi": self._phi, "B_d_t": B_t}
+        return self.x_e - self._e, -self._ed, -edd, info
+
+    def _contact_position(self):
+        return self.x_e - self._e, -self._ed

@@ -1,0 +1,207 @@
+"""Reference generators: from the desired motion and the measured force to the reference ``X_r``.
+
+One sign convention, used everywhere: the impedance error is ``E = X_d - X_r`` and the force error
+is ``Delta f = f_e - f_d``, with ``f_e >= 0`` the normal force the robot exerts on the environment.
+The impedance ``M_d E'' + B_d E' + K_d E = Delta F`` (the paper's Eq. 14) then retracts the
+reference when the force is too high. (The printed Eq. 18 has the opposite sign on the
+``B_d, K_d`` terms, which would make the free-space filter unstable; see
+docs/paper-realisation.md.)
+
+The task space is split into the force direction ``d`` (a unit vector of task coordinates, into
+the environment) and its orthogonal complement. Motion along the complement always follows the
+free-space impedance filter, which, started on ``X_d``, keeps ``X_r = X_d``. Along ``d`` a
+generator runs its own contact law during a contact phase, which starts when the desired
+position crosses the generator's model of the surface (``d . X_d >= x_e``, the paper's
+"``x >= x_e``") and ends when it comes back. Each law starts from the reference position and
+velocity it takes over, so ``X_r`` and ``X_r'`` never jump.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vicontrol.exceptions import ParameterError, StabilityError
+
+
+@dataclass(frozen=True)
+class Impedance:
+    """Target impedance ``m_d E'' + b_d E' + k_d E = Delta f`` of one axis.
+
+    Attributes:
+        m_d: Inertia [kg] (> 0).
+        b_d: Damping [N s/m] (>= 0).
+        k_d: Stiffness [N/m] (>= 0).
+    """
+
+    m_d: float
+    b_d: float
+    k_d: float
+
+    def __post_init__(self):
+        if not (math.isfinite(self.m_d) and self.m_d > 0):
+            raise ParameterError("m_d", self.m_d, "a positive inertia [kg]")
+        if not (math.isfinite(self.b_d) and self.b_d >= 0):
+            raise ParameterError("b_d", self.b_d, "a non-negative damping [N s/m]")
+        if not (math.isfinite(self.k_d) and self.k_d >= 0):
+            raise ParameterError("k_d", self.k_d, "a non-negative stiffness [N/m]")
+
+
+#: The paper's free-space impedance (Step 1): m_d = 1, b_d = 50, k_d = 500.
+PAPER_FREE = Impedance(1.0, 50.0, 500.0)
+#: The paper's contact-space impedance (Step 1): m_d = b_d = k_d = 1.
+PAPER_CONTACT = Impedance(1.0, 1.0, 1.0)
+
+
+def routh_bound(m_d: float, b_d: float, period: float) -> float:
+    """Upper bound of Eq. (27): ``alpha < lambda b_d / (lambda b_d + m_d)``."""
+    return period * b_d / (period * b_d + m_d)
+
+
+def check_integral_gain(name: str, value: float, imp: Impedance, period: float,
+                        allow_unstable: bool, warnings: list[str]) -> None:
+    """Check ``0 < value < routh_bound(...)``; raise :class:`StabilityError` or warn."""
+    bound = routh_bound(imp.m_d, imp.b_d, period)
+    if math.isfinite(value) and 0.0 < value < bound:
+        return
+    msg = (f"{name} = {value!r} violates the Routh bound 0 < {name} < lambda b_d / "
+           f"(lambda b_d + m_d) = {bound:.6g} (Eq. 27) for lambda = {period:g} s, "
+           f"m_d = {imp.m_d:g}, b_d = {imp.b_d:g}")
+    if not math.isfinite(value) or not allow_unstable:
+        raise StabilityError(name, value, f"0 < {name} < {bound:.6g}; " + msg)
+    warnings.append(msg + " (allowed by allow_unstable: true)")
+
+
+@dataclass
+class Reference:
+    """What a generator returns at one controller step.
+
+    Attributes:
+        X: Reference position ``X_r`` [m] (task axes).
+        Xdot: Reference velocity [m/s].
+        Xddot: Reference acceleration [m/s^2].
+        in_contact: True during a contact phase (force control along ``force_direction``).
+        f_d: Desired normal force [N] (0 outside contact phases).
+        force_direction: Unit vector of task coordinates into the environment.
+        info: Scalars to record (impedance parameters in use, integrator state, ...).
+    """
+
+    X: np.ndarray
+    Xdot: np.ndarray
+    Xddot: np.ndarray
+    in_contact: bool
+    f_d: float
+    force_direction: np.ndarray
+    info: dict[str, float] = field(default_factory=dict)
+
+
+class ReferenceGenerator(ABC):
+    """Base of every generator: free-space filter, contact phases and switching.
+
+    Args:
+        force_direction: Task-space unit vector into the environment (normalised here).
+        surface_offset: The generator's model of the surface position along ``d``, ``x_e`` [m].
+        period: Controller (and generator) sampling period ``lambda`` [s].
+        free: Free-space impedance (the paper's ``1, 50, 500`` by default).
+    """
+
+    #: Names of the ``info`` entries, in a fixed order (recorded as signals ``gen_<name>``).
+    info_keys: tuple[str, ...] = ("m_d", "b_d", "k_d")
+
+    def __init__(self, force_direction, surface_offset: float, period: float,
+                 free: Impedance = PAPER_FREE):
+        d = np.asarray(force_direction, dtype=float)
+        norm = float(np.linalg.norm(d))
+        if d.ndim != 1 or not np.isfinite(norm) or norm < 1e-9:
+            raise ParameterError("force_direction", force_direction, "a non-zero task vector")
+        if not (math.isfinite(period) and period > 0):
+            raise ParameterError("period", period, "a positive controller period [s]")
+        if not math.isfinite(surface_offset):
+            raise ParameterError("surface_offset", surface_offset, "a finite position [m]")
+        self.d = d / norm
+        self.P_t = np.eye(d.shape[0]) - np.outer(self.d, self.d)
+        self.x_e = float(surface_offset)
+        self.period = float(period)
+        self.free = free
+        self.warnings: list[str] = []
+        self._in_contact = False
+        self._E_t = np.zeros(d.shape[0])
+        self._Ed_t = np.zeros(d.shape[0])
+        self._e_n = 0.0
+        self._ed_n = 0.0
+
+    # -------------------------------------------------------------- public
+    def reset(self, X_r, Xdot_r, X_d, Xdot_d) -> None:
+        """Start the filter at ``X_r, X_r'`` for a desired ``X_d, X_d'`` (free space)."""
+        E = np.asarray(X_d, float) - np.asarray(X_r, float)
+        Ed = np.asarray(Xdot_d, float) - np.asarray(Xdot_r, float)
+        self._E_t = self.P_t @ E
+        self._Ed_t = self.P_t @ Ed
+        self._e_n = float(self.d @ E)
+        self._ed_n = float(self.d @ Ed)
+        self._in_contact = False
+
+    def step(self, t: float, X_d, Xdot_d, Xddot_d, f_d: float, f_meas: float) -> Reference:
+        """Advance by one period and return the reference.
+
+        Args:
+            t: Time [s].
+            X_d, Xdot_d, Xddot_d: Desired task position, velocity, acceleration.
+            f_d: Desired normal force during contact [N].
+            f_meas: Measured normal force the robot exerts on the environment [N].
+        """
+        lam = self.period
+        d = self.d
+        # motion along the surface: the free-space filter, E = X_d - X_r
+        imp = self.free
+        Edd_t = -(imp.b_d * self._Ed_t + imp.k_d * self._E_t) / imp.m_d
+        self._Ed_t = self._Ed_t + lam * Edd_t
+        self._E_t = self._E_t + lam * self._Ed_t
+        Xt = self.P_t @ (X_d - self._E_t)
+        Xdt = self.P_t @ (Xdot_d - self._Ed_t)
+        Xddt = self.P_t @ (Xddot_d - Edd_t)
+        xd_n, xdd_n, xddd_n = float(d @ X_d), float(d @ Xdot_d), float(d @ Xddot_d)
+        want_contact = xd_n >= self.x_e
+        if want_contact and not self._in_contact:
+            self._in_contact = True
+            self._enter_contact(xd_n - self._e_n, xdd_n - self._ed_n, f_d, f_meas)
+        elif not want_contact and self._in_contact:
+            self._in_contact = False
+            x_r, xd_r = self._contact_position()
+            self._e_n, self._ed_n = xd_n - x_r, xdd_n - xd_r
+        if self._in_contact:
+            x_r, xd_r, xdd_r, info = self._contact_step(t, xd_n, xdd_n, xddd_n, f_d, f_meas)
+            fd_out = f_d
+        else:
+            edd = -(imp.b_d * self._ed_n + imp.k_d * self._e_n) / imp.m_d
+            self._ed_n += lam * edd
+            self._e_n += lam * self._ed_n
+            x_r, xd_r, xdd_r = xd_n - self._e_n, xdd_n - self._ed_n, xddd_n - edd
+            info = self._free_info()
+            fd_out = 0.0
+        return Reference(
+            X=Xt + d * x_r, Xdot=Xdt + d * xd_r, Xddot=Xddt + d * xdd_r,
+            in_contact=self._in_contact, f_d=fd_out, force_direction=d, info=info,
+        )
+
+    # -------------------------------------------------------------- subclass hooks
+    def _free_info(self) -> dict[str, float]:
+        nan = float("nan")
+        info = {k: nan for k in self.info_keys}
+        info.update(m_d=self.free.m_d, b_d=self.free.b_d, k_d=self.free.k_d)
+        return info
+
+    @abstractmethod
+    def _enter_contact(self, x_r: float, xd_r: float, f_d: float, f_meas: float) -> None:
+        """Start the contact law from the reference position and velocity along ``d``."""
+
+    @abstractmethod
+    def _contact_step(self, t, xd_n, xdd_n, xddd_n, f_d, f_meas):
+        """One period of the contact law: ``(x_r, x_r', x_r'', info)`` along ``d``."""
+
+    @abstractmethod
+    def _contact_position(self) -> tuple[float, float]:
+        """Current reference position and velocity along ``d`` (used when leaving contact)."""

@@ -1,0 +1,39 @@
+"""Constant-impedance reference generator (the classical position-based impedance)."""
+
+from __future__ import annotations
+
+from vicontrol.generators.base import PAPER_FREE, Impedance, ReferenceGenerator
+
+
+class ConstantImpedanceGenerator(ReferenceGenerator):
+    """``m_d E'' + b_d E' + k_d E = Delta f`` along the force direction, constant parameters.
+
+    In free space ``Delta f = 0`` and the free impedance applies; in a contact phase the contact
+    impedance applies with ``Delta f = f_meas - f_d``. This drives the FBIC baseline of the
+    paper's Example 2.
+
+    Args:
+        force_direction, surface_offset, period, free: see :class:`ReferenceGenerator`.
+        contact: Impedance during contact (default: the free one).
+    """
+
+    def __init__(self, force_direction, surface_offset, period, free: Impedance = PAPER_FREE,
+                 contact: Impedance | None = None):
+        super().__init__(force_direction, surface_offset, period, free)
+        self.contact = contact or free
+
+    def _enter_contact(self, x_r, xd_r, f_d, f_meas):
+        # the filter state (_e_n, _ed_n) carries over unchanged
+        self._xr = (x_r, xd_r)
+
+    def _contact_step(self, t, xd_n, xdd_n, xddd_n, f_d, f_meas):
+        imp = self.contact
+        edd = ((f_meas - f_d) - imp.b_d * self._ed_n - imp.k_d * self._e_n) / imp.m_d
+        self._ed_n += self.period * edd
+        self._e_n += self.period * self._ed_n
+        self._xr = (xd_n - self._e_n, xdd_n - self._ed_n)
+        info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": imp.k_d}
+        return xd_n - self._e_n, xdd_n - self._ed_n, xddd_n - edd, info
+
+    def _contact_position(self):
+        return self._xr

@@ -1,0 +1,132 @@
+"""PBAVITG: the paper's position-based adaptive variable impedance trajectory generator.
+
+Eqs. (14)-(18) of the paper, substituted into each other, reduce to Eq. (21) (with the typo of
+Eq. 17 corrected, see docs/paper-realisation.md):
+
+    m_d (r'' - c'') + b_d (r' - c') + k_d (r - c + Phi) = 0,
+    c = f_e - f_d,   Phi(t) = Phi(t - lambda) - alpha c(t - lambda).
+
+Taken literally (``r = g(x) x_d - f_d`` with the absolute ``x_d``) this is ill-posed: ``r`` is
+hundreds of newtons and depends on the state through ``g(x)``. vicontrol realises it in force
+space, keeping the paper's structure:
+
+1. a reference force ``f_r`` obeys the contact impedance in force space,
+   ``m_d c_r'' + b_d c_r' + k_d c_r = k_d Phi`` with ``c_r = f_r - f_d`` (Eq. 21 with ``r = 0``:
+   the desired motion into the wall does not drive the force);
+2. ``Phi`` integrates the *measured* force error, ``Phi_k = Phi_{k-1} - alpha c_{k-1}``, so an
+   environment unlike the generator's model still gives zero steady-state force error;
+3. the reference force is mapped to a reference position through the inverse of the
+   generator's own contact model (Eq. 15 used backwards): ``x_r = x_e + D(f_r)``,
+   ``x_r' = f_r' / g``, ``x_r'' = (f_r'' - 6 a_2 D x_r'^2) / g``, with ``g = a_1 + 3 a_2 D^2``.
+
+With an ideal inner loop the closed loop has the characteristic equation
+``lambda m_d s^3 + lambda b_d s^2 + lambda k_d (1 - alpha) s + k_d alpha = 0``: the paper's
+Eq. (26), hence its Routh bound Eq. (27), which the constructor checks.
+
+The online ``M_d(t), B_d(t), K_d(t)`` of Eq. (17) (the paper's Fig. 9) are reported as
+diagnostics, computed on the reference motion with positions measured from ``x_e``, and NaN where
+their denominators ``e'', e', e`` are within ``1e-6`` of zero (they divide by them).
+"""
+
+from __future__ import annotations
+
+import math
+
+from vicontrol.environment.duffing import Duffing
+from vicontrol.exceptions import ParameterError
+from vicontrol.generators.base import (
+    PAPER_CONTACT,
+    PAPER_FREE,
+    Impedance,
+    ReferenceGenerator,
+    check_integral_gain,
+)
+
+_EPS = 1e-6
+
+
+class PBAVITG(ReferenceGenerator):
+    """The paper's generator, realised in force space (see the module docstring).
+
+    Args:
+        force_direction, surface_offset, period, free: see :class:`ReferenceGenerator`;
+            ``surface_offset`` is the generator's model of ``x_e``.
+        contact_model: The generator's own Duffing model ``a_1, a_2`` (may differ from the
+            true environment).
+        contact: Contact impedance ``m_d, b_d, k_d`` (paper: ``1, 1, 1``).
+        alpha: Integral gain of ``Phi`` [-], ``0 < alpha < lambda b_d / (lambda b_d + m_d)``.
+        allow_unstable: Accept an ``alpha`` outside the bound, with a warning.
+        min_stiffness: Floor on ``g`` when mapping force rates to velocities [N/m].
+    """
+
+    info_keys = ("m_d", "b_d", "k_d", "phi", "f_r", "M_d_t", "B_d_t", "K_d_t")
+
+    def __init__(self, force_direction, surface_offset, period, contact_model: Duffing,
+                 free: Impedance = PAPER_FREE, contact: Impedance = PAPER_CONTACT,
+                 alpha: float = 0.0009, allow_unstable: bool = False,
+                 min_stiffness: float = 1.0):
+        super().__init__(force_direction, surface_offset, period, free)
+        if not isinstance(contact_model, Duffing):
+            raise ParameterError("contact_model", contact_model, "a Duffing contact model")
+        if contact.k_d <= 0:
+            raise ParameterError("contact.k_d", contact.k_d, "a positive stiffness [N/m]")
+        if not min_stiffness > 0:
+            raise ParameterError("min_stiffness", min_stiffness, "a positive stiffness [N/m]")
+        self.model = contact_model
+        self.contact = contact
+        self.alpha = float(alpha)
+        self.min_stiffness = float(min_stiffness)
+        check_integral_gain("alpha", self.alpha, contact, self.period, allow_unstable,
+                            self.warnings)
+
+    def _g(self, D: float) -> float:
+        return max(self.model.a1 + 3.0 * self.model.a2 * D * D, self.min_stiffness)
+
+    def _enter_contact(self, x_r, xd_r, f_d, f_meas):
+        D = x_r - self.x_e
+        a1, a2 = self.model.a1, self.model.a2
+        self._f = a1 * D + a2 * D**3  # the odd extension: negative outside the surface
+        self._fd = self._g(D) * xd_r
+        self._phi = 0.0
+        self._c_prev = f_meas - f_d
+        self._x, self._xd = x_r, xd_r
+
+    def _contact_step(self, t, xd_n, xdd_n, xddd_n, f_d, f_meas):
+        imp, lam = self.contact, self.period
+        self._phi -= self.alpha * self._c_prev
+        self._c_prev = f_meas - f_d
+        c_r = self._f - f_d
+        fdd = (imp.k_d * self._phi - imp.b_d * self._fd - imp.k_d * c_r) / imp.m_d
+        self._fd += lam * fdd
+        self._f += lam * self._fd
+        D = self.model.depth_for_force(self._f)
+        g = self._g(D)
+        xd = self._fd / g
+        xdd = (fdd - 6.0 * self.model.a2 * D * xd * xd) / g
+        self._x, self._xd = self.x_e + D, xd
+        info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": imp.k_d, "phi": self._phi, "f_r": self._f}
+        info.update(self._eq17(D, xd, xdd, xd_n, xdd_n, xddd_n, f_d, f_meas))
+        return self.x_e + D, xd, xdd, info
+
+    def _eq17(self, D, xd, xdd, xd_n, xdd_n, xddd_n, f_d, f_meas):
+        """The paper's online M_d(t), B_d(t), K_d(t) (Eq. 17, corrected), NaN where undefined."""
+        imp, a2 = self.contact, self.model.a2
+        g = self.model.a1 + 3.0 * a2 * D * D
+        gd = 6.0 * a2 * D * xd
+        gdd = 6.0 * a2 * (xd * xd + D * xdd)
+        Xd = xd_n - self.x_e
+        e = xd_n - (self.x_e + D)
+        ed, edd = xdd_n - xd, xddd_n - xdd
+        df = f_meas - f_d
+        nan = math.nan
+        ok_g = abs(g) > _EPS
+        M_t = (imp.m_d + df / edd + imp.m_d / (g * edd) * (-6 * a2 * D * xd**2 + 2 * gd * xdd_n
+                                                            + gdd * Xd)
+               if abs(edd) > _EPS and ok_g else nan)
+        B_t = imp.b_d + imp.b_d * gd * Xd / (g * ed) if abs(ed) > _EPS and ok_g else nan
+        K_t = (imp.k_d + imp.k_d * (g * D - f_d - df + self._phi) / (g * e)
+               if abs(e) > _EPS and ok_g else nan)
+        return {"M_d_t": M_t, "B_d_t": B_t, "K_d_t": K_t}
+
+    def _contact_position(self):
+        return self._x, self._xd

@@ -1,0 +1,6 @@
+"""The simulation loop, its settings and its typed records."""
+
+from vicontrol.simulation.result import SimulationResult, compute_metrics
+from vicontrol.simulation.simulator import SimulationSettings, Simulator
+
+__all__ = ["SimulationResult", "SimulationSettings", "Simulator", "compute_metrics"]

@@ -1,0 +1,12 @@
+"""Desired task-space motion ``X_d(t)`` with its first two derivatives."""
+
+from vicontrol.trajectory.paths import (
+    TRAJECTORIES,
+    Constant,
+    MinimumJerk,
+    Sinusoid,
+    Trajectory,
+    paper_sinusoid,
+)
+
+__all__ = ["TRAJECTORIES", "Constant", "MinimumJerk", "Sinusoid", "Trajectory", "paper_sinusoid"]
