@@ -6,6 +6,8 @@
   gravity vector: vicontrol sets it from the scenario (robots/two_link_paper.yaml does so).
   Rotational inertia is 1e-6 kg m^2 (tiny but positive, so the inertia is positive definite).
   Effort limits of 1000 N m are generous for the paper's Example 2 (50 N against the wall).
+  Joint limits are +-2 pi: the paper's path goes round to the third quadrant (t = 8-14 s), where
+  joint 1 passes -pi; the paper gives no joint limits.
 -->
 <robot name="two_link_paper">
   <material name="grey"><color rgba="0.6 0.6 0.65 1"/></material>
@@ -55,14 +57,14 @@
     <parent link="base"/>
     <child link="link1"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159" upper="3.14159" effort="1000" velocity="20"/>
+    <limit lower="-6.2832" upper="6.2832" effort="1000" velocity="20"/>
   </joint>
   <joint name="joint2" type="revolute">
     <parent link="link1"/>
     <child link="link2"/>
     <origin xyz="1 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159" upper="3.14159" effort="1000" velocity="20"/>
+    <limit lower="-6.2832" upper="6.2832" effort="1000" velocity="20"/>
   </joint>
   <joint name="ee_joint" type="fixed">
     <parent link="link2"/>

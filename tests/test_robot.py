@@ -138,7 +138,7 @@ def test_damped_inverse_at_singularity(paper_true):
 
 def test_limits_from_urdf(paper_true, panda):
     np.testing.assert_allclose(paper_true.limits.effort, [1000, 1000])
-    np.testing.assert_allclose(paper_true.limits.upper, [3.14159, 3.14159])
+    np.testing.assert_allclose(paper_true.limits.upper, [6.2832, 6.2832])
     assert panda.nv == 9 and np.all(panda.limits.effort > 0)
 
 

@@ -16,6 +16,10 @@ from vicontrol.robot import (
     random_perturbation,
 )
 
+from vicontrol.config.scenario import Scenario, load_scenario
+from vicontrol.runner import simulate, write_run
+from vicontrol.simulation import SimulationResult, SimulationSettings, Simulator
+
 __version__ = "0.1.0"
 
 __all__ = [
@@ -25,9 +29,16 @@ __all__ = [
     "ParameterError",
     "RobotLoadError",
     "RobotModel",
+    "Scenario",
+    "SimulationResult",
+    "SimulationSettings",
+    "Simulator",
     "StabilityError",
     "VicontrolError",
+    "load_scenario",
     "paper_robot",
     "perturb_inertials",
     "random_perturbation",
+    "simulate",
+    "write_run",
 ]

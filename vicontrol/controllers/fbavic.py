@@ -64,7 +64,9 @@ class FBAVIC(Controller):
         adaptive: The adaptive law; default ``Gamma = 100``, ``eta = 0.01``.
         model_feedforward: Add the nominal ``Psi_0`` (see the module docstring).
         force_feedforward: Add the measured ``F_e`` (Eq. 36).
-        contact_error: ``"force"`` (Eq. 32) or ``"position"`` (``e* = E_s`` in contact too).
+        contact_error: ``"force"`` (Eq. 32) or ``"position"`` (``e* = E_s`` in contact too,
+            with ``lambda_free`` on the force direction: the inner position loop of a
+            position-based impedance scheme, so the generator alone sets the force).
         effort_limit, rate_limit, null_space: see :class:`Controller`.
     """
 
@@ -122,11 +124,15 @@ class FBAVIC(Controller):
             self._force_err_prev = ferr
             le = lt * Et + d * (ln * ferr)
             le_dot = lt * Edt + d * (ln * ferr_dot)
-        else:
-            lam = self.lambda_contact_motion if ref.in_contact else self.lambda_free
+        elif ref.in_contact:  # contact_error == "position": track X_r on every axis
             self._force_err_prev = None
-            le = lam * E
-            le_dot = lam * Ed
+            lt, ln = self.lambda_contact_motion, self.lambda_free
+            le = lt * (E - d * (d @ E)) + d * (ln * (d @ E))
+            le_dot = lt * (Ed - d * (d @ Ed)) + d * (ln * (d @ Ed))
+        else:
+            self._force_err_prev = None
+            le = self.lambda_free * E
+            le_dot = self.lambda_free * Ed
         s = Ed + le
         X_in = np.column_stack((state.X, state.Xdot, le))
         xi = self.fls.basis_batch(X_in)

@@ -66,6 +66,3 @@ class AVITG(ReferenceGenerator):
         B_t = imp.b_d + imp.b_d * self._phi / self._ed if abs(self._ed) > 1e-9 else math.nan
         info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": 0.0, "phi": self._phi, "B_d_t": B_t}
         return self.x_e - self._e, -self._ed, -edd, info
-
-    def _contact_position(self):
-        return self.x_e - self._e, -self._ed

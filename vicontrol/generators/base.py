@@ -61,15 +61,23 @@ def routh_bound(m_d: float, b_d: float, period: float) -> float:
     return period * b_d / (period * b_d + m_d)
 
 
-def check_integral_gain(name: str, value: float, imp: Impedance, period: float,
-                        allow_unstable: bool, warnings: list[str]) -> None:
+def check_integral_gain(
+    name: str,
+    value: float,
+    imp: Impedance,
+    period: float,
+    allow_unstable: bool,
+    warnings: list[str],
+) -> None:
     """Check ``0 < value < routh_bound(...)``; raise :class:`StabilityError` or warn."""
     bound = routh_bound(imp.m_d, imp.b_d, period)
     if math.isfinite(value) and 0.0 < value < bound:
         return
-    msg = (f"{name} = {value!r} violates the Routh bound 0 < {name} < lambda b_d / "
-           f"(lambda b_d + m_d) = {bound:.6g} (Eq. 27) for lambda = {period:g} s, "
-           f"m_d = {imp.m_d:g}, b_d = {imp.b_d:g}")
+    msg = (
+        f"{name} = {value!r} violates the Routh bound 0 < {name} < lambda b_d / "
+        f"(lambda b_d + m_d) = {bound:.6g} (Eq. 27) for lambda = {period:g} s, "
+        f"m_d = {imp.m_d:g}, b_d = {imp.b_d:g}"
+    )
     if not math.isfinite(value) or not allow_unstable:
         raise StabilityError(name, value, f"0 < {name} < {bound:.6g}; " + msg)
     warnings.append(msg + " (allowed by allow_unstable: true)")
@@ -111,8 +119,9 @@ class ReferenceGenerator(ABC):
     #: Names of the ``info`` entries, in a fixed order (recorded as signals ``gen_<name>``).
     info_keys: tuple[str, ...] = ("m_d", "b_d", "k_d")
 
-    def __init__(self, force_direction, surface_offset: float, period: float,
-                 free: Impedance = PAPER_FREE):
+    def __init__(
+        self, force_direction, surface_offset: float, period: float, free: Impedance = PAPER_FREE
+    ):
         d = np.asarray(force_direction, dtype=float)
         norm = float(np.linalg.norm(d))
         if d.ndim != 1 or not np.isfinite(norm) or norm < 1e-9:
@@ -132,6 +141,8 @@ class ReferenceGenerator(ABC):
         self._Ed_t = np.zeros(d.shape[0])
         self._e_n = 0.0
         self._ed_n = 0.0
+        # last reference position and velocity, desired position and velocity, along d
+        self._last = (0.0, 0.0, 0.0, 0.0)
 
     # -------------------------------------------------------------- public
     def reset(self, X_r, Xdot_r, X_d, Xdot_d) -> None:
@@ -143,6 +154,12 @@ class ReferenceGenerator(ABC):
         self._e_n = float(self.d @ E)
         self._ed_n = float(self.d @ Ed)
         self._in_contact = False
+        self._last = (
+            float(self.d @ np.asarray(X_r, float)),
+            float(self.d @ np.asarray(Xdot_r, float)),
+            float(self.d @ np.asarray(X_d, float)),
+            float(self.d @ np.asarray(Xdot_d, float)),
+        )
 
     def step(self, t: float, X_d, Xdot_d, Xddot_d, f_d: float, f_meas: float) -> Reference:
         """Advance by one period and return the reference.
@@ -167,11 +184,12 @@ class ReferenceGenerator(ABC):
         want_contact = xd_n >= self.x_e
         if want_contact and not self._in_contact:
             self._in_contact = True
-            self._enter_contact(xd_n - self._e_n, xdd_n - self._ed_n, f_d, f_meas)
+            self._enter_contact(self._last[0], self._last[1], f_d, f_meas)
         elif not want_contact and self._in_contact:
             self._in_contact = False
-            x_r, xd_r = self._contact_position()
-            self._e_n, self._ed_n = xd_n - x_r, xdd_n - xd_r
+            # the free filter restarts from the previous step's reference (no jump)
+            x_r, xd_r, x_d_prev, xd_d_prev = self._last
+            self._e_n, self._ed_n = x_d_prev - x_r, xd_d_prev - xd_r
         if self._in_contact:
             x_r, xd_r, xdd_r, info = self._contact_step(t, xd_n, xdd_n, xddd_n, f_d, f_meas)
             fd_out = f_d
@@ -182,9 +200,15 @@ class ReferenceGenerator(ABC):
             x_r, xd_r, xdd_r = xd_n - self._e_n, xdd_n - self._ed_n, xddd_n - edd
             info = self._free_info()
             fd_out = 0.0
+        self._last = (x_r, xd_r, xd_n, xdd_n)
         return Reference(
-            X=Xt + d * x_r, Xdot=Xdt + d * xd_r, Xddot=Xddt + d * xdd_r,
-            in_contact=self._in_contact, f_d=fd_out, force_direction=d, info=info,
+            X=Xt + d * x_r,
+            Xdot=Xdt + d * xd_r,
+            Xddot=Xddt + d * xdd_r,
+            in_contact=self._in_contact,
+            f_d=fd_out,
+            force_direction=d,
+            info=info,
         )
 
     # -------------------------------------------------------------- subclass hooks
@@ -201,7 +225,3 @@ class ReferenceGenerator(ABC):
     @abstractmethod
     def _contact_step(self, t, xd_n, xdd_n, xddd_n, f_d, f_meas):
         """One period of the contact law: ``(x_r, x_r', x_r'', info)`` along ``d``."""
-
-    @abstractmethod
-    def _contact_position(self) -> tuple[float, float]:
-        """Current reference position and velocity along ``d`` (used when leaving contact)."""

@@ -23,17 +23,12 @@ class ConstantImpedanceGenerator(ReferenceGenerator):
         self.contact = contact or free
 
     def _enter_contact(self, x_r, xd_r, f_d, f_meas):
-        # the filter state (_e_n, _ed_n) carries over unchanged
-        self._xr = (x_r, xd_r)
+        pass  # the filter state (_e_n, _ed_n) carries over unchanged
 
     def _contact_step(self, t, xd_n, xdd_n, xddd_n, f_d, f_meas):
         imp = self.contact
         edd = ((f_meas - f_d) - imp.b_d * self._ed_n - imp.k_d * self._e_n) / imp.m_d
         self._ed_n += self.period * edd
         self._e_n += self.period * self._ed_n
-        self._xr = (xd_n - self._e_n, xdd_n - self._ed_n)
         info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": imp.k_d}
         return xd_n - self._e_n, xdd_n - self._ed_n, xddd_n - edd, info
-
-    def _contact_position(self):
-        return self._xr

@@ -89,7 +89,6 @@ class PBAVITG(ReferenceGenerator):
         self._fd = self._g(D) * xd_r
         self._phi = 0.0
         self._c_prev = f_meas - f_d
-        self._x, self._xd = x_r, xd_r
 
     def _contact_step(self, t, xd_n, xdd_n, xddd_n, f_d, f_meas):
         imp, lam = self.contact, self.period
@@ -103,7 +102,6 @@ class PBAVITG(ReferenceGenerator):
         g = self._g(D)
         xd = self._fd / g
         xdd = (fdd - 6.0 * self.model.a2 * D * xd * xd) / g
-        self._x, self._xd = self.x_e + D, xd
         info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": imp.k_d, "phi": self._phi, "f_r": self._f}
         info.update(self._eq17(D, xd, xdd, xd_n, xdd_n, xddd_n, f_d, f_meas))
         return self.x_e + D, xd, xdd, info
@@ -127,6 +125,3 @@ class PBAVITG(ReferenceGenerator):
         K_t = (imp.k_d + imp.k_d * (g * D - f_d - df + self._phi) / (g * e)
                if abs(e) > _EPS and ok_g else nan)
         return {"M_d_t": M_t, "B_d_t": B_t, "K_d_t": K_t}
-
-    def _contact_position(self):
-        return self._x, self._xd
