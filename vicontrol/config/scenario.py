@@ -359,14 +359,15 @@ def _at(section: str, source: str | None):
     """Re-raise errors of constructors as ConfigError naming the key path and the file."""
     try:
         yield
+    except ParameterError as exc:
+        name = str(exc.name)
+        key = exc.key_path or (name if " " not in name and "," not in name else "")
+        raise ConfigError(exc.detail, f"{section}.{key}".rstrip("."), source) from None
     except ConfigError as exc:
         if exc.source is None:
             raise ConfigError(exc.detail, f"{section}.{exc.key_path}".rstrip("."),
                               source) from None
         raise
-    except ParameterError as exc:
-        raise ConfigError(str(exc), f"{section}.{exc.name}" if " " not in exc.name else
-                          section, source) from None
     except VicontrolError as exc:
         raise ConfigError(str(exc), section, source) from None
 

@@ -73,13 +73,12 @@ def check_integral_gain(
     bound = routh_bound(imp.m_d, imp.b_d, period)
     if math.isfinite(value) and 0.0 < value < bound:
         return
-    msg = (
-        f"{name} = {value!r} violates the Routh bound 0 < {name} < lambda b_d / "
-        f"(lambda b_d + m_d) = {bound:.6g} (Eq. 27) for lambda = {period:g} s, "
-        f"m_d = {imp.m_d:g}, b_d = {imp.b_d:g}"
-    )
+    allowed = (f"0 < {name} < {bound:.6g}, the Routh bound of Eq. (27) lambda b_d / "
+               f"(lambda b_d + m_d) for lambda = {period:g} s, m_d = {imp.m_d:g}, "
+               f"b_d = {imp.b_d:g}")
     if not math.isfinite(value) or not allow_unstable:
-        raise StabilityError(name, value, f"0 < {name} < {bound:.6g}; " + msg)
+        raise StabilityError(name, value, allowed + " (or set allow_unstable: true)")
+    msg = f"{name} = {value!r} violates {allowed}"
     warnings.append(msg + " (allowed by allow_unstable: true)")
 
 

@@ -520,7 +520,7 @@ class RobotModel:
         for _ in range(max_iter):
             err = X_target - self.task_position(q)
             if np.linalg.norm(err) < tol:
-                return np.clip(q, self.limits.lower, self.limits.upper)
+                return self._wrap_revolute(q)
             J = self.task_jacobian(q)
             dq = J.T @ np.linalg.solve(J @ J.T + damping * np.eye(len(err)), err)
             q = q + dq
@@ -529,6 +529,19 @@ class RobotModel:
             f"inverse kinematics did not reach X = {X_target.tolist()} (residual {err:.3g} m): "
             "the point may be out of reach"
         )
+
+    def _wrap_revolute(self, q: np.ndarray) -> np.ndarray:
+        """Bring revolute angles into (-pi, pi] where that stays inside the limits."""
+        q = q.copy()
+        for j in range(1, self.model.njoints):
+            jm = self.model.joints[j]
+            if "Revolute" not in jm.shortname() and not jm.shortname().startswith("JointModelR"):
+                continue
+            i = jm.idx_q
+            w = float(np.arctan2(np.sin(q[i]), np.cos(q[i])))
+            if self.limits.lower[i] <= w <= self.limits.upper[i]:
+                q[i] = w
+        return q
 
     def __repr__(self) -> str:
         return (f"RobotModel({self.source!r}, nv={self.nv}, task_frame={self.task_frame!r}, "

@@ -1,0 +1,93 @@
+"""The command line: exit codes, one-line errors, run folders, compare tables."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from vicontrol.cli import main
+
+from .helpers import PAPER, shortened
+
+
+def run_cli(*args):
+    """Run the CLI in a subprocess (no shared state), return (code, stdout, stderr)."""
+    p = subprocess.run([sys.executable, "-m", "vicontrol.cli", *map(str, args)],
+                       capture_output=True, text=True, timeout=600)
+    return p.returncode, p.stdout, p.stderr
+
+
+def test_help_on_every_command():
+    for cmd in ([], ["run"], ["compare"], ["validate"], ["view"], ["config-docs"]):
+        with pytest.raises(SystemExit) as e:
+            main([*cmd, "--help"])
+        assert e.value.code == 0
+
+
+def test_run_writes_folder_and_metrics(tmp_path, capsys):
+    sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 1.0)
+    out = tmp_path / "run"
+    assert main(["run", str(sc), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "completed" in text and str(out) in text and "| run |" in text
+    m = json.loads((out / "metrics.json").read_text())
+    for key in ("force_desired_n", "force_overshoot_pct", "force_settling_time_s",
+                "force_steady_state_error_n", "force_steady_state_error_pct",
+                "force_rms_error_n", "position_rms_error_m"):
+        assert key in m
+    assert set(m["position_rms_error_m"]) == {"x", "y"}
+    for f in ("scenario.yaml", "signals.npz", "signals.csv", "run.json",
+              "figures/force.png", "figures/position_x.png", "inputs/example2_fbavic.yaml"):
+        assert (out / f).exists(), f
+    # an existing folder is refused without --overwrite
+    assert main(["run", str(sc), "--out", str(out), "--no-plots"]) == 2
+    assert "--overwrite" in capsys.readouterr().err
+    assert main(["run", str(sc), "--out", str(out), "--no-plots", "--overwrite"]) == 0
+
+
+@pytest.mark.parametrize("override, words", [
+    ({"generator": {"alpah": 0.001}}, ["generator.alpah", "did you mean 'alpha'"]),
+    ({"desired": {"force": [50]}}, ["desired.force", "expected a number"]),
+    ({"generator": {"alpha": 0.002}}, ["generator.alpha", "Routh bound"]),
+    ({"robot": {"urdf": "nowhere/arm.urdf"}}, ["robot", "not found", "arm.urdf"]),
+    ({"robot": {"task_frame": "tool0"}}, ["robot", "'tool0'", "ee"]),
+])
+def test_bad_input_exit_2_one_line(tmp_path, override, words):
+    sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 1.0, **override)
+    for cmd in ("validate", "run"):
+        code, out, err = run_cli(cmd, sc, "--out", tmp_path / "x") if cmd == "run" else \
+            run_cli(cmd, sc)
+        assert code == 2, (cmd, out, err)
+        assert "Traceback" not in err
+        lines = [ln for ln in err.strip().splitlines() if ln]
+        assert len(lines) == 1 and lines[0].startswith("error: "), err
+        assert str(sc) in lines[0]
+        for w in words:
+            assert w in lines[0], lines[0]
+
+
+def test_validate_ok(tmp_path, capsys):
+    assert main(["validate", str(PAPER / "example2_fbavic.yaml"),
+                 str(PAPER / "example1_avitg.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert out.count("ok: ") == 2
+
+
+def test_compare_writes_one_table_with_both(tmp_path, capsys):
+    a = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 1.0)
+    b = shortened(tmp_path, PAPER / "example2_fbic.yaml", 1.0)
+    out = tmp_path / "cmp"
+    assert main(["compare", str(a), str(b), "--out", str(out)]) == 0
+    md = (out / "metrics.md").read_text()
+    csv = (out / "metrics.csv").read_text().strip().splitlines()
+    assert "Example 2: FBAVIC" in md and "Example 2: FBIC" in md
+    assert len(csv) == 3 and csv[0].startswith("run,status")
+    assert (out / "figures" / "compare_force.png").exists()
+    assert (out / a.stem / "metrics.json").exists() and (out / b.stem / "metrics.json").exists()
+
+
+def test_config_docs_command(tmp_path):
+    out = tmp_path / "config.md"
+    assert main(["config-docs", "-o", str(out)]) == 0
+    assert "`generator.alpha`" in out.read_text()

@@ -1,0 +1,269 @@
+"""The ``vicontrol`` command line: thin, calls the library only.
+
+Exit codes: 0 success; 1 a run that did not complete (its record is still written);
+2 bad input (one line on stderr, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+import time
+from pathlib import Path
+
+from vicontrol.exceptions import VicontrolError
+
+#: The shipped default: the paper's Example 2 with FBAVIC.
+DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "configs" / "paper" / "example2_fbavic.yaml"
+
+EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("_")[:80] or "run"
+
+
+class _Progress:
+    """A one-line progress bar on stderr (only when stderr is a terminal)."""
+
+    def __init__(self, label: str, enabled: bool | None = None):
+        self.label = label
+        self.enabled = sys.stderr.isatty() if enabled is None else enabled
+        self.t0 = time.perf_counter()
+
+    def __call__(self, frac: float) -> None:
+        if not self.enabled:
+            return
+        n = int(30 * frac)
+        el = time.perf_counter() - self.t0
+        sys.stderr.write(f"\r{self.label} [{'#' * n}{'.' * (30 - n)}] {100 * frac:5.1f}% "
+                         f"{el:5.1f} s")
+        if frac >= 1.0:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _short_table(name: str, m: dict) -> str:
+    from vicontrol.runner import metrics_table
+
+    return metrics_table({name: m})
+
+
+def _run_one(path, out: Path | None, plots: bool, overwrite: bool, viewer=None,
+             realtime: bool = False, quiet: bool = False):
+    from vicontrol.config.scenario import load_scenario
+    from vicontrol.runner import write_run
+
+    sc = load_scenario(path)
+    sim = sc.build()
+    callback = None
+    if viewer is not None:
+        from vicontrol.viz import LiveView
+
+        callback = LiveView(viewer, realtime=realtime)
+    if out is None:
+        out = Path("runs") / f"{_slug(Path(path).stem)}-{time.strftime('%Y%m%d-%H%M%S')}"
+    if out.exists() and any(out.iterdir()) and not overwrite:
+        raise VicontrolError(f"run folder {out} exists and is not empty: choose another --out "
+                             "or pass --overwrite")
+    t0 = time.perf_counter()
+    result = sim.run(progress=None if quiet else _Progress(sc.name), callback=callback)
+    wall = time.perf_counter() - t0
+    result.meta["scenario_name"] = sc.name
+    result.meta["wall_time_s"] = wall
+    write_run(result, sc, out, plots=plots, overwrite=True)
+    return sc, result, out, wall
+
+
+def cmd_run(args) -> int:
+    viewer = None
+    if args.viz:
+        viewer = _open_viewer(args)
+    try:
+        sc, result, out, wall = _run_one(args.scenario or DEFAULT_SCENARIO,
+                                         Path(args.out) if args.out else None,
+                                         not args.no_plots, args.overwrite, viewer,
+                                         args.realtime)
+    finally:
+        if viewer is not None:
+            viewer.close()
+    print(_short_table(sc.name, result.metrics), end="")
+    sim_t = float(result.t[-1]) if result.n_samples else 0.0
+    print(f"{result.status}: {sim_t:.2f} s simulated in {wall:.2f} s "
+          f"({sim_t / max(wall, 1e-9):.1f}x real time)")
+    if result.stop_message:
+        print(f"stop: {result.stop_message}", file=sys.stderr)
+    for w in result.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    print(f"wrote {out}")
+    return EXIT_OK if result.ok else EXIT_RUN_FAILED
+
+
+def _open_viewer(args):
+    try:
+        from vicontrol.viz import Viewer, ViewerUnavailable
+    except ImportError as exc:  # pragma: no cover - meshcat is a dependency
+        print(f"no viewer: {exc} (pip install meshcat)", file=sys.stderr)
+        return None
+    from vicontrol.config.scenario import build_robot, load_scenario
+
+    sc = load_scenario(args.scenario or DEFAULT_SCENARIO)
+    robot = build_robot(sc.config["robot"], sc.source)
+    surface = None
+    if sc.config["environment"] is not None:
+        from vicontrol.environment import Surface
+
+        s = sc.config["environment"]["surface"]
+        surface = Surface(s["point"], s["normal"])
+    try:
+        viewer = Viewer(robot, surface, zmq_url=args.zmq_url, timeout=args.viz_timeout)
+    except ViewerUnavailable as exc:
+        print(f"no viewer: {exc}; the run goes on without it", file=sys.stderr)
+        return None
+    print(f"meshcat: {viewer.url}", flush=True)
+    return viewer
+
+
+def cmd_compare(args) -> int:
+    from vicontrol.plots import plot_compare
+    from vicontrol.runner import metrics_table
+    from vicontrol.simulation.result import write_atomic
+
+    out = Path(args.out) if args.out else Path("runs") / f"compare-{time.strftime('%Y%m%d-%H%M%S')}"
+    if out.exists() and any(out.iterdir()) and not args.overwrite:
+        raise VicontrolError(f"folder {out} exists and is not empty: choose another --out or "
+                             "pass --overwrite")
+    # validate every scenario before running any
+    from vicontrol.config.scenario import load_scenario
+
+    for p in args.scenarios:
+        load_scenario(p).build()
+    results, metrics, status = {}, {}, EXIT_OK
+    for p in args.scenarios:
+        sc, result, run_dir, _ = _run_one(p, out / _slug(Path(p).stem), not args.no_plots, True)
+        name = sc.name
+        while name in results:
+            name += "'"
+        results[name] = result
+        metrics[name] = result.metrics
+        if not result.ok:
+            status = EXIT_RUN_FAILED
+            print(f"{name}: {result.status}: {result.stop_message}", file=sys.stderr)
+    md, csv_text = metrics_table(metrics), metrics_table(metrics, "csv")
+    write_atomic(out / "metrics.md", md)
+    write_atomic(out / "metrics.csv", csv_text)
+    if not args.no_plots:
+        plot_compare(results, out / "figures")
+    print(md, end="")
+    print(f"wrote {out}")
+    return status
+
+
+def cmd_validate(args) -> int:
+    from vicontrol.config.scenario import load_scenario
+
+    for p in args.scenarios:
+        sc = load_scenario(p)
+        sim = sc.build()
+        warns = list(getattr(sim.generator, "warnings", []))
+        print(f"ok: {p} ({sc.name}; {sim.plant.nv} joints, task axes "
+              f"{', '.join(sim.plant.task_axes)}, {sc.config['generator']['type']} + "
+              f"{sc.config['controller']['type']})")
+        for w in warns:
+            print(f"warning: {p}: {w}", file=sys.stderr)
+    return EXIT_OK
+
+
+def cmd_view(args) -> int:
+    from vicontrol.viz import replay
+
+    return replay(args.run_dir, html=args.html, speed=args.speed, zmq_url=args.zmq_url,
+                  timeout=args.viz_timeout, wait=not args.no_wait)
+
+
+def cmd_config_docs(args) -> int:
+    from vicontrol.config.docs import config_markdown
+
+    text = config_markdown()
+    if args.output:
+        Path(args.output).write_text(text, encoding="utf-8")
+        print(f"wrote {args.output}")
+    else:
+        print(text, end="")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="vicontrol",
+        description="Task-space force and variable-impedance control of arms in soft contact.")
+    p.add_argument("--version", action="version", version="vicontrol 0.1.0")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+
+    r = sub.add_parser("run", help="run one scenario and write its run folder",
+                       description="Run one scenario (default: the paper's Example 2, FBAVIC), "
+                       "write the run folder (inputs, signals, metrics.json, figures) and print "
+                       "a metrics table.")
+    r.add_argument("scenario", nargs="?", help=f"scenario YAML (default {DEFAULT_SCENARIO.name})")
+    r.add_argument("--out", help="run folder (default runs/<scenario>-<time>)")
+    r.add_argument("--no-plots", action="store_true", help="do not write figures")
+    r.add_argument("--overwrite", action="store_true", help="write into an existing folder")
+    r.add_argument("--viz", action="store_true", help="show the run live in Meshcat")
+    r.add_argument("--zmq-url", help="connect to a running meshcat-server at this URL")
+    r.add_argument("--viz-timeout", type=float, default=5.0,
+                   help="seconds to wait for the viewer before going on without it")
+    r.add_argument("--realtime", action="store_true", help="pace the run to wall time (--viz)")
+    r.set_defaults(func=cmd_run)
+
+    c = sub.add_parser("compare", help="run several scenarios and overlay them",
+                       description="Run several scenarios, overlay them in the paper's figure "
+                       "layout and write one metrics table (Markdown and CSV).")
+    c.add_argument("scenarios", nargs="+", help="scenario YAML files")
+    c.add_argument("--out", help="output folder (default runs/compare-<time>)")
+    c.add_argument("--no-plots", action="store_true", help="do not write figures")
+    c.add_argument("--overwrite", action="store_true", help="write into an existing folder")
+    c.set_defaults(func=cmd_compare)
+
+    v = sub.add_parser("validate", help="check scenarios without simulating",
+                       description="Load, validate and build every scenario (robot, models, "
+                       "Routh bounds, initial state) without simulating.")
+    v.add_argument("scenarios", nargs="+", help="scenario YAML files")
+    v.set_defaults(func=cmd_validate)
+
+    w = sub.add_parser("view", help="replay a run folder in Meshcat",
+                       description="Replay a saved run in Meshcat (browser animation controls), "
+                       "or write it as one self-contained HTML file.")
+    w.add_argument("run_dir", help="a run folder written by vicontrol run")
+    w.add_argument("--html", help="write a self-contained HTML file instead of serving")
+    w.add_argument("--speed", type=float, default=1.0, help="playback speed factor")
+    w.add_argument("--zmq-url", help="connect to a running meshcat-server at this URL")
+    w.add_argument("--viz-timeout", type=float, default=5.0, help="viewer start timeout [s]")
+    w.add_argument("--no-wait", action="store_true", help="exit after sending the animation")
+    w.set_defaults(func=cmd_view)
+
+    d = sub.add_parser("config-docs", help="print the scenario reference (docs/config.md)",
+                       description="Print (or write) the Markdown reference of every scenario "
+                       "key, generated from the schema.")
+    d.add_argument("--output", "-o", help="file to write")
+    d.set_defaults(func=cmd_config_docs)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        args = parser.parse_args(["run"] + (argv or []))
+    try:
+        return args.func(args)
+    except VicontrolError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
