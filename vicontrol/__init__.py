@@ -1,5 +1,6 @@
 """vicontrol: task-space force and variable-impedance control of arms in soft, uncertain contact."""
 
+from vicontrol.config.scenario import Scenario, load_scenario
 from vicontrol.exceptions import (
     ConfigError,
     FrameNotFound,
@@ -15,8 +16,6 @@ from vicontrol.robot import (
     perturb_inertials,
     random_perturbation,
 )
-
-from vicontrol.config.scenario import Scenario, load_scenario
 from vicontrol.runner import simulate, write_run
 from vicontrol.simulation import SimulationResult, SimulationSettings, Simulator
 

@@ -15,7 +15,8 @@ from pathlib import Path
 from vicontrol.exceptions import VicontrolError
 
 #: The shipped default: the paper's Example 2 with FBAVIC.
-DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "configs" / "paper" / "example2_fbavic.yaml"
+DEFAULT_SCENARIO = (Path(__file__).resolve().parents[1] / "configs" / "paper"
+                    / "example2_fbavic.yaml")
 
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
