@@ -91,3 +91,28 @@ def test_config_docs_command(tmp_path):
     out = tmp_path / "config.md"
     assert main(["config-docs", "-o", str(out)]) == 0
     assert "`generator.alpha`" in out.read_text()
+
+
+def test_view_writes_offline_html(tmp_path):
+    sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.5)
+    run = tmp_path / "run"
+    assert main(["run", str(sc), "--out", str(run), "--no-plots"]) == 0
+    html = tmp_path / "replay.html"
+    code, out, err = run_cli("view", run, "--html", html)
+    assert code == 0, err
+    text = html.read_text()
+    assert text.lstrip().lower().startswith("<!doctype html") or "<html" in text[:500].lower()
+    assert "animation" in text.lower()
+
+
+def test_view_bad_folder_exit_2(tmp_path):
+    code, out, err = run_cli("view", tmp_path)
+    assert code == 2 and "not a run folder" in err and "Traceback" not in err
+
+
+def test_run_with_dead_viewer_still_completes(tmp_path):
+    sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.3)
+    code, out, err = run_cli("run", sc, "--out", tmp_path / "r", "--no-plots", "--viz",
+                             "--zmq-url", "tcp://127.0.0.1:1", "--viz-timeout", "0.5")
+    assert code == 0, err
+    assert "no viewer" in err and "completed" in out

@@ -12,6 +12,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from vicontrol.exceptions import VicontrolError
 
 #: The shipped default: the paper's Example 2 with FBAVIC.
@@ -62,7 +64,12 @@ def _run_one(path, out: Path | None, plots: bool, overwrite: bool, viewer=None,
     if viewer is not None:
         from vicontrol.viz import LiveView
 
-        callback = LiveView(viewer, realtime=realtime)
+        viewer.display(sim.q0)
+        viewer.frame_camera()
+        X_d = np.array([sim.trajectory.sample(t)[0]
+                        for t in np.linspace(0.0, sim.settings.duration, 400)])
+        viewer.set_paths(X_d=X_d)
+        callback = LiveView(viewer, realtime=realtime, environment=sim.environment)
     if out is None:
         out = Path("runs") / f"{_slug(Path(path).stem)}-{time.strftime('%Y%m%d-%H%M%S')}"
     if out.exists() and any(out.iterdir()) and not overwrite:
@@ -118,7 +125,8 @@ def _open_viewer(args):
         s = sc.config["environment"]["surface"]
         surface = Surface(s["point"], s["normal"])
     try:
-        viewer = Viewer(robot, surface, zmq_url=args.zmq_url, timeout=args.viz_timeout)
+        viewer = Viewer(robot, surface, zmq_url=args.zmq_url, timeout=args.viz_timeout,
+                        q0=sc.build().q0)
     except ViewerUnavailable as exc:
         print(f"no viewer: {exc}; the run goes on without it", file=sys.stderr)
         return None

@@ -1,0 +1,469 @@
+"""The meshcat viewer: live scenes, replay HTML and server handling, checked in a real browser.
+
+Browser tests run headless Chromium (Debian's ``/usr/bin/chromium``) through playwright. They
+are skipped when either is missing, unless ``VICONTROL_REQUIRE_BROWSER`` is set (CI sets it to 1):
+then they fail and say what to install. ``VICONTROL_WRITE_DOC_IMAGES=1`` (re)writes
+``docs/img/meshcat_two_link.png`` from the live two-link scene.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("meshcat")  # a dependency of the viewer; missing it is a separate test below
+
+import vicontrol as vc  # noqa: E402
+from vicontrol.controllers import FBAVIC  # noqa: E402
+from vicontrol.disturbance import PaperDisturbance  # noqa: E402
+from vicontrol.environment import Duffing, Environment, Surface  # noqa: E402
+from vicontrol.exceptions import VicontrolError  # noqa: E402
+from vicontrol.generators import PBAVITG, Impedance  # noqa: E402
+from vicontrol.simulation import SimulationSettings, Simulator  # noqa: E402
+from vicontrol.trajectory import paper_sinusoid  # noqa: E402
+from vicontrol.viz import LiveView, Viewer, ViewerUnavailable  # noqa: E402
+
+CHROMIUM = "/usr/bin/chromium"
+BROWSER_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+                "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+                "--no-first-run"]
+VIEWPORT = {"width": 800, "height": 600}
+DOC_IMAGE = Path(__file__).resolve().parent.parent / "docs" / "img" / "meshcat_two_link.png"
+#: A pixel "differs" when its RGB channels differ by more than this in total.
+PIXEL_TOLERANCE = 40
+#: Robot region of the live scene: at least this many pixels differ from the empty scene.
+MIN_ROBOT_PIXELS = 1500
+#: Replay: at least this many pixels differ between t = 0 and the end, around the end effector.
+MIN_MOTION_PIXELS = 300
+
+
+def _env_flag(name: str) -> bool:
+    return os.environ.get(name, "").strip().lower() not in ("", "0", "false", "no")
+
+
+# ---------------------------------------------------------------------------- fixtures
+@pytest.fixture(scope="module")
+def example2():
+    """The paper's Example 2 (FBAVIC + PBAVITG on the Duffing wall), shortened to 1 s."""
+    plant, nominal = vc.paper_robot(), vc.paper_robot(nominal=True)
+    surface = Surface([1.0, 0.0, 0.0], [-1.0, 0.0, 0.0])
+    env = Environment(surface, Duffing.from_paper(2.0))
+    gen = PBAVITG([1, 0], 1.0, 1e-3, Duffing.from_paper(2.0), contact=Impedance(1, 40, 400),
+                  alpha=0.02)
+    sim = Simulator(plant, nominal, FBAVIC(nominal), paper_sinusoid(), gen, env, 50.0,
+                    PaperDisturbance(), settings=SimulationSettings(duration=1.0))
+    result = sim.run()
+    assert result.ok and result["contact"].any()
+    return plant, surface, sim, result
+
+
+@pytest.fixture(scope="module")
+def browser():
+    missing = []
+    if not os.path.exists(CHROMIUM):
+        missing.append(f"{CHROMIUM} (apt-get install -y chromium)")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        sync_playwright = None
+        missing.append("the Python package playwright (pip install playwright; no "
+                       "`playwright install` needed, the tests use Debian's chromium)")
+    if missing:
+        msg = "browser tests need " + " and ".join(missing)
+        if _env_flag("VICONTROL_REQUIRE_BROWSER"):
+            pytest.fail(msg + " (VICONTROL_REQUIRE_BROWSER is set, so they may not be skipped)")
+        pytest.skip(msg)
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=BROWSER_ARGS, headless=True)
+        try:
+            yield b
+        finally:
+            b.close()
+
+
+class Page:
+    """A playwright page that records page errors and console errors (favicon 404 ignored)."""
+
+    def __init__(self, browser, block_network: bool = False):
+        self.context = browser.new_context(viewport=VIEWPORT)
+        self.errors: list[str] = []
+        self.blocked: list[str] = []
+        if block_network:
+            def route(r):
+                if r.request.url.startswith("file://"):
+                    r.continue_()
+                else:
+                    self.blocked.append(r.request.url)
+                    r.abort()
+            self.context.route("**/*", route)
+        self.page = self.context.new_page()
+        self.page.on("pageerror", lambda e: self.errors.append(f"pageerror: {e}"))
+        self.page.on("console", self._console)
+
+    def _console(self, msg):
+        if msg.type != "error":
+            return
+        where = (msg.location or {}).get("url", "")
+        if "favicon.ico" in where or "favicon.ico" in msg.text:
+            return
+        self.errors.append(f"console error: {msg.text} ({where})")
+
+    def wait_frames(self, n: int = 3):
+        self.page.evaluate("""(n) => new Promise(res => { const step = (k) =>
+            k <= 0 ? res() : requestAnimationFrame(() => step(k - 1)); step(n); })""", n)
+
+    def screenshot(self) -> np.ndarray:
+        from io import BytesIO
+
+        from PIL import Image
+
+        self.wait_frames()
+        img = Image.open(BytesIO(self.page.screenshot())).convert("RGB")
+        return np.asarray(img).astype(int)
+
+    def close(self):
+        self.context.close()
+
+
+# JS: the scene-tree node at a path under /meshcat, or null (without creating it, unlike find()).
+_JS_NODE = """
+window.__vcNode = (path) => {
+  let node = viewer.scene_tree.children["meshcat"];
+  for (const name of path.split("/")) {
+    if (!node) return null;
+    node = node.children[name];
+  }
+  return node || null;
+};
+window.__vcDrawable = (path) => {
+  const node = window.__vcNode(path);
+  if (!node) return null;
+  const kinds = [];
+  node.object.traverse(o => { if (o.isMesh || o.isLine) kinds.push(o.type); });
+  return kinds;
+};
+"""
+
+
+def _wait_scene(pg: Page, paths: list[str], timeout_ms: int = 20000) -> dict:
+    """Wait until every path holds a drawable (mesh or line); return their kinds."""
+    pg.page.wait_for_function("() => window.viewer && viewer.scene_tree", timeout=timeout_ms)
+    pg.page.evaluate(f"() => {{ {_JS_NODE} }}")
+    pg.page.wait_for_function(
+        "(paths) => paths.every(p => { const k = window.__vcDrawable(p); "
+        "return k && k.length > 0; })", arg=paths, timeout=timeout_ms)
+    return pg.page.evaluate("(paths) => Object.fromEntries(paths.map(p => "
+                            "[p, window.__vcDrawable(p)]))", paths)
+
+
+def _robot_box(pg: Page, pad: int = 15):
+    """Pixel bounding box (x0, y0, x1, y1) of the robot's drawn meshes."""
+    box = pg.page.evaluate("""() => {
+      const V = viewer.camera.position.constructor;
+      const node = window.__vcNode("robot");
+      const w = viewer.renderer.domElement.clientWidth, h = viewer.renderer.domElement.clientHeight;
+      let x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+      viewer.scene.updateMatrixWorld(true);
+      node.object.traverse(o => {
+        if (!o.isMesh) return;
+        const pos = o.geometry.attributes.position;
+        const step = Math.max(1, Math.floor(pos.count / 200));
+        for (let i = 0; i < pos.count; i += step) {
+          const v = new V().fromBufferAttribute(pos, i).applyMatrix4(o.matrixWorld)
+            .project(viewer.camera);
+          const x = (v.x + 1) / 2 * w, y = (1 - v.y) / 2 * h;
+          x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y);
+        }
+      });
+      return [x0, y0, x1, y1];
+    }""")
+    w, h = VIEWPORT["width"], VIEWPORT["height"]
+    x0, y0, x1, y1 = box
+    return (max(0, int(x0) - pad), max(0, int(y0) - pad), min(w, int(x1) + pad),
+            min(h, int(y1) + pad))
+
+
+def _differing(a: np.ndarray, b: np.ndarray, box) -> int:
+    x0, y0, x1, y1 = box
+    d = np.abs(a[y0:y1, x0:x1] - b[y0:y1, x0:x1]).sum(axis=2)
+    return int(np.count_nonzero(d > PIXEL_TOLERANCE))
+
+
+def _empty_scene(pg: Page) -> np.ndarray:
+    """Screenshot with everything under /meshcat hidden (same camera, background and grid)."""
+    pg.page.evaluate("() => { viewer.scene_tree.children['meshcat'].object.visible = false; "
+                     "viewer.set_dirty(); }")
+    img = pg.screenshot()
+    pg.page.evaluate("() => { viewer.scene_tree.children['meshcat'].object.visible = true; "
+                     "viewer.set_dirty(); }")
+    return img
+
+
+def _robot_nodes(viewer: Viewer) -> list[str]:
+    names = [f"robot/visuals/{o.name}" for o in viewer._viz.visual_model.geometryObjects]
+    assert names, "the robot has no visual geometry"
+    return names
+
+
+SCENE_PARTS = ["surface", "ee_marker", "force/contact/shaft", "force/contact/head",
+               "force/free/shaft", "paths/desired", "paths/reference"]
+
+
+# ---------------------------------------------------------------------------- live
+def _check_live(browser, viewer: Viewer, doc_image: Path | None = None):
+    pg = Page(browser)
+    try:
+        pg.page.goto(viewer.url)
+        nodes = _robot_nodes(viewer)
+        kinds = _wait_scene(pg, nodes + SCENE_PARTS)
+        assert all(k == ["Line"] for p, k in kinds.items() if p.startswith("paths/")), kinds
+        assert all("Mesh" in k for p, k in kinds.items() if not p.startswith("paths/")), kinds
+        # the page is live: the websocket is open and delivered the scene
+        assert pg.page.evaluate("() => viewer.connection.readyState") == 1
+        full = pg.screenshot()
+        empty = _empty_scene(pg)
+        box = _robot_box(pg)
+        n = _differing(full, empty, box)
+        assert n > MIN_ROBOT_PIXELS, (
+            f"only {n} pixels of the robot region {box} differ from the empty scene "
+            f"(need > {MIN_ROBOT_PIXELS})")
+        if doc_image is not None:
+            doc_image.parent.mkdir(parents=True, exist_ok=True)
+            pg.page.screenshot(path=str(doc_image))
+        assert not pg.errors, pg.errors
+        return pg.page.evaluate("() => [window.__vcNode('force/contact').object.visible, "
+                                "window.__vcNode('force/free').object.visible]")
+    finally:
+        pg.close()
+
+
+def test_live_two_link(browser, example2):
+    plant, surface, sim, r = example2
+    with Viewer(plant, surface, q0=sim.q0, timeout=10.0) as viewer:
+        viewer.set_paths(r["X_d"], r["X_r"])
+        i = int(np.argmax(r["f"]))
+        F = np.zeros(3)
+        F[plant.rows] = r["F"][i]
+        viewer.display(r["q"][i], F, bool(r["contact"][i]))
+        doc = DOC_IMAGE if _env_flag("VICONTROL_WRITE_DOC_IMAGES") else None
+        contact_visible, free_visible = _check_live(browser, viewer, doc)
+        assert contact_visible and not free_visible  # red arrow at the peak force
+
+
+def test_live_ur5(browser, ur5):
+    q0 = ur5.q0.copy()
+    p0 = ur5.frame_position(q0)
+    wall = Surface(p0 + [0.1, 0.0, 0.0], [-1.0, 0.0, 0.0])
+    X = p0 + np.linspace(0.0, 0.15, 50)[:, None] * np.array([1.0, 0.0, -0.5])
+    with Viewer(ur5, wall, timeout=10.0) as viewer:
+        viewer.set_paths(X, X + [0.0, 0.02, 0.0])
+        viewer.display(q0, [30.0, 0.0, 0.0], True)
+        assert any(n.endswith(".dae") for n in
+                   (o.meshPath for o in viewer._viz.visual_model.geometryObjects))
+        _check_live(browser, viewer)
+
+
+def test_live_run_reaches_browser(browser, example2):
+    """A LiveView callback during a real run moves the scene in a connected page."""
+    plant, surface, sim, _ = example2
+    with Viewer(plant, surface, q0=sim.q0, timeout=10.0) as viewer:
+        pg = Page(browser)
+        try:
+            pg.page.goto(viewer.url)
+            _wait_scene(pg, ["robot/visuals/link1_0", "ee_marker", "force/contact/shaft"])
+            live = LiveView(viewer, rate_hz=30, environment=sim.environment)
+            sim.run(callback=live)
+            expected = plant.frame_position(live.last_q)
+            pg.page.wait_for_function(
+                "(e) => { const p = window.__vcNode('ee_marker').object.position; "
+                "return Math.hypot(p.x - e[0], p.y - e[1], p.z - e[2]) < 1e-4; }",
+                arg=expected.tolist(), timeout=5000)
+            assert pg.page.evaluate("() => window.__vcNode('force/contact').object.visible")
+            assert not pg.errors, pg.errors
+        finally:
+            pg.close()
+
+
+# ---------------------------------------------------------------------------- replay
+def test_replay_html_offline(browser, example2, tmp_path):
+    plant, surface, sim, r = example2
+    with Viewer(plant, surface, q0=sim.q0, timeout=10.0) as viewer:
+        viewer.animate(r, speed=1.0, fps=30)
+        html = viewer.static_html()
+    assert "<script" in html and "MeshCat.Viewer" in html
+    out = tmp_path / "replay.html"
+    out.write_text(html, encoding="utf-8")
+    pg = Page(browser, block_network=True)
+    try:
+        pg.page.goto(out.as_uri())
+        _wait_scene(pg, ["robot/visuals/link1_0", "surface", "ee_marker", "paths/desired"])
+        pg.page.wait_for_function("() => viewer.animator.actions.length > 0")
+        duration = pg.page.evaluate("() => viewer.animator.duration")
+        assert duration == pytest.approx(r.t[-1] - r.t[0], abs=1.0 / 30 + 1e-9)
+        assert pg.page.evaluate("() => viewer.animator.playing") is False  # loaded paused
+
+        def at(t):
+            # meshcat's slider moves the scene only after "play": play, pause, then seek
+            pg.page.evaluate("(t) => { viewer.animator.play(); viewer.animator.pause(); "
+                             "viewer.animator.seek(t); }", t)
+            img = pg.screenshot()
+            state = pg.page.evaluate("""() => {
+              const V = viewer.camera.position.constructor;
+              const m = window.__vcNode('ee_marker').object;
+              viewer.scene.updateMatrixWorld(true);
+              const v = m.getWorldPosition(new V()).project(viewer.camera);
+              const w = viewer.renderer.domElement.clientWidth;
+              const h = viewer.renderer.domElement.clientHeight;
+              return {p: m.position.toArray(), px: [(v.x + 1) / 2 * w, (1 - v.y) / 2 * h],
+                      contact: window.__vcNode('force/contact').object.visible};
+            }""")
+            return img, state
+
+        img0, s0 = at(0.0)
+        img1, s1 = at(duration)
+        # the marker follows the recorded task position
+        np.testing.assert_allclose(s0["p"][:2], r["X"][0], atol=1e-4)
+        np.testing.assert_allclose(s1["p"][:2], r["X"][-1], atol=1e-2)
+        assert s0["contact"] is False and s1["contact"] is bool(r["contact"][-1])
+        (ax, ay), (bx, by) = s0["px"], s1["px"]
+        box = (max(0, int(min(ax, bx)) - 40), max(0, int(min(ay, by)) - 40),
+               int(max(ax, bx)) + 40, int(max(ay, by)) + 40)
+        n = _differing(img0, img1, box)
+        assert n > MIN_MOTION_PIXELS, f"only {n} pixels differ around the end effector {box}"
+        assert not pg.blocked, f"the replay fetched non-file URLs: {pg.blocked}"
+        assert not pg.errors, pg.errors
+    finally:
+        pg.close()
+
+
+# ---------------------------------------------------------------------------- no viewer
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.parametrize("url", ["tcp://127.0.0.1:1", "free"])
+def test_dead_zmq_url(paper_true, url):
+    if url == "free":
+        url = f"tcp://127.0.0.1:{_free_port()}"
+    t0 = time.perf_counter()
+    with pytest.raises(ViewerUnavailable, match="no meshcat server answered") as info:
+        Viewer(paper_true, zmq_url=url, timeout=0.5)
+    assert time.perf_counter() - t0 < 2.0
+    assert url in str(info.value) and "timeout" in str(info.value)
+    assert isinstance(info.value, VicontrolError)
+
+
+def test_missing_meshcat(paper_true, monkeypatch):
+    monkeypatch.setitem(sys.modules, "meshcat", None)
+    with pytest.raises(ViewerUnavailable, match="pip install meshcat"):
+        Viewer(paper_true)
+
+
+def _taken(port: int) -> socket.socket | None:
+    s = socket.socket()
+    # SO_REUSEADDR as a server would: lingering TIME_WAIT connections do not block the bind
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        s.bind(("127.0.0.1", port))
+        s.listen(1)
+        return s
+    except OSError:  # a live listener holds it already: fine, it is taken
+        s.close()
+        return None
+
+
+def test_taken_port_reports_real_url(paper_true):
+    holders = [_taken(7000), _taken(6000)]
+    try:
+        with Viewer(paper_true, timeout=10.0) as viewer:
+            assert ":7000/" not in viewer.url and not viewer.zmq_url.endswith(":6000")
+            with urllib.request.urlopen(viewer.url, timeout=5) as resp:
+                assert resp.status == 200 and b"MeshCat" in resp.read()
+            # a second viewer connected to the same server shares its real URL
+            with Viewer(paper_true, zmq_url=viewer.zmq_url, timeout=5.0) as other:
+                assert other.url == viewer.url and other.server_proc is None
+            assert viewer.server_proc.poll() is None  # closing `other` kept the server
+    finally:
+        for s in holders:
+            if s is not None:
+                s.close()
+
+
+def test_close_leaves_no_server(paper_true):
+    viewer = Viewer(paper_true, timeout=10.0)
+    proc = viewer.server_proc
+    assert proc is not None and proc.poll() is None
+    viewer.close()
+    viewer.close()  # idempotent
+    assert proc.poll() is not None
+    try:
+        import psutil
+    except ImportError:
+        return
+    alive = [p for p in psutil.process_iter(["pid", "cmdline", "status"])
+             if p.info["pid"] == proc.pid and p.info["status"] != psutil.STATUS_ZOMBIE]
+    assert not alive
+    def is_server(p):
+        try:
+            return (p.status() != psutil.STATUS_ZOMBIE
+                    and "meshcat.servers.zmqserver" in " ".join(p.cmdline() or []))
+        except psutil.Error:  # gone or a zombie (of the browser, for example)
+            return False
+
+    mine = [p for p in psutil.Process().children(recursive=True) if is_server(p)]
+    assert not mine, f"meshcat servers left behind: {mine}"
+
+
+# ---------------------------------------------------------------------------- live helper
+class _CountingViewer:
+    surface = None
+
+    def __init__(self):
+        self.times = []
+
+    def display(self, q, force_world=None, in_contact=False):
+        self.times.append(q[0])
+
+
+def test_liveview_throttles_on_simulated_time():
+    v = _CountingViewer()
+    live = LiveView(v, rate_hz=30)
+    for k in range(1001):  # 1 s at 1 kHz
+        live(k * 1e-3, np.array([k * 1e-3, 0.0]))
+    assert live.n_calls == 1001 and live.n_draws == len(v.times)
+    assert 30 <= live.n_draws <= 31
+    assert np.all(np.diff(v.times) >= 1 / 30 - 1e-9)
+
+
+def test_liveview_realtime_pacing():
+    live = LiveView(_CountingViewer(), rate_hz=30, realtime=True)
+    t0 = time.perf_counter()
+    for k in range(201):  # 0.2 s of simulated time, no work: sleeps to wall time
+        live(k * 1e-3, np.zeros(2))
+    assert time.perf_counter() - t0 >= 0.2 - 1e-3
+
+
+def test_liveview_cost_in_simulation(example2):
+    """The live view of a real run stays cheap (the throttle draws ~30 times per second)."""
+    plant, surface, sim, _ = example2
+    t0 = time.perf_counter()
+    sim.run()
+    base = time.perf_counter() - t0
+    with Viewer(plant, surface, q0=sim.q0, timeout=10.0) as viewer:
+        live = LiveView(viewer, rate_hz=30, environment=sim.environment)
+        t0 = time.perf_counter()
+        sim.run(callback=live)
+        with_view = time.perf_counter() - t0
+    assert 30 <= live.n_draws <= 31
+    # generous bound against CI noise; measured overhead is a few percent (see the report)
+    assert with_view - base < 0.5 * base + 0.2, (base, with_view, live.draw_time)
+
