@@ -2,9 +2,10 @@
 
 A scenario is a YAML mapping with the sections ``robot``, ``nominal``, ``environment``,
 ``desired``, ``generator``, ``controller``, ``disturbance``, ``sensing``, ``simulation``,
-``initial`` and ``outputs``. ``extends:`` includes other files (see
-:func:`vicontrol.config.loader.load_document`). Every key, its unit and its default are in
-``docs/config.md``, generated from :data:`SCENARIO` by ``python -m vicontrol.config.docs``.
+``initial``, ``outputs`` and ``sweep`` (read by ``vicontrol sweep`` only; a single run ignores
+it). ``extends:`` includes other files (see :func:`vicontrol.config.loader.load_document`).
+Every key, its unit and its default are in ``docs/config.md``, generated from :data:`SCENARIO`
+by ``python -m vicontrol.config.docs``.
 """
 
 from __future__ import annotations
@@ -20,9 +21,11 @@ import numpy as np
 
 from vicontrol.config.loader import load_document
 from vicontrol.config.schema import (
+    AnyValue,
     Bool,
     Float,
     Int,
+    ListOf,
     Mapping,
     OneOf,
     Section,
@@ -227,12 +230,21 @@ _NULL_SPACE = Section({
                       default=None),
 }, "null-space posture task (redundant arms only)", default={})
 
+_SINGULARITY = Section({
+    "threshold": Float("damp the task-space inverse when the smallest eigenvalue of "
+                       "J M^-1 J^T is below this", unit="1/kg", default=1e-6, **NONNEG),
+    "max_damping": Float("damping d added to J M^-1 J^T at an exact singularity, "
+                         "d = max_damping (1 - s/threshold)^2 below the threshold "
+                         "(recorded as ctrl_damping)", unit="1/kg", default=1e-4, **NONNEG),
+}, "damped least squares near singularities", default={})
+
 _CTRL_COMMON = {
     "effort_limit": Vector("torque limit per joint; null: the URDF's", unit="N m",
                            scalar_ok=True, default=None, **POS),
     "rate_limit": Vector("torque-rate limit per joint; null: none", unit="N m/s",
                          scalar_ok=True, default=None, **POS),
     "null_space": _NULL_SPACE,
+    "singularity": _SINGULARITY,
 }
 
 _FUZZY = Section({
@@ -337,6 +349,41 @@ OUTPUTS = Section({
     "csv": Bool("write signals.csv next to signals.npz", default=True),
 }, "what a run writes", default={})
 
+_SAME = "key's unit"
+DISTRIBUTION = OneOf({
+    "uniform": Section({
+        "low": Vector("lower bound (a number, or one per item of a vector key)", unit=_SAME,
+                      scalar_ok=True),
+        "high": Vector("upper bound, >= low", unit=_SAME, scalar_ok=True),
+    }, "uniform on [low, high)"),
+    "normal": Section({
+        "mean": Vector("mean (a number, or one per item of a vector key)", unit=_SAME,
+                       scalar_ok=True),
+        "std": Vector("standard deviation (0: the mean exactly)", unit=_SAME, scalar_ok=True,
+                      **NONNEG),
+    }, "Gaussian"),
+    "lognormal": Section({
+        "mean": Vector("mean of log(x) (log(median))", unit="log of the key's unit",
+                       scalar_ok=True),
+        "sigma": Vector("standard deviation of log(x)", unit="-", scalar_ok=True, **NONNEG),
+    }, "x = exp(N(mean, sigma^2)), always > 0 (for factors and stiffnesses)"),
+    "integers": Section({
+        "low": Int("lowest value"),
+        "high": Int("one past the highest value, > low"),
+    }, "uniform integers low <= x < high (for seeds)"),
+    "choice": Section({
+        "values": ListOf(AnyValue("a value of the key"), "the values, drawn with equal "
+                         "probability", min_length=1),
+    }, "one of a list of values (numbers, vectors, strings, sections)"),
+}, "distribution of one key", discriminator="dist")
+
+SWEEP = Section({
+    "monte_carlo": Mapping(DISTRIBUTION, "distributions drawn by `vicontrol sweep "
+                           "--monte-carlo N` (see docs/sweeps.md); every sample is this "
+                           "scenario with each key set to a draw", key_doc="dotted key path",
+                           default={}),
+}, "parameter sweeps (`vicontrol sweep`); ignored by a single run", default=None)
+
 SCENARIO = Section({
     "name": Str("a short name (used in tables and folder names)", default=None),
     "description": Str("free text", default=None),
@@ -351,6 +398,7 @@ SCENARIO = Section({
     "simulation": SIMULATION,
     "initial": INITIAL,
     "outputs": OUTPUTS,
+    "sweep": SWEEP,
 }, "a vicontrol scenario")
 
 
@@ -480,8 +528,8 @@ def build_nominal(plant, cfg: dict, source: str | None = None):
 
 
 def build_simulator(cfg: dict, source: str | None = None):
-    """Everything of one run, from a validated document."""
-    from vicontrol.controllers import FBAVIC, FBIC, ImpedanceController, NullSpace
+    """Everything of one run, from a validated document (its ``sweep`` section is ignored)."""
+    from vicontrol.controllers import FBAVIC, FBIC, ImpedanceController, NullSpace, Singularity
     from vicontrol.disturbance import (
         ConstantDisturbance,
         NoDisturbance,
@@ -579,7 +627,9 @@ def build_simulator(cfg: dict, source: str | None = None):
         null_space = NullSpace(ns["stiffness"], ns["damping"],
                                None if ns["posture"] is None else tuple(ns["posture"]))
         common = {"effort_limit": ccfg["effort_limit"], "rate_limit": ccfg["rate_limit"],
-                  "null_space": null_space}
+                  "null_space": null_space,
+                  "singularity": Singularity(ccfg["singularity"]["threshold"],
+                                             ccfg["singularity"]["max_damping"])}
         if ccfg["type"] in ("fbavic", "fbic"):
             f = ccfg["fls"]
             if f["centers"] is None and f["width"] is None:

@@ -1,6 +1,6 @@
 """Task-space controllers on the nominal model: FBAVIC, FBIC and classic impedance."""
 
-from vicontrol.controllers.base import Controller, ControlOutput, NullSpace
+from vicontrol.controllers.base import Controller, ControlOutput, NullSpace, Singularity
 from vicontrol.controllers.fbavic import FBAVIC, FBIC, paper_fls
 from vicontrol.controllers.impedance import ImpedanceController
 
@@ -14,5 +14,6 @@ __all__ = [
     "Controller",
     "ImpedanceController",
     "NullSpace",
+    "Singularity",
     "paper_fls",
 ]

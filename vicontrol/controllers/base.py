@@ -19,7 +19,13 @@ import numpy as np
 
 from vicontrol.exceptions import ParameterError
 from vicontrol.generators.base import Reference
-from vicontrol.robot.model import RobotModel, RobotState, TaskDynamics
+from vicontrol.robot.model import (
+    DEFAULT_MAX_DAMPING,
+    DEFAULT_SINGULAR_THRESHOLD,
+    RobotModel,
+    RobotState,
+    TaskDynamics,
+)
 
 
 @dataclass
@@ -43,8 +49,11 @@ class ControlOutput:
 class NullSpace:
     """Posture task in the null space of the task (used only when ``nv > m``).
 
-    ``tau_0 = N^T (k (q_0 - q) - b v)`` with the dynamically consistent
-    ``N^T = I - J^T J_bar^T``, so it does not disturb the task-space dynamics.
+    ``tau_0 = N^T (G_0 + k (q_0 - q) - b v)`` with the dynamically consistent
+    ``N^T = I - J^T J_bar^T`` of the nominal model, so it does not disturb the task-space
+    dynamics. ``G_0`` (nominal gravity) is there because the task law ``J^T F`` only
+    compensates the task-space part ``J^T G_x`` of gravity: without ``N^T G_0`` a redundant
+    arm would fall through its null space.
 
     Attributes:
         stiffness: Joint stiffness towards the posture [N m/rad].
@@ -61,6 +70,26 @@ class NullSpace:
 DEFAULT_NULL_SPACE = NullSpace()
 
 
+@dataclass(frozen=True)
+class Singularity:
+    """Damping of the task-space inverse near singularities (see
+    :meth:`RobotModel.task_dynamics`): below ``threshold``, the smallest eigenvalue ``s`` of
+    ``J M^-1 J^T``, ``M_x = (J M^-1 J^T + d I)^-1`` with
+    ``d = max_damping (1 - s / threshold)^2``. The damping ``d`` is recorded (``ctrl_damping``).
+
+    Attributes:
+        threshold: Eigenvalue below which the inverse is damped [1/kg].
+        max_damping: ``d`` at an exact singularity [1/kg].
+    """
+
+    threshold: float = DEFAULT_SINGULAR_THRESHOLD
+    max_damping: float = DEFAULT_MAX_DAMPING
+
+
+#: Default singularity damping (only at a near-exact singularity).
+DEFAULT_SINGULARITY = Singularity()
+
+
 class Controller(ABC):
     """Base controller.
 
@@ -68,15 +97,23 @@ class Controller(ABC):
         model: The controller's nominal model.
         effort_limit: Per-joint torque limit [N m]; default the URDF's effort limits.
         rate_limit: Per-joint torque-rate limit [N m/s] or ``None``.
-        null_space: Posture task for redundant arms (``None`` disables it).
+        null_space: Posture task for redundant arms (``None`` disables it; the null-space
+            gravity ``N^T G_0`` is compensated for every redundant arm, with or without it).
+        singularity: Damping of the task-space inverse near singularities.
     """
 
     #: Names of scalar ``info`` entries recorded as signals ``ctrl_<name>``.
     info_keys: tuple[str, ...] = ()
 
     def __init__(self, model: RobotModel, effort_limit=None, rate_limit=None,
-                 null_space: NullSpace | None = DEFAULT_NULL_SPACE):
+                 null_space: NullSpace | None = DEFAULT_NULL_SPACE,
+                 singularity: Singularity = DEFAULT_SINGULARITY):
         self.model = model
+        for name in ("threshold", "max_damping"):
+            v = getattr(singularity, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ParameterError(f"singularity.{name}", v, "a non-negative number [1/kg]")
+        self.singularity = singularity
         lim = model.limits.effort if effort_limit is None else effort_limit
         lim = np.broadcast_to(np.asarray(lim, dtype=float), (model.nv,)).copy()
         if not np.all(lim > 0):
@@ -87,7 +124,8 @@ class Controller(ABC):
             if not np.all(rate_limit > 0):
                 raise ParameterError("rate_limit", rate_limit.tolist(), "positive [N m/s]")
         self.rate_limit = rate_limit
-        self.null_space = null_space if model.nv > model.n_task else None
+        self.redundant = model.nv > model.n_task
+        self.null_space = null_space if self.redundant else None
         if self.null_space is not None and self.null_space.posture is not None:
             p = np.asarray(self.null_space.posture, float)
             if p.shape != (model.nv,):
@@ -111,13 +149,15 @@ class Controller(ABC):
             f: Its component along the force direction [N].
             period: Controller period ``lambda`` [s].
         """
-        td = self.model.task_dynamics(state)
+        td = self.model.task_dynamics(state, self.singularity.threshold,
+                                      self.singularity.max_damping)
         F_cmd, info = self.task_force(t, state, td, ref, F, f, period)
         tau_cmd = state.J.T @ F_cmd
-        if self.null_space is not None:
+        if self.redundant:
             tau_cmd = tau_cmd + self._null_space_torque(state, td)
         tau, sat = self._limit(tau_cmd, period)
         info["manipulability"] = td.manipulability
+        info["damping"] = td.damping
         return ControlOutput(tau=tau, tau_cmd=tau_cmd, saturated=sat, info=info)
 
     @abstractmethod
@@ -126,9 +166,12 @@ class Controller(ABC):
 
     # -------------------------------------------------------------- shared
     def _null_space_torque(self, state: RobotState, td: TaskDynamics) -> np.ndarray:
+        """``N^T (G_0 + tau_posture)``, ``N^T = I - J^T J_bar^T`` (nominal model)."""
+        tau0 = state.G.copy()
         ns = self.null_space
-        q0 = self.model.q0 if ns.posture is None else np.asarray(ns.posture, float)
-        tau0 = ns.stiffness * (q0 - state.q) - ns.damping * state.v
+        if ns is not None:
+            q0 = self.model.q0 if ns.posture is None else np.asarray(ns.posture, float)
+            tau0 += ns.stiffness * (q0 - state.q) - ns.damping * state.v
         return tau0 - state.J.T @ (td.J_bar.T @ tau0)
 
     def _limit(self, tau_cmd: np.ndarray, period: float):

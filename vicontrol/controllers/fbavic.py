@@ -29,9 +29,11 @@ import numpy as np
 
 from vicontrol.controllers.base import (
     DEFAULT_NULL_SPACE,
+    DEFAULT_SINGULARITY,
     ROBUST_KINDS,
     Controller,
     NullSpace,
+    Singularity,
     finite_positive,
     positive_vector,
     robust_term,
@@ -67,7 +69,7 @@ class FBAVIC(Controller):
         contact_error: ``"force"`` (Eq. 32) or ``"position"`` (``e* = E_s`` in contact too,
             with ``lambda_free`` on the force direction: the inner position loop of a
             position-based impedance scheme, so the generator alone sets the force).
-        effort_limit, rate_limit, null_space: see :class:`Controller`.
+        effort_limit, rate_limit, null_space, singularity: see :class:`Controller`.
     """
 
     info_keys = ("theta_norm",)
@@ -77,8 +79,9 @@ class FBAVIC(Controller):
                  fls: FuzzySystem | None = None, adaptive: AdaptiveLaw | None = None,
                  model_feedforward=True, force_feedforward=True, contact_error="force",
                  effort_limit=None, rate_limit=None,
-                 null_space: NullSpace | None = DEFAULT_NULL_SPACE):
-        super().__init__(model, effort_limit, rate_limit, null_space)
+                 null_space: NullSpace | None = DEFAULT_NULL_SPACE,
+                 singularity: Singularity = DEFAULT_SINGULARITY):
+        super().__init__(model, effort_limit, rate_limit, null_space, singularity)
         m = model.n_task
         self.k_s = positive_vector("k_s", k_s, m)
         self.lambda_free = finite_positive("lambda_free", lambda_free)

@@ -10,7 +10,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from vicontrol.controllers.base import DEFAULT_NULL_SPACE, Controller, NullSpace, positive_vector
+from vicontrol.controllers.base import (
+    DEFAULT_NULL_SPACE,
+    DEFAULT_SINGULARITY,
+    Controller,
+    NullSpace,
+    Singularity,
+    positive_vector,
+)
 from vicontrol.exceptions import ParameterError
 
 
@@ -23,13 +30,14 @@ class ImpedanceController(Controller):
         damping: ``D`` per axis [N s/m] (exclusive with ``damping_ratio``).
         damping_ratio: ``zeta`` [-]; default 1 when ``damping`` is not given.
         force_feedforward: Add the measured contact force ``F_e``.
-        effort_limit, rate_limit, null_space: see :class:`Controller`.
+        effort_limit, rate_limit, null_space, singularity: see :class:`Controller`.
     """
 
     def __init__(self, model, stiffness=2000.0, damping=None, damping_ratio=None,
                  force_feedforward=True, effort_limit=None, rate_limit=None,
-                 null_space: NullSpace | None = DEFAULT_NULL_SPACE):
-        super().__init__(model, effort_limit, rate_limit, null_space)
+                 null_space: NullSpace | None = DEFAULT_NULL_SPACE,
+                 singularity: Singularity = DEFAULT_SINGULARITY):
+        super().__init__(model, effort_limit, rate_limit, null_space, singularity)
         m = model.n_task
         self.K = positive_vector("stiffness", stiffness, m)
         if damping is not None and damping_ratio is not None:

@@ -192,7 +192,7 @@ class RobotModel:
         if not self.model.existFrame(task_frame):
             raise FrameNotFound(task_frame, names, what="task frame")
         self.task_frame = task_frame
-        self.frame_id = self.model.getFrameId(task_frame)
+        self.frame_id = _frame_id(self.model, task_frame)
         axes = tuple(task_axes)
         if not axes:
             raise RobotLoadError("task_axes is empty: choose at least one of x, y, z")
@@ -262,10 +262,13 @@ class RobotModel:
     @classmethod
     def from_urdf(cls, path: str | os.PathLike, task_frame: str, task_axes=("x", "y", "z"),
                   gravity=None, *, package_dirs=(), locked_joints=None, q0=None) -> RobotModel:
-        """Build from a URDF file. ``package_dirs`` defaults to the file's folder and parents."""
+        """Build from a URDF file. ``package_dirs`` defaults to the file's folder, its parent
+        and grandparent (so ``package://<pkg>/meshes/...`` resolves for ``<pkg>/<file>`` and
+        the ROS layout ``<pkg>/urdf/<file>``)."""
         p = Path(path)
         xml = _check_urdf_file(p)
-        dirs = tuple(package_dirs) or (str(p.parent), str(p.parent.parent))
+        dirs = tuple(package_dirs) or (str(p.parent), str(p.parent.parent),
+                                       str(p.parent.parent.parent))
         return cls.from_urdf_string(
             xml, task_frame, task_axes, gravity, package_dirs=dirs, source=str(p),
             locked_joints=locked_joints, q0=q0,
@@ -546,6 +549,14 @@ class RobotModel:
     def __repr__(self) -> str:
         return (f"RobotModel({self.source!r}, nv={self.nv}, task_frame={self.task_frame!r}, "
                 f"task_axes={self.task_axes})")
+
+
+def _frame_id(model: pin.Model, name: str) -> int:
+    """Id of the frame ``name``. A link and the fixed joint into it can share a name (they sit
+    at the same placement): the link's (BODY) frame is taken then."""
+    ids = [i for i, f in enumerate(model.frames) if f.name == name]
+    bodies = [i for i in ids if model.frames[i].type == pin.FrameType.BODY]
+    return (bodies or ids)[0]
 
 
 def _lock_joints(model: pin.Model, locked: dict[str, float], source: str, q_full):

@@ -170,7 +170,7 @@ def perturb_inertials(
         for k in keys:
             it.set(k, repr(vals[k]))
     new_xml = ET.tostring(root, encoding="unicode")
-    return RobotModel.from_urdf_string(
+    new = RobotModel.from_urdf_string(
         new_xml,
         robot.task_frame,
         robot.task_axes,
@@ -180,10 +180,14 @@ def perturb_inertials(
         locked_joints=robot.locked_joints or None,
         q0=_full_q0(robot),
     )
+    # Same joints, same reference posture (with locked joints the reduced q0 cannot be
+    # expanded to the full model's, which only locking needs: keep the robot's own).
+    new.q0 = robot.q0.copy()
+    return new
 
 
 def _full_q0(robot: RobotModel):
-    # With locked joints, the reduced q0 cannot be expanded without the full model: use neutral.
+    # Only the locked joints' values matter to the locking (they come from locked_joints).
     return None if robot.locked_joints else robot.q0
 
 

@@ -1,0 +1,15 @@
+# Z1 press-and-slide (base.yaml): the classic baseline, Cartesian impedance control on the
+# nominal model tracking the same PBAVITG reference. K = 1500 N/m per axis (light arm),
+# zeta = 1, force feedforward; generator m_d = 1, b_d = 40, k_d = 400, alpha = 0.002.
+name: "Z1, table press-and-slide: impedance + PBAVITG"
+extends: base.yaml
+generator:
+  type: pbavitg
+  free: {m_d: 1.0, b_d: 50.0, k_d: 500.0}
+  contact: {m_d: 1.0, b_d: 40.0, k_d: 400.0}
+  alpha: 0.002
+controller:
+  type: impedance
+  stiffness: 1500.0
+  damping_ratio: 1.0
+  force_feedforward: true

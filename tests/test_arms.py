@@ -1,0 +1,220 @@
+"""Real arms (issue "Any arm"): the shipped spatial scenarios of configs/arms/, the null-space
+posture task, the singularity damping and an arm the project does not ship (tests/fixtures/).
+
+Every run is seeded (nominal.random.seed) and simulates 5 s or less.
+"""
+
+from functools import cache
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import yaml
+
+import vicontrol as vc
+from vicontrol.controllers import ImpedanceController, NullSpace
+from vicontrol.generators.base import Reference
+
+from .helpers import CONFIGS, ROOT
+
+ARMS = CONFIGS / "arms"
+FIXTURES = ROOT / "tests" / "fixtures"
+
+#: The paper's method on each shipped arm.
+FBAVIC_SCENARIOS = [ARMS / "panda" / "fbavic.yaml", ARMS / "ur5" / "fbavic.yaml",
+                    ARMS / "z1" / "fbavic.yaml"]
+#: The classic Cartesian impedance baseline on each shipped arm.
+IMPEDANCE_SCENARIOS = [ARMS / "panda" / "impedance.yaml", ARMS / "ur5" / "impedance.yaml",
+                       ARMS / "z1" / "impedance.yaml"]
+
+#: Acceptance thresholds of the issue.
+FORCE_SS_PCT = 2.0           # steady-state contact force within 2 % of F_d
+MOTION_RMS_M = 5e-3          # RMS position error on the motion axes in contact below 5 mm
+SATURATED_FRACTION = 0.005   # at most 0.5 % of the samples with a joint at its torque limit
+#: The null-space posture task must not change the contact force by more than this [N]
+#: (RMS over the contact phase; 2 % of the Panda's F_d = 10 N). It is exactly decoupled on the
+#: nominal model only; the plant's inertials differ by up to 15 %.
+NULL_SPACE_FORCE_TOL_N = 0.2
+
+
+def _ids(p):
+    return str(p.relative_to(ROOT))
+
+
+@cache
+def _run(path):
+    return vc.simulate(path)
+
+
+def _tangential_rms(result) -> float:
+    """RMS of the position error projected on the surface (all motion directions), contact."""
+    s = result.signals
+    d = np.asarray(result.meta["force_direction"], float)
+    phase = s["contact_phase"].astype(bool)
+    E = s["X"] - s["X_d"]
+    Et = E - np.outer(E @ d, d)
+    return float(np.sqrt(np.mean(np.sum(Et[phase] ** 2, axis=1))))
+
+
+def _check_contact_run(path, result):
+    assert result.status == "completed", result.stop_message
+    m = result.metrics
+    assert m["n_contact_phases"] == 1
+    ph = m["phases"][0]
+    assert abs(ph["force_steady_state_error_pct"]) < FORCE_SS_PCT, ph
+    motion = [a for a, v in m["position"].items() if v["role"] == "motion"]
+    assert motion, "no motion axis"
+    for a in motion:
+        assert m["position"][a]["rms_error_contact_m"] < MOTION_RMS_M, (a, m["position"][a])
+    assert _tangential_rms(result) < MOTION_RMS_M
+    assert m["saturated_fraction"] <= SATURATED_FRACTION
+    sim = vc.load_scenario(path).build()
+    q = result.signals["q"]
+    lo, hi = sim.plant.limits.lower, sim.plant.limits.upper
+    assert np.all(q >= lo) and np.all(q <= hi)
+    assert result.t[-1] <= 5.0 + 1e-9
+
+
+@pytest.mark.parametrize("path", FBAVIC_SCENARIOS, ids=_ids)
+def test_fbavic_pbavitg_on_spatial_arm(path):
+    r = _run(path)
+    _check_contact_run(path, r)
+    # three translational task axes, a redundant arm, the record shows the singularity terms
+    assert r.meta["task_axes"] == ["x", "y", "z"]
+    assert r.signals["q"].shape[1] > 3
+    for key in ("ctrl_manipulability", "ctrl_damping"):
+        assert np.all(np.isfinite(r.signals[key]))
+
+
+@pytest.mark.parametrize("path", IMPEDANCE_SCENARIOS, ids=_ids)
+def test_impedance_baseline_on_spatial_arm(path):
+    _check_contact_run(path, _run(path))
+
+
+def test_panda_wall_is_tilted_and_y_is_a_motion_axis():
+    r = _run(ARMS / "panda" / "fbavic.yaml")
+    d = np.asarray(r.meta["force_direction"])
+    assert abs(d[0]) > 0.5 and abs(d[2]) > 0.2 and d[1] == 0.0
+    roles = {a: v["role"] for a, v in r.metrics["position"].items()}
+    assert roles == {"x": "force", "y": "motion", "z": "force"}
+    # it slid the 20 cm along the wall
+    assert np.ptp(r.signals["X"][r.signals["contact_phase"], 1]) == pytest.approx(0.2, abs=5e-3)
+
+
+def _panda_doc(null_space, duration=3.0):
+    return {"extends": str(ARMS / "panda" / "fbavic.yaml"),
+            "simulation": {"duration": duration},
+            "controller": {"null_space": null_space}}
+
+
+def test_null_space_posture_does_not_change_the_force_and_moves_the_posture(tmp_path):
+    sc0 = vc.load_scenario(ARMS / "panda" / "fbavic.yaml")
+    q_init = sc0.build().q0
+    # a target posture away from the start: joints 1, 3, 5, 7 moved (mostly self-motion)
+    target = (q_init + np.array([0.4, 0.0, -0.4, 0.0, 0.4, 0.0, 0.4])).tolist()
+    runs = {}
+    for name, ns in (("off", {"stiffness": 0.0, "damping": 2.0}),
+                     ("on", {"stiffness": 10.0, "damping": 2.0, "posture": target})):
+        f = tmp_path / f"{name}.yaml"
+        f.write_text(yaml.safe_dump(_panda_doc(ns)), encoding="utf-8")
+        runs[name] = vc.simulate(f)
+        assert runs[name].status == "completed", runs[name].stop_message
+    off, on = runs["off"].signals, runs["on"].signals
+    phase = off["contact_phase"].astype(bool)
+    assert np.array_equal(phase, on["contact_phase"].astype(bool))
+    df = on["f"][phase] - off["f"][phase]
+    assert float(np.sqrt(np.mean(df**2))) < NULL_SPACE_FORCE_TOL_N
+    # the task itself is unchanged (sub-millimetre)
+    assert np.max(np.abs(on["X"] - off["X"])) < 1e-3
+    # ... while the posture moved towards its target
+    tgt = np.asarray(target)
+    d_start = np.linalg.norm(q_init - tgt)
+    d_off = np.linalg.norm(off["q"][-1] - tgt)
+    d_on = np.linalg.norm(on["q"][-1] - tgt)
+    assert d_on < 0.7 * d_start
+    assert d_on < 0.7 * d_off
+
+
+def test_near_singularity_torques_bounded_and_damping_recorded():
+    path = ARMS / "panda" / "stretch.yaml"
+    r = _run(path)
+    assert r.status == "completed", r.stop_message
+    s = r.signals
+    sim = vc.load_scenario(path).build()
+    assert r.metrics["saturated_fraction"] == 0.0
+    # bounded: beyond the (true) gravity load, no joint needs more than 15 N m on the way
+    G = np.array([sim.plant.gravity_vector(q) for q in s["q"]])
+    assert np.max(np.abs(s["tau"] - G)) < 15.0
+    w, damp = s["ctrl_manipulability"], s["ctrl_damping"]
+    assert w[0] > 0.15 and np.min(w) < 0.1  # it went close to the stretched pose
+    assert damp[0] == 0.0 and np.max(damp) > 0.0  # damped only near the singularity
+    assert w[int(np.argmax(damp))] < 0.1
+    # the damping is what the controller was told: d <= max_damping
+    assert np.max(damp) <= sim.controller.singularity.max_damping
+    assert np.max(np.abs(s["X"] - s["X_d"])) < 0.02
+
+
+def test_fixture_arm_runs_from_its_yaml_alone():
+    path = FIXTURES / "four_dof_arm.yaml"
+    r = vc.simulate(path)
+    assert r.meta["robot"].endswith("four_dof_arm.urdf")
+    _check_contact_run(path, r)
+
+
+def test_wrong_task_frame_lists_the_frames(tmp_path):
+    f = tmp_path / "bad.yaml"
+    f.write_text((FIXTURES / "four_dof_arm.yaml").read_text(encoding="utf-8")
+                 .replace("task_frame: tool ", "task_frame: tol ")
+                 .replace("urdf: four_dof_arm.urdf", f"urdf: {FIXTURES / 'four_dof_arm.urdf'}"),
+                 encoding="utf-8")
+    with pytest.raises(vc.ConfigError) as exc:
+        vc.load_scenario(f).build()
+    msg = str(exc.value)
+    assert "robot" in msg and "'tol'" in msg and "tool" in msg and "upper_arm" in msg
+
+
+# ----------------------------------------------------------------- core pieces used above
+def test_null_space_gravity_is_compensated_on_a_redundant_arm():
+    """Holding still with no posture stiffness: the arm does not fall through its null space."""
+    robot = vc.RobotModel.from_urdf(FIXTURES / "four_dof_arm.urdf", "tool")
+    q = np.array([0.0, -0.6, 1.6, 1.7])
+    ctrl = ImpedanceController(robot, stiffness=500.0,
+                               null_space=NullSpace(stiffness=0.0, damping=0.0))
+    st = robot.compute(q, np.zeros(4))
+    ref = Reference(st.X, np.zeros(3), np.zeros(3), False, 0.0,
+                                       np.array([1.0, 0.0, 0.0]))
+    out = ctrl(0.0, st, ref, np.zeros(3), 0.0, 1e-3)
+    np.testing.assert_allclose(out.tau, st.G, atol=1e-9)
+    assert out.info["damping"] == 0.0 and out.info["manipulability"] > 0.0
+
+
+def test_nominal_model_keeps_the_reference_posture_with_locked_joints():
+    sim = vc.load_scenario(ARMS / "panda" / "fbavic.yaml").build()
+    np.testing.assert_allclose(sim.nominal.q0, sim.plant.q0)
+    assert sim.plant.q0[3] == pytest.approx(-2.35619, abs=1e-4)
+
+
+def test_task_frame_shared_by_a_link_and_its_joint():
+    r = vc.RobotModel.from_example_robot_data("z1", "gripperStator",
+                                              locked_joints={"jointGripper": 0.0})
+    assert r.frame_names.count("gripperStator") == 2
+    assert r.model.frames[r.frame_id].type == pin.FrameType.BODY
+
+
+def test_package_meshes_resolve_in_a_ros_layout(tmp_path):
+    """``<ws>/<pkg>/urdf/arm.urdf`` with ``package://<pkg>/meshes/...``: found by default."""
+    pkg = tmp_path / "my_arm_description"
+    (pkg / "urdf").mkdir(parents=True)
+    (pkg / "meshes").mkdir()
+    (pkg / "meshes" / "hand.stl").write_text(
+        "solid h\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0.1 0 0\n"
+        "vertex 0 0.04 0\nendloop\nendfacet\nendsolid h\n", encoding="utf-8")
+    xml = (FIXTURES / "four_dof_arm.urdf").read_text(encoding="utf-8").replace(
+        '<geometry><box size="0.10 0.04 0.04"/></geometry>',
+        '<geometry><mesh filename="package://my_arm_description/meshes/hand.stl"/></geometry>')
+    urdf = pkg / "urdf" / "arm.urdf"
+    urdf.write_text(xml, encoding="utf-8")
+    r = vc.RobotModel.from_urdf(urdf, "tool")
+    geom = pin.buildGeomFromUrdf(r.model, str(urdf), pin.GeometryType.VISUAL,
+                                 package_dirs=list(r.package_dirs))
+    assert any(o.meshPath.endswith("hand.stl") for o in geom.geometryObjects)
