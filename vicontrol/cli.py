@@ -191,6 +191,28 @@ def cmd_view(args) -> int:
                   timeout=args.viz_timeout, wait=not args.no_wait)
 
 
+def cmd_sweep(args) -> int:
+    from vicontrol.sweep import run_sweep
+
+    if args.monte_carlo is None and not args.grid:
+        raise VicontrolError("nothing to sweep: give --grid KEY=V1,V2,... or --monte-carlo N")
+    if args.scheduler and args.engine != "dask":
+        raise VicontrolError("--scheduler needs --engine dask")
+    res = run_sweep(args.scenario, grid=args.grid, monte_carlo=args.monte_carlo,
+                    seed=args.seed, out_dir=args.out, engine=args.engine,
+                    scheduler=args.scheduler, workers=args.workers, plots=not args.no_plots)
+    print(res.table(), end="")
+    n_ok = sum(s.status == "completed" for s in res.samples)
+    print(f"{n_ok} of {len(res.samples)} samples completed ({len(res.ran)} run now, "
+          f"{len(res.skipped)} already done)")
+    for s in res.samples:
+        if s.status != "completed":
+            print(f"{s.name}: {s.status}" + (f": {s.message}" if s.message else ""),
+                  file=sys.stderr)
+    print(f"wrote {res.out_dir}")
+    return EXIT_OK if res.ok else EXIT_RUN_FAILED
+
+
 def cmd_config_docs(args) -> int:
     from vicontrol.config.docs import config_markdown
 
@@ -250,6 +272,29 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--viz-timeout", type=float, default=5.0, help="viewer start timeout [s]")
     w.add_argument("--no-wait", action="store_true", help="exit after sending the animation")
     w.set_defaults(func=cmd_view)
+
+    s = sub.add_parser("sweep", help="run a grid or Monte Carlo sweep of one scenario",
+                       description="Run a grid (--grid, the product of all) or a Monte Carlo "
+                       "draw (--monte-carlo N, distributions from the scenario's "
+                       "sweep.monte_carlo section) of one scenario, one run folder per sample, "
+                       "on local processes or a Dask cluster; write a summary table (mean, std "
+                       "and worst case of the main metrics) and figures. Rerunning into the "
+                       "same --out skips finished samples. See docs/sweeps.md.")
+    s.add_argument("scenario", help="scenario YAML")
+    s.add_argument("--grid", action="append", metavar="KEY=V1,V2,...",
+                   help="a dotted scenario key and its values (YAML scalars; repeat for more "
+                   "keys), e.g. generator.alpha=0.0005,0.0009")
+    s.add_argument("--monte-carlo", type=int, metavar="N", help="number of Monte Carlo samples")
+    s.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
+    s.add_argument("--out", help="sweep folder (default runs/sweep-<scenario>)")
+    s.add_argument("--engine", choices=("local", "dask"), default="local",
+                   help="local process pool (default) or a Dask cluster")
+    s.add_argument("--scheduler", metavar="ADDRESS",
+                   help="Dask scheduler address (default with --engine dask: a LocalCluster)")
+    s.add_argument("--workers", type=int, metavar="N",
+                   help="worker processes (default: all cores)")
+    s.add_argument("--no-plots", action="store_true", help="do not write figures")
+    s.set_defaults(func=cmd_sweep)
 
     d = sub.add_parser("config-docs", help="print the scenario reference (docs/config.md)",
                        description="Print (or write) the Markdown reference of every scenario "

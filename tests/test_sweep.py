@@ -1,0 +1,175 @@
+"""Sweeps: grids and Monte Carlo on the local pool and Dask, resuming, errors before any run."""
+
+import json
+import shutil
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+import vicontrol as vc
+from vicontrol.cli import main
+from vicontrol.exceptions import ConfigError, VicontrolError
+from vicontrol.sweep import DONE, draw_monte_carlo, parse_grid, run_sweep
+
+from .helpers import PAPER
+
+GRID = ["generator.alpha=0.0005,0.0009", "controller.k_s=300,500"]
+MC = {
+    "environment.model.a1": {"dist": "uniform", "low": 6, "high": 10},
+    "environment.surface.point": {"dist": "normal", "mean": [1.0, 0.0, 0.0],
+                                  "std": [0.003, 0.0, 0.0]},
+    "nominal.random.seed": {"dist": "integers", "low": 0, "high": 1000000},
+}
+
+
+@pytest.fixture(scope="module")
+def scenario(tmp_path_factory):
+    """Example 2 for 0.5 s, without per-run figures, with a Monte Carlo section."""
+    path = tmp_path_factory.mktemp("sweep") / "short.yaml"
+    doc = {"extends": str(PAPER / "example2_fbavic.yaml"), "simulation": {"duration": 0.5},
+           "outputs": {"plots": False, "csv": False}, "sweep": {"monte_carlo": MC}}
+    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def local_grid(scenario, tmp_path_factory):
+    """The 2x2 grid on the local process pool (2 workers)."""
+    out = tmp_path_factory.mktemp("sweep") / "local"
+    return run_sweep(scenario, grid=GRID, out_dir=out, workers=2, plots=False, progress=False)
+
+
+def test_grid_local_pool_and_dask_give_identical_metrics(local_grid, scenario, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    r = local_grid
+    assert r.kind == "grid" and r.ok and r.ran == [0, 1, 2, 3]
+    assert [s.overrides for s in r.samples] == [
+        {"generator.alpha": a, "controller.k_s": k} for a in (0.0005, 0.0009) for k in (300, 500)]
+    assert r.metrics[0] != r.metrics[1]  # k_s changed the run
+    cfg = yaml.safe_load((r.samples[1].folder / "scenario.yaml").read_text())
+    assert cfg["controller"]["k_s"] == 500.0 and cfg["generator"]["alpha"] == 0.0005
+    assert json.loads((r.samples[1].folder / "overrides.json").read_text())["overrides"] == \
+        r.samples[1].overrides
+    with distributed.LocalCluster(processes=False, n_workers=1, threads_per_worker=1,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        d = run_sweep(scenario, grid=GRID, out_dir=tmp_path / "dask", engine="dask",
+                      scheduler=client, plots=False, progress=False)
+    assert d.ok and [s.name for s in d.samples] == [s.name for s in r.samples]
+    for a, b in zip(r.samples, d.samples, strict=True):
+        assert a.metrics == b.metrics, a.name
+    assert d.summary["stats"] == r.summary["stats"]
+    # summary table: one row per sample, then mean, std and worst
+    rows = (r.out_dir / "summary.csv").read_text().strip().splitlines()
+    assert len(rows) == 1 + 4 + 3 and rows[-1].startswith("worst,")
+    assert "RMS e_y [mm]" in rows[0] and "controller.k_s" in rows[0]
+    st = r.summary["stats"]["force_rms_error_n"]
+    vals = [m["force_rms_error_n"] for m in r.metrics]
+    assert st["worst"] == max(vals) and st["mean"] == pytest.approx(sum(vals) / 4)
+    assert "| overshoot [%] |" in (r.out_dir / "summary.md").read_text()
+
+
+def test_rerun_only_runs_the_missing_samples(local_grid, scenario, tmp_path):
+    out = tmp_path / "resume"
+    shutil.copytree(local_grid.out_dir, out)
+    names = [s.name for s in local_grid.samples]
+    (out / "samples" / names[2] / DONE).unlink()  # interrupted before its marker
+    shutil.rmtree(out / "samples" / names[3])  # never started
+    mtimes = {n: (out / "samples" / n / "metrics.json").stat().st_mtime_ns for n in names[:2]}
+    r = run_sweep(scenario, grid=GRID, out_dir=out, workers=1, plots=False, progress=False)
+    assert r.ran == [2, 3] and r.skipped == [0, 1] and r.ok
+    for n in names[:2]:
+        assert (out / "samples" / n / "metrics.json").stat().st_mtime_ns == mtimes[n]
+    assert r.metrics == local_grid.metrics
+    # all done: nothing runs
+    again = run_sweep(scenario, grid=GRID, out_dir=out, workers=1, plots=False, progress=False)
+    assert again.ran == [] and again.skipped == [0, 1, 2, 3]
+    # a finished folder of another scenario is never mixed in
+    done = out / "samples" / names[0] / DONE
+    done.write_text(json.dumps({"fingerprint": "other", "status": "completed"}))
+    with pytest.raises(VicontrolError, match="another scenario"):
+        run_sweep(scenario, grid=GRID, out_dir=out, workers=1, plots=False, progress=False)
+
+
+def test_monte_carlo_draws_depend_on_seed_and_index_only(scenario, tmp_path):
+    a = draw_monte_carlo(MC, 5, seed=7)
+    assert a == draw_monte_carlo(MC, 5, seed=7)
+    assert draw_monte_carlo(MC, 3, seed=7) == a[:3]  # not on the number of samples
+    b = draw_monte_carlo(MC, 5, seed=8)
+    assert all(x != y for x, y in zip(a, b, strict=True))
+    for d in a:
+        assert 6 <= d["environment.model.a1"] < 10
+        p = d["environment.surface.point"]
+        assert p[1:] == [0.0, 0.0] and abs(p[0] - 1.0) < 0.02 and p[0] != 1.0
+        assert isinstance(d["nominal.random.seed"], int)
+    # adding a distribution leaves the other keys' draws alone
+    more = draw_monte_carlo({**MC, "desired.force": {"dist": "choice", "values": [40, 50]}},
+                            5, seed=7)
+    assert [{k: v for k, v in d.items() if k != "desired.force"} for d in more] == a
+    with pytest.raises(ConfigError, match="sweep.monte_carlo.x.high"):
+        draw_monte_carlo({"x": {"dist": "uniform", "low": 2, "high": 1}}, 1)
+
+    # a single run ignores the sweep section; a sweep draws from it
+    assert vc.load_scenario(scenario).build() is not None
+    r = run_sweep(scenario, monte_carlo=2, seed=7, out_dir=tmp_path / "mc", workers=1,
+                  progress=False)
+    assert r.kind == "monte_carlo" and r.ok
+    assert [s.overrides for s in r.samples] == a[:2]
+    cfg = yaml.safe_load((r.samples[1].folder / "scenario.yaml").read_text())
+    assert cfg["environment"]["model"]["a1"] == a[1]["environment.model.a1"]
+    assert cfg["nominal"]["random"]["seed"] == a[1]["nominal.random.seed"]
+    figs = {p.name for p in (r.out_dir / "figures").glob("*.png")}
+    assert {"force_rms_error_n.png", "torque_peak_nm.png", "position_rms_error_m_y.png"} <= figs
+    assert not (r.samples[0].folder / "figures").exists()  # outputs.plots: false
+
+
+@pytest.mark.parametrize("grid, key", [
+    (["controller.k_s=300,500", "generator.alpah=0.001"], "generator.alpah"),
+    (["desired.force=50,-5"], "desired.force"),          # the second sample is bad
+    (["generator.alpha=0.0005,0.002"], "generator.alpha"),  # Routh bound, found by building
+])
+def test_bad_grid_is_refused_before_anything_runs(scenario, tmp_path, grid, key):
+    out = tmp_path / "bad"
+    with pytest.raises(ConfigError) as e:
+        run_sweep(scenario, grid=grid, out_dir=out, workers=2, progress=False)
+    assert e.value.key_path == key and key in str(e.value)
+    assert not out.exists()
+
+
+def test_cli_sweep(scenario, tmp_path, capsys):
+    p = subprocess.run([sys.executable, "-m", "vicontrol.cli", "sweep", str(scenario), "--grid",
+                        "generator.alpah=0.001,0.0009", "--out", str(tmp_path / "x")],
+                       capture_output=True, text=True, timeout=300)
+    lines = [ln for ln in p.stderr.strip().splitlines() if ln]
+    assert p.returncode == 2, p.stderr
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "generator.alpah" in lines[0]
+    assert "did you mean 'alpha'" in lines[0]
+    out = tmp_path / "ok"
+    assert main(["sweep", str(scenario), "--grid", "desired.force=40,50", "--out", str(out),
+                 "--workers", "1", "--no-plots"]) == 0
+    text = capsys.readouterr().out
+    assert "2 of 2 samples completed" in text and "| RMS force error [N] |" in text
+    assert sorted(p.name for p in (out / "samples").iterdir()) == ["0000-force=40",
+                                                                   "0001-force=50"]
+
+
+def test_missing_dask_names_the_extra(scenario, tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed fails
+    with pytest.raises(VicontrolError, match=r'pip install "vicontrol\[dask\]"'):
+        run_sweep(scenario, grid=GRID, out_dir=tmp_path / "d", engine="dask", progress=False)
+    assert main(["sweep", str(scenario), "--grid", "desired.force=40", "--engine", "dask",
+                 "--out", str(tmp_path / "d")]) == 2
+    assert 'pip install "vicontrol[dask]"' in capsys.readouterr().err
+    assert not (tmp_path / "d").exists()
+
+
+def test_parse_grid_values_are_yaml():
+    g = parse_grid(["environment.surface.point=[1, 0, 0],[1.01,0,0]", "generator.alpha=0.02,1",
+                    "generator.type=avitg,pbavitg"])
+    assert g == {"environment.surface.point": [[1, 0, 0], [1.01, 0, 0]],
+                 "generator.alpha": [0.02, 1], "generator.type": ["avitg", "pbavitg"]}
+    for bad in (["generator.alpha"], ["a.b=1", "a.b=2"], ["a..b=1"], ["a.b=1,,2"]):
+        with pytest.raises(ConfigError):
+            parse_grid(bad)
