@@ -96,3 +96,14 @@ def test_bad_scenarios_name_the_key(tmp_path, override, key, words):
     assert key in msg, msg
     for w in words:
         assert w in msg, msg
+
+
+def test_duffing_one_coefficient_keeps_the_other(tmp_path):
+    from vicontrol.environment import Duffing
+
+    path = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.1,
+                     environment={"model": {"a1": 12.0}})
+    sim = vc.load_scenario(path).build()
+    paper = Duffing.from_paper(2.0)
+    assert sim.environment.model.a1 == 12.0
+    assert sim.environment.model.a2 == pytest.approx(paper.a2)

@@ -50,16 +50,16 @@ def _impedance(doc, m, b, k, with_k=True):
 
 
 _DUFFING = Section({
-    "a1": Float("linear coefficient of f = a1 D + a2 D^3 (Eq. 15); null: from the paper's form",
-                unit="N/m", default=None, **NONNEG),
-    "a2": Float("cubic coefficient; null: from the paper's form", unit="N/m^3", default=None,
-                **NONNEG),
+    "a1": Float("linear coefficient of f = a1 D + a2 D^3 (Eq. 15); null: from the paper's form "
+                "(mass, omega0)", unit="N/m", default=None, **NONNEG),
+    "a2": Float("cubic coefficient; null: from the paper's form (mass, beta0_sq_eps)",
+                unit="N/m^3", default=None, **NONNEG),
     "mass": Float("m of Eq. (5), the paper's 'mass of the rigid manipulator'", unit="kg",
                   default=2.0, **POS),
     "omega0": Float("omega_0 of Eq. (5)", unit="-", default=0.2, **NONNEG),
     "beta0_sq_eps": Float("beta_0^2 epsilon of Eq. (5)", unit="-", default=0.4, **NONNEG),
 }, "Duffing contact model of Eq. (5)/(15), a1 = 1e2 m omega0^2, a2 = 1e6 m 3/4 beta0^2 eps "
-   "(the paper's centimetre scaling) unless a1, a2 are given")
+   "(the paper's centimetre scaling); a1 or a2 given explicitly replaces that coefficient")
 
 CONTACT_MODEL = OneOf({
     "duffing": _DUFFING,
@@ -476,9 +476,12 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
 def _duffing(cfg):
     from vicontrol.environment import Duffing
 
-    if cfg["a1"] is not None or cfg["a2"] is not None:
-        return Duffing(cfg["a1"] or 0.0, cfg["a2"] or 0.0)
-    return Duffing.from_paper(cfg["mass"], cfg["omega0"], cfg["beta0_sq_eps"])
+    paper = Duffing.from_paper(cfg["mass"], cfg["omega0"], cfg["beta0_sq_eps"])
+    # a coefficient that is not given keeps its value from the paper's form (so a sweep over
+    # a1 alone does not silently drop the cubic term)
+    a1 = paper.a1 if cfg["a1"] is None else cfg["a1"]
+    a2 = paper.a2 if cfg["a2"] is None else cfg["a2"]
+    return Duffing(a1, a2)
 
 
 def _contact_model(cfg):
