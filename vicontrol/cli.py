@@ -47,6 +47,25 @@ class _Progress:
         sys.stderr.flush()
 
 
+class _ViewerGuard:
+    """Wrap a live-view callback: a viewer that fails mid-run is dropped (once, with a
+    message), the run goes on. KeyboardInterrupt still stops the run."""
+
+    def __init__(self, callback):
+        self.callback = callback
+        self.error: str | None = None
+
+    def __call__(self, t, q) -> None:
+        if self.error is not None:
+            return
+        try:
+            self.callback(t, q)
+        except Exception as exc:
+            self.error = f"{type(exc).__name__}: {exc}"
+            print(f"viewer lost at t = {t:.3f} s: {self.error}; the run goes on without it",
+                  file=sys.stderr)
+
+
 def _short_table(name: str, m: dict) -> str:
     from vicontrol.runner import metrics_table
 
@@ -56,28 +75,33 @@ def _short_table(name: str, m: dict) -> str:
 def _run_one(path, out: Path | None, plots: bool, overwrite: bool, viewer=None,
              realtime: bool = False, quiet: bool = False):
     from vicontrol.config.scenario import load_scenario
-    from vicontrol.runner import write_run
+    from vicontrol.runner import check_out_dir, write_run
 
     sc = load_scenario(path)
     sim = sc.build()
+    if out is None:
+        out = Path("runs") / f"{_slug(Path(path).stem)}-{time.strftime('%Y%m%d-%H%M%S')}"
+    check_out_dir(out, overwrite)  # before the run, not after it
     callback = None
     if viewer is not None:
         from vicontrol.viz import LiveView
 
-        viewer.display(sim.q0)
-        viewer.frame_camera()
-        X_d = np.array([sim.trajectory.sample(t)[0]
-                        for t in np.linspace(0.0, sim.settings.duration, 400)])
-        viewer.set_paths(X_d=X_d)
-        callback = LiveView(viewer, realtime=realtime, environment=sim.environment)
-    if out is None:
-        out = Path("runs") / f"{_slug(Path(path).stem)}-{time.strftime('%Y%m%d-%H%M%S')}"
-    if out.exists() and any(out.iterdir()) and not overwrite:
-        raise VicontrolError(f"run folder {out} exists and is not empty: choose another --out "
-                             "or pass --overwrite")
+        try:
+            viewer.display(sim.q0)
+            viewer.frame_camera()
+            X_d = np.array([sim.trajectory.sample(t)[0]
+                            for t in np.linspace(0.0, sim.settings.duration, 400)])
+            viewer.set_paths(X_d=X_d)
+            callback = _ViewerGuard(LiveView(viewer, realtime=realtime,
+                                             environment=sim.environment))
+        except Exception as exc:
+            print(f"no viewer: {type(exc).__name__}: {exc}; the run goes on without it",
+                  file=sys.stderr)
     t0 = time.perf_counter()
     result = sim.run(progress=None if quiet else _Progress(sc.name), callback=callback)
     wall = time.perf_counter() - t0
+    if callback is not None and callback.error is not None:
+        result.warnings.append(f"viewer lost during the run: {callback.error}")
     result.meta["scenario_name"] = sc.name
     result.meta["wall_time_s"] = wall
     write_run(result, sc, out, plots=plots, overwrite=True)
@@ -124,10 +148,11 @@ def _open_viewer(args):
 
         s = sc.config["environment"]["surface"]
         surface = Surface(s["point"], s["normal"])
+    q0 = sc.build().q0  # bad input is exit 2, before any viewer starts
     try:
-        viewer = Viewer(robot, surface, zmq_url=args.zmq_url, timeout=args.viz_timeout,
-                        q0=sc.build().q0)
-    except ViewerUnavailable as exc:
+        viewer = Viewer(robot, surface, zmq_url=args.zmq_url, timeout=args.viz_timeout, q0=q0)
+    except (ViewerUnavailable, VicontrolError, OSError) as exc:
+        # no meshcat, no server, no visual geometry: the run never depends on the viewer
         print(f"no viewer: {exc}; the run goes on without it", file=sys.stderr)
         return None
     print(f"meshcat: {viewer.url}", flush=True)
@@ -136,13 +161,11 @@ def _open_viewer(args):
 
 def cmd_compare(args) -> int:
     from vicontrol.plots import plot_compare
-    from vicontrol.runner import metrics_table
+    from vicontrol.runner import check_out_dir, metrics_table
     from vicontrol.simulation.result import write_atomic
 
     out = Path(args.out) if args.out else Path("runs") / f"compare-{time.strftime('%Y%m%d-%H%M%S')}"
-    if out.exists() and any(out.iterdir()) and not args.overwrite:
-        raise VicontrolError(f"folder {out} exists and is not empty: choose another --out or "
-                             "pass --overwrite")
+    check_out_dir(out, args.overwrite, what="folder")
     # validate every scenario before running any
     from vicontrol.config.scenario import load_scenario
 
@@ -175,7 +198,7 @@ def cmd_validate(args) -> int:
     for p in args.scenarios:
         sc = load_scenario(p)
         sim = sc.build()
-        warns = list(getattr(sim.generator, "warnings", []))
+        warns = list(sim.plant.warnings) + list(getattr(sim.generator, "warnings", []))
         print(f"ok: {p} ({sc.name}; {sim.plant.nv} joints, task axes "
               f"{', '.join(sim.plant.task_axes)}, {sc.config['generator']['type']} + "
               f"{sc.config['controller']['type']})")

@@ -5,8 +5,10 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import tempfile
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from vicontrol.config.scenario import Scenario, load_scenario
@@ -39,6 +41,75 @@ def simulate(scenario, progress=None, callback=None) -> SimulationResult:
     return result
 
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def check_out_dir(out_dir, overwrite: bool = False, what: str = "run folder") -> Path:
+    """Refuse an output folder that exists and is not empty (unless ``overwrite``), or that is
+    a file; return it as a Path. Called before a run starts, so nothing is simulated for
+    nothing."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"{what} {out} is a file, not a folder: choose another --out",
+                          "outputs")
+    if out.is_dir() and any(out.iterdir()) and not overwrite:
+        raise ConfigError(f"{what} {out} exists and is not empty: choose another --out or "
+                          "pass --overwrite", "outputs")
+    return out
+
+
+def _copy_atomic(src, dst: Path) -> None:
+    fd, tmp = tempfile.mkstemp(dir=dst.parent, prefix=f".{dst.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        shutil.copy2(src, tmp)
+        os.replace(tmp, dst)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
+                    plots: bool) -> None:
+    write_atomic(out / "scenario.yaml", yaml.safe_dump(scenario.config, sort_keys=False))
+    if scenario.files:
+        inputs = out / "inputs"
+        inputs.mkdir(exist_ok=True)
+        for f in scenario.files:
+            _copy_atomic(f, inputs / os.path.basename(f))
+    if plots and scenario.config["outputs"]["plots"] and result.n_samples > 1:
+        from vicontrol.plots import plot_run
+
+        # figures go to a hidden folder first, then each one replaces its old version
+        fig_tmp = Path(tempfile.mkdtemp(dir=out, prefix=".figures."))
+        try:
+            plot_run(result, fig_tmp, label=scenario.name)
+            figures = out / "figures"
+            figures.mkdir(exist_ok=True)
+            for f in sorted(fig_tmp.iterdir()):
+                os.replace(f, figures / f.name)
+        except Exception as exc:  # the record matters more than its figures
+            result.warnings.append(f"figures not written: {type(exc).__name__}: {exc}")
+        finally:
+            shutil.rmtree(fig_tmp, ignore_errors=True)
+    # the record last: run.json (with any warning above) marks a complete folder
+    csv_signals = scenario.config["outputs"]["csv"]
+    if csv_signals and result.n_samples == 0:
+        # a fault at the first step: SimulationResult.save cannot write the CSV of an empty
+        # record (it reshapes each signal to (0, -1)); write its header here
+        names = []
+        for k, a in result.signals.items():
+            width = int(np.prod(np.shape(a)[1:], dtype=int))
+            names += [k] if np.ndim(a) <= 1 else [f"{k}[{j}]" for j in range(width)]
+        write_atomic(out / "signals.csv", ",".join(names) + "\n")
+        csv_signals = False
+    result.save(out, csv_signals=csv_signals)
+
+
 def write_run(result: SimulationResult, scenario: Scenario, out_dir, plots: bool = True,
               overwrite: bool = False) -> Path:
     """Write the run folder: inputs, signals, metrics and (optionally) figures.
@@ -46,23 +117,28 @@ def write_run(result: SimulationResult, scenario: Scenario, out_dir, plots: bool
     Layout: ``scenario.yaml`` (the validated document, defaults filled in, enough to rerun),
     ``inputs/`` (copies of every file read), ``signals.npz``, ``signals.csv``,
     ``metrics.json``, ``run.json`` and ``figures/*.png``.
-    """
-    out = Path(out_dir)
-    if out.exists() and any(out.iterdir()) and not overwrite:
-        raise ConfigError(f"run folder {out} exists and is not empty: choose another --out or "
-                          "pass --overwrite", "outputs")
-    out.mkdir(parents=True, exist_ok=True)
-    write_atomic(out / "scenario.yaml", yaml.safe_dump(scenario.config, sort_keys=False))
-    if scenario.files:
-        inputs = out / "inputs"
-        inputs.mkdir(exist_ok=True)
-        for f in scenario.files:
-            shutil.copy2(f, inputs / os.path.basename(f))
-    result.save(out, csv_signals=scenario.config["outputs"]["csv"])
-    if plots and scenario.config["outputs"]["plots"] and result.n_samples > 1:
-        from vicontrol.plots import plot_run
 
-        plot_run(result, out / "figures", label=scenario.name)
+    Nothing is ever half-written: a new folder is written under a hidden name next to it and
+    renamed into place when complete; into an existing folder (``overwrite``) every file is
+    written to a temporary name and renamed over the old one. A folder that exists and is not
+    empty is refused without ``overwrite``. A record without any sample (a fault at the first
+    step) is written too, with an empty time axis.
+    """
+    out = check_out_dir(out_dir, overwrite)
+    if "t" not in result.signals:  # no sample recorded: keep an empty, loadable record
+        result.signals["t"] = np.zeros(0)
+    if out.is_dir():
+        _write_contents(result, scenario, out, plots)
+        return out
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.partial-"))
+    try:
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; a run folder is not
+        _write_contents(result, scenario, tmp, plots)
+        os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
     return out
 
 

@@ -52,6 +52,11 @@ class ForceSensor:
         self._rng = np.random.default_rng(self.seed)
         self._y = None
 
+    @property
+    def is_perfect(self) -> bool:
+        """True when the sensor returns its input unchanged (no noise, bias or filter)."""
+        return self.noise_std == 0.0 and not self.bias.any() and self.cutoff_hz is None
+
     def measure(self, force, dt: float) -> np.ndarray:
         """Measured force [N], shape (3,), for the true ``force`` [N] over a step ``dt`` [s]."""
         x = np.array(force, dtype=float)

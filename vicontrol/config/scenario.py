@@ -336,6 +336,12 @@ SIMULATION = Section({
     "divergence_bound": Float("stop when |X - X_r| exceeds this", unit="m", default=1.0, **POS),
     "max_force": Float("stop when the contact force exceeds this; null: no limit", unit="N",
                        default=None, **POS),
+    "max_depth": Float("stop when the penetration exceeds this (the contact model's valid "
+                       "range); null: no limit", unit="m", default=None, **POS),
+    "strict_limits": Bool("stop when a torque is clipped by the effort or rate limit "
+                          "(false: clip and count)", default=False),
+    "manipulability_warning": Float("warn once when the manipulability drops below this; "
+                                    "null: never", unit="m^m", default=1e-3, **NONNEG),
 }, "time and safety", default={})
 
 INITIAL = Section({
@@ -565,6 +571,10 @@ def build_simulator(cfg: dict, source: str | None = None):
             if key in mot and len(mot[key]) != m:
                 raise ConfigError(f"got {len(mot[key])} values, expected {m} (one per task axis "
                                   f"{', '.join(plant.task_axes)})", key)
+        for key in ("omega", "phase", "offset"):
+            if key in mot and np.size(mot[key]) not in (1, m):
+                raise ConfigError(f"got {np.size(mot[key])} values, expected one or {m} (one per "
+                                  f"task axis {', '.join(plant.task_axes)})", key)
         if mot["type"] == "sinusoid":
             traj = Sinusoid(mot["amplitude"], mot["omega"], mot["phase"], mot["offset"])
         elif mot["type"] == "constant":
@@ -581,7 +591,9 @@ def build_simulator(cfg: dict, source: str | None = None):
             duration=sim_cfg["duration"], dt=sim_cfg["dt"],
             control_period=sim_cfg["control_period"], integrator=sim_cfg["integrator"],
             joint_limits=sim_cfg["joint_limits"], divergence_bound=sim_cfg["divergence_bound"],
-            max_force=sim_cfg["max_force"])
+            max_force=sim_cfg["max_force"], max_depth=sim_cfg["max_depth"],
+            strict_limits=sim_cfg["strict_limits"],
+            manipulability_warning=sim_cfg["manipulability_warning"])
     lam = settings.control_period
 
     gcfg = cfg["generator"]
@@ -626,6 +638,16 @@ def build_simulator(cfg: dict, source: str | None = None):
 
     ccfg = cfg["controller"]
     with _at("controller", source):
+        for key, n, what in (("effort_limit", (1, plant.nv), "joint"),
+                             ("rate_limit", (1, plant.nv), "joint"),
+                             ("null_space.posture", (plant.nv,), "joint")):
+            val = ccfg
+            for part in key.split("."):
+                val = val[part]
+            if val is not None and np.size(val) not in n:
+                raise ConfigError(f"got {np.size(val)} values, expected "
+                                  f"{' or '.join(map(str, n)).replace('1 or', 'one or')} "
+                                  f"(one per {what}: {', '.join(plant.joint_names)})", key)
         ns = ccfg["null_space"]
         null_space = NullSpace(ns["stiffness"], ns["damping"],
                                None if ns["posture"] is None else tuple(ns["posture"]))
@@ -685,6 +707,13 @@ def build_simulator(cfg: dict, source: str | None = None):
             if init[key] is not None and len(init[key]) != n:
                 raise ConfigError(f"got {len(init[key])} values, expected {n} (one per joint: "
                                   f"{', '.join(plant.joint_names)})", key)
+        if init["q"] is not None:
+            lo, hi = plant.limits.lower, plant.limits.upper
+            for j, qj in enumerate(init["q"]):
+                if not lo[j] <= qj <= hi[j]:
+                    raise ConfigError(f"got {qj:g}: joint {plant.joint_names[j]} is outside its "
+                                      f"URDF limits; allowed: {lo[j]:g} <= q <= {hi[j]:g}",
+                                      f"q[{j}]")
         try:
             sim = Simulator(plant, nominal, controller, traj, generator, env,
                             cfg["desired"]["force"], dist, sensor, settings,

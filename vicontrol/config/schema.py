@@ -76,7 +76,10 @@ _YAML11_EXP = re.compile(r"^([-+]?(?:\d[\d_]*\.?[\d_]*|\.\d[\d_]*))[eE]([-+]?\d+
 
 
 def _key(path: str, key: object) -> str:
-    return f"{path}.{key}" if path else str(key)
+    key = str(key)
+    if not key.isprintable():  # a control character would break the one-line message
+        key = repr(key)[1:-1]
+    return f"{path}.{key}" if path else key
 
 
 def _num(x: float) -> str:

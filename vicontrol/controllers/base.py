@@ -178,8 +178,9 @@ class Controller(ABC):
         tau = tau_cmd
         if self.rate_limit is not None and self._tau_prev is not None:
             step = self.rate_limit * period
-            tau = np.clip(tau, self._tau_prev - step, self._tau_prev + step)
-        tau = np.clip(tau, -self.effort_limit, self.effort_limit)
+            tau = np.minimum(np.maximum(tau, self._tau_prev - step), self._tau_prev + step)
+        lim = self.effort_limit
+        tau = np.minimum(np.maximum(tau, -lim), lim)
         sat = tau != tau_cmd
         self._tau_prev = tau
         return tau, sat

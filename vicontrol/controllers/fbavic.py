@@ -25,6 +25,8 @@ generator (see :class:`FBIC`).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from vicontrol.controllers.base import (
@@ -109,6 +111,7 @@ class FBAVIC(Controller):
     def reset(self):
         super().reset()
         self.theta = np.zeros((self.fls.n_rules, self.model.n_task))
+        self._fls_in = np.empty((self.model.n_task, 3))
         self._force_err_prev = None
 
     def task_force(self, t, state, td, ref, F, f, period):
@@ -137,17 +140,22 @@ class FBAVIC(Controller):
             le = self.lambda_free * E
             le_dot = self.lambda_free * Ed
         s = Ed + le
-        X_in = np.column_stack((state.X, state.Xdot, le))
-        xi = self.fls.basis_batch(X_in)
-        fuzzy = np.sum(xi * self.theta.T, axis=1)
+        X_in = self._fls_in
+        X_in[:, 0] = state.X
+        X_in[:, 1] = state.Xdot
+        X_in[:, 2] = le
+        xi = self.fls.basis_batch_unchecked(X_in)
+        theta = self.theta
+        fuzzy = np.einsum("jp,pj->j", xi, theta)
         u = robust_term(s, self.w0, self.robust, self.robust_width)
         F_cmd = self.k_s * s + fuzzy + u
         if self.force_feedforward:
             F_cmd = F_cmd + F
         if self.model_feedforward:
             F_cmd = F_cmd + td.M_x @ (ref.Xddot + le_dot) + td.C_x @ (ref.Xdot + le) + td.G_x
-        self.theta = self.adaptive.step(self.theta, xi, s, period)
-        info = {"s": s, "fls_output": fuzzy, "theta_norm": float(np.linalg.norm(self.theta))}
+        self.adaptive.step_inplace(theta, xi, s, period)
+        flat = theta.ravel()
+        info = {"s": s, "fls_output": fuzzy, "theta_norm": math.sqrt(float(flat @ flat))}
         return F_cmd, info
 
 

@@ -119,6 +119,20 @@ class AdaptiveLaw:
         new = theta + dt * self.rate(theta, xi, s)
         return self.project(new)
 
+    def step_inplace(self, theta: np.ndarray, xi: np.ndarray, s: np.ndarray, dt: float) -> None:
+        """:meth:`step` for control loops: updates ``theta`` in place, without input checks.
+
+        ``theta`` is ``(p, m)`` float, ``xi`` is ``(m, p)`` (one basis per output column) or
+        ``(p,)`` (shared), ``s`` is ``(m,)``.
+        """
+        drive = xi.T * s if xi.ndim == 2 else np.outer(xi, s)
+        theta += (dt * self.gamma) * (drive - self.eta * theta)
+        if self.theta_bound is not None:
+            flat = theta.ravel()
+            norm = math.sqrt(float(flat @ flat))
+            if norm > self.theta_bound:
+                theta *= self.theta_bound / norm
+
     def project(self, theta) -> np.ndarray:
         """Scale ``theta`` onto the ball ``||Theta||_F <= theta_bound`` (a new array)."""
         theta = np.array(theta, dtype=float)

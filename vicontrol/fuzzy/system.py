@@ -84,6 +84,13 @@ class FuzzySystem:
         self._centers = np.concatenate([mf.centers for mf in mfs])
         self._inv_widths = 1.0 / np.concatenate([mf.widths for mf in mfs])
         self._flat_idx = self.rule_indices + offsets[:, None]  # (n_inputs, n_rules)
+        # the grid basis is separable (see basis_batch): slices of the flat sets per input
+        self._counts = counts
+        self._uniform_q = len(set(counts)) == 1
+        if self._uniform_q:
+            self._centers_2d = self._centers.reshape(len(counts), counts[0])
+            self._inv_widths_2d = self._inv_widths.reshape(len(counts), counts[0])
+        self._bounds = [(int(o), int(o + c)) for o, c in zip(offsets, counts, strict=True)]
 
     @property
     def n_inputs(self) -> int:
@@ -125,7 +132,37 @@ class FuzzySystem:
         Returns:
             Array of shape ``(k, n_rules)``, finite, ``>= 0``, every row summing to one.
         """
-        a = self.log_firing(X)
+        return self.basis_batch_unchecked(self._check_batch(X))
+
+    def basis_batch_unchecked(self, X: np.ndarray) -> np.ndarray:
+        """:meth:`basis_batch` without the input checks, for control loops (``X`` float, finite).
+
+        For the grid rule base the sum over rules of the products is the product over inputs
+        of the sums, so ``xi`` is the outer product of one normalised membership vector per
+        input (each normalised in log space): the same numbers, far fewer operations.
+        """
+        k = X.shape[0]
+        if self.rule_base == "grid" and self._uniform_q:
+            n = len(self._counts)
+            z = (X[:, :, None] - self._centers_2d) * self._inv_widths_2d  # (k, n, q)
+            a = -(z * z)
+            e = np.exp(a - a.max(axis=2, keepdims=True))
+            e /= e.sum(axis=2, keepdims=True)
+            out = e[:, 0]
+            for i in range(1, n):
+                out = (out[:, :, None] * e[:, i, None, :]).reshape(k, -1)
+            return out
+        z = (X[:, self._input_of_set] - self._centers) * self._inv_widths
+        logmu = -(z * z)
+        if self.rule_base == "grid":
+            out = None
+            for lo, hi in self._bounds:
+                a = logmu[:, lo:hi]
+                e = np.exp(a - a.max(axis=1, keepdims=True))
+                e /= e.sum(axis=1, keepdims=True)
+                out = e if out is None else (out[:, :, None] * e[:, None, :]).reshape(k, -1)
+            return out
+        a = logmu[:, self._flat_idx].sum(axis=1)
         a -= a.max(axis=1, keepdims=True)
         e = np.exp(a)
         e /= e.sum(axis=1, keepdims=True)

@@ -176,10 +176,12 @@ class ReferenceGenerator(ABC):
         Edd_t = -(imp.b_d * self._Ed_t + imp.k_d * self._E_t) / imp.m_d
         self._Ed_t = self._Ed_t + lam * Edd_t
         self._E_t = self._E_t + lam * self._Ed_t
-        Xt = self.P_t @ (X_d - self._E_t)
-        Xdt = self.P_t @ (Xdot_d - self._Ed_t)
-        Xddt = self.P_t @ (Xddot_d - Edd_t)
         xd_n, xdd_n, xddd_n = float(d @ X_d), float(d @ Xdot_d), float(d @ Xddot_d)
+        # the filter is linear and starts orthogonal to d, so E_t stays orthogonal to d:
+        # P_t (X_d - E_t) = X_d - E_t - d (d . X_d)
+        Xt = X_d - self._E_t - d * xd_n
+        Xdt = Xdot_d - self._Ed_t - d * xdd_n
+        Xddt = Xddot_d - Edd_t - d * xddd_n
         want_contact = xd_n >= self.x_e
         if want_contact and not self._in_contact:
             self._in_contact = True

@@ -17,16 +17,21 @@ For a square, non-singular ``J`` these are exactly ``J^-T M J^-1``,
 
 from __future__ import annotations
 
+import contextlib
 import copy
+import math
 import os
+import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
 from vicontrol.exceptions import FrameNotFound, RobotLoadError, suggest
+from vicontrol.robot.urdf_checks import check_urdf
 
 #: Task axes that can be chosen. Translational axes of the task frame's origin, in world axes.
 TRANSLATION_AXES = ("x", "y", "z")
@@ -59,8 +64,7 @@ class JointLimits:
     effort: np.ndarray
 
 
-@dataclass(frozen=True)
-class RobotState:
+class RobotState(NamedTuple):
     """Everything a controller needs at one state ``(q, v)``, computed by one call.
 
     Attributes:
@@ -75,6 +79,7 @@ class RobotState:
         Jdot_v: ``Jdot v``, the task acceleration at zero joint acceleration [m/s^2].
         X: Task position [m].
         Xdot: Task velocity ``J v`` [m/s].
+        Minv: Inverse of ``M`` [1/(kg m^2)].
     """
 
     q: np.ndarray
@@ -88,10 +93,10 @@ class RobotState:
     Jdot_v: np.ndarray
     X: np.ndarray
     Xdot: np.ndarray
+    Minv: np.ndarray
 
 
-@dataclass(frozen=True)
-class TaskDynamics:
+class TaskDynamics(NamedTuple):
     """Task-space dynamics of Eq. (13) at one state.
 
     Attributes:
@@ -134,6 +139,34 @@ def parse_urdf_xml(xml: str, source: str) -> ET.Element:
     return root
 
 
+@contextlib.contextmanager
+def _captured_stderr(lines: list[str]):
+    """Collect what C++ code (urdfdom) writes to file descriptor 2 into ``lines``."""
+    try:
+        fd = os.dup(2)
+    except OSError:  # pragma: no cover - no stderr at all
+        yield
+        return
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        try:
+            os.dup2(tmp.fileno(), 2)
+            yield
+        finally:
+            os.dup2(fd, 2)
+            os.close(fd)
+            tmp.seek(0)
+            lines.extend(ln.strip() for ln in tmp.read().decode("utf-8", "replace").splitlines()
+                         if ln.strip())
+
+
+def _urdfdom_cause(lines: list[str]) -> str:
+    """The first error urdfdom printed (``"Error:   joint [j1]: ..."``), or ``""``."""
+    for ln in lines:
+        if ln.startswith("Error:"):
+            return ln[len("Error:"):].strip()
+    return ""
+
+
 def example_robot_names() -> list[str]:
     """Names accepted by :meth:`RobotModel.from_example_robot_data`."""
     try:
@@ -156,6 +189,8 @@ class RobotModel:
         source: A human-readable name of where the model came from.
         q0: A reference configuration (the example-robot-data posture, or neutral).
         locked_joints: Joints removed from the model, with the position they are locked at.
+        warnings: Warnings found while loading (meshes that cannot be found, ...), kept as the
+            attribute ``warnings``.
     """
 
     def __init__(
@@ -170,8 +205,10 @@ class RobotModel:
         source: str = "<model>",
         q0: np.ndarray | None = None,
         locked_joints: dict[str, float] | None = None,
+        warnings: list[str] | None = None,
     ):
         self.model = model.copy() if hasattr(model, "copy") else copy.deepcopy(model)
+        self.warnings: list[str] = list(warnings or [])
         self.urdf_xml = urdf_xml
         self.package_dirs = tuple(package_dirs)
         self.source = source
@@ -216,6 +253,11 @@ class RobotModel:
             )
         self.task_axes = axes
         self.rows = np.array([_AXIS_ROW[a] for a in axes])
+        # a slice when the rows are contiguous (faster than fancy indexing in the loop)
+        r0 = int(self.rows[0])
+        contiguous = np.array_equal(self.rows, np.arange(r0, r0 + len(self.rows)))
+        self._row_sel = slice(r0, r0 + len(self.rows)) if contiguous else self.rows
+        self._il = np.tril_indices(self.model.nv, -1)
         self.q0 = pin.neutral(self.model) if q0 is None else np.asarray(q0, float).copy()
         self.limits = JointLimits(
             lower=np.array(self.model.lowerPositionLimit, dtype=float),
@@ -237,13 +279,25 @@ class RobotModel:
         source: str = "<urdf string>",
         locked_joints: dict[str, float] | None = None,
         q0=None,
+        base_dir: str | os.PathLike | None = None,
     ) -> RobotModel:
-        """Build from URDF text (see the class for the arguments)."""
-        parse_urdf_xml(xml, source)
+        """Build from URDF text (see the class for the arguments; ``base_dir`` is the URDF's
+        folder, searched first for relative mesh names).
+
+        The joints are checked first (:func:`~vicontrol.robot.urdf_checks.check_urdf`): bad
+        limits or axes raise :class:`RobotLoadError` naming the joint; a mesh that cannot be
+        found adds a warning to ``warnings``. What urdfdom prints on a failure becomes the
+        message instead of going to stderr.
+        """
+        root = parse_urdf_xml(xml, source)
+        warnings = check_urdf(root, source, package_dirs, base_dir)
+        printed: list[str] = []
         try:
-            model = pin.buildModelFromXML(xml)
+            with _captured_stderr(printed):
+                model = pin.buildModelFromXML(xml)
         except Exception as exc:  # pinocchio raises ValueError/RuntimeError with C++ text
-            raise RobotLoadError(f"Pinocchio could not build {source}: {exc}") from None
+            cause = _urdfdom_cause(printed) or str(exc).strip()
+            raise RobotLoadError(f"Pinocchio could not build {source}: {cause}") from None
         full_q0 = None if q0 is None else np.asarray(q0, float)
         if locked_joints:
             model, full_q0 = _lock_joints(model, locked_joints, source, full_q0)
@@ -257,6 +311,7 @@ class RobotModel:
             source=source,
             q0=full_q0,
             locked_joints=locked_joints,
+            warnings=warnings,
         )
 
     @classmethod
@@ -271,7 +326,7 @@ class RobotModel:
                                        str(p.parent.parent.parent))
         return cls.from_urdf_string(
             xml, task_frame, task_axes, gravity, package_dirs=dirs, source=str(p),
-            locked_joints=locked_joints, q0=q0,
+            locked_joints=locked_joints, q0=q0, base_dir=p.parent,
         )
 
     @classmethod
@@ -332,6 +387,7 @@ class RobotModel:
             source=source or self.source,
             q0=self.q0,
             locked_joints=self.locked_joints,
+            warnings=self.warnings,
         )
 
     # ------------------------------------------------------------------ properties
@@ -462,25 +518,29 @@ class RobotModel:
         return np.array(acc.vector)[self.rows]
 
     def compute(self, q, v) -> RobotState:
-        """All joint- and task-space terms at ``(q, v)`` in one pass over the model."""
+        """All joint- and task-space terms at ``(q, v)``."""
         q, v = self.check_state(q, v)
-        model, data = self.model, self.data
-        pin.computeAllTerms(model, data, q, v)
-        M = np.triu(data.M) + np.triu(data.M, 1).T
-        nle = np.array(data.nle)
-        C = np.array(pin.computeCoriolisMatrix(model, data, q, v))
-        Cv = C @ v
-        G = nle - Cv
+        return self.compute_unchecked(q.copy(), v.copy())
+
+    def compute_unchecked(self, q: np.ndarray, v: np.ndarray) -> RobotState:
+        """:meth:`compute` without the size checks (``q``, ``v`` float arrays of size nv)."""
+        model, data, fid = self.model, self.data, self.frame_id
+        M = pin.crba(model, data, q).copy()  # upper triangle
+        M[self._il] = M.T[self._il]
+        Minv = pin.computeMinverse(model, data, q).copy()  # upper triangle
+        Minv[self._il] = Minv.T[self._il]
+        C = pin.computeCoriolisMatrix(model, data, q, v).copy()
+        G = pin.computeGeneralizedGravity(model, data, q).copy()
+        # last: the calls above may overwrite data.J
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
-        pin.updateFramePlacements(model, data)
-        J6 = pin.getFrameJacobian(model, data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
-        Jd6 = pin.getFrameJacobianTimeVariation(model, data, self.frame_id,
-                                                pin.LOCAL_WORLD_ALIGNED)
-        J = np.array(J6[self.rows])
-        Jdot = np.array(Jd6[self.rows])
-        X = np.array(data.oMf[self.frame_id].translation)[self.rows]
-        return RobotState(q=q.copy(), v=v.copy(), M=M, C=C, Cv=Cv, G=G, J=J, Jdot=Jdot,
-                          Jdot_v=Jdot @ v, X=X, Xdot=J @ v)
+        pin.updateFramePlacement(model, data, fid)
+        J6 = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        Jd6 = pin.getFrameJacobianTimeVariation(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        sel = self._row_sel
+        J = J6[sel].copy()
+        Jdot = Jd6[sel].copy()
+        X = data.oMf[fid].translation[sel].copy()
+        return RobotState(q, v, M, C, C @ v, G, J, Jdot, Jdot @ v, X, J @ v, Minv)
 
     def task_dynamics(
         self,
@@ -493,23 +553,36 @@ class RobotModel:
         Near a singularity the inverse of ``A = J M^-1 J^T`` is damped: with ``s`` its smallest
         eigenvalue, ``M_x = (A + d I)^-1`` where ``d = max_damping * (1 - s/threshold)^2`` when
         ``s < singular_threshold`` and ``d = 0`` otherwise. ``d`` is returned as ``damping``.
+        (Two task axes use the closed forms of a symmetric 2x2 matrix; the numbers are the same.)
         """
-        J, M = state.J, state.M
-        Minv_JT = np.linalg.solve(M, J.T)
+        J = state.J
+        Minv_JT = state.Minv @ J.T
         A = J @ Minv_JT
-        A = 0.5 * (A + A.T)
-        s_min = float(np.linalg.eigvalsh(A)[0])
+        m = A.shape[0]
+        if m == 2:
+            a, b, c = float(A[0, 0]), 0.5 * float(A[0, 1] + A[1, 0]), float(A[1, 1])
+            half_tr = 0.5 * (a + c)
+            s_min = half_tr - math.sqrt(max(half_tr * half_tr - (a * c - b * b), 0.0))
+        else:
+            A = 0.5 * (A + A.T)
+            s_min = float(np.linalg.eigvalsh(A)[0])
         d = 0.0
         if s_min < singular_threshold:
             d = max_damping * (1.0 - max(s_min, 0.0) / singular_threshold) ** 2
-        M_x = np.linalg.inv(A + d * np.eye(A.shape[0]))
-        M_x = 0.5 * (M_x + M_x.T)
+        if m == 2:
+            a_, c_ = a + d, c + d
+            det = a_ * c_ - b * b
+            M_x = np.array([[c_ / det, -b / det], [-b / det, a_ / det]])
+            JJ = J @ J.T
+            manip = math.sqrt(max(float(JJ[0, 0] * JJ[1, 1] - JJ[0, 1] * JJ[1, 0]), 0.0))
+        else:
+            M_x = np.linalg.inv(A + d * np.eye(m))
+            M_x = 0.5 * (M_x + M_x.T)
+            manip = math.sqrt(max(float(np.linalg.det(J @ J.T)), 0.0))
         J_bar = Minv_JT @ M_x
         C_x = J_bar.T @ state.C @ J_bar - M_x @ state.Jdot @ J_bar
         G_x = J_bar.T @ state.G
-        manip = float(np.sqrt(max(np.linalg.det(J @ J.T), 0.0)))
-        return TaskDynamics(M_x=M_x, C_x=C_x, G_x=G_x, J_bar=J_bar, manipulability=manip,
-                            damping=d)
+        return TaskDynamics(M_x, C_x, G_x, J_bar, manip, d)
 
     def inverse_kinematics(self, X_target, q_init=None, tol: float = 1e-10, max_iter: int = 200,
                            damping: float = 1e-6) -> np.ndarray:

@@ -84,13 +84,13 @@ class SimulationResult:
 
     @property
     def t(self) -> np.ndarray:
-        """Sample times [s]."""
-        return self.signals["t"]
+        """Sample times [s] (empty for a run that stopped before its first sample)."""
+        return self.signals.get("t", np.zeros(0))
 
     @property
     def n_samples(self) -> int:
         """Number of recorded controller steps."""
-        return int(self.signals["t"].shape[0])
+        return int(self.t.shape[0])
 
     @property
     def ok(self) -> bool:
@@ -132,14 +132,15 @@ class SimulationResult:
 
         cols, names = [], []
         for k, a in self.signals.items():
-            a2 = a.reshape(a.shape[0], -1)
+            width = int(np.prod(a.shape[1:])) if a.ndim > 1 else 1
+            a2 = a.reshape(a.shape[0], width)
             for j in range(a2.shape[1]):
                 names.append(k if a2.shape[1] == 1 else f"{k}[{j}]")
                 cols.append(a2[:, j].astype(float))
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(names)
-        if cols:
+        if cols and cols[0].size:
             for row in np.column_stack(cols):
                 w.writerow([f"{x:.9g}" for x in row])
         return buf.getvalue()

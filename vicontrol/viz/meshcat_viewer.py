@@ -182,6 +182,29 @@ def _create_visualizer(meshcat, zmq_url: str | None, timeout: float):
         "`meshcat-server` and pass the zmq_url it prints, or pass zmq_url=None to start one")
 
 
+def _without_missing_meshes(robot: RobotModel) -> str:
+    """The robot's URDF without the visuals whose mesh cannot be found (each one is a warning
+    of the robot already, see :func:`vicontrol.robot.urdf_checks.check_urdf`)."""
+    import xml.etree.ElementTree as ET
+
+    from vicontrol.robot.urdf_checks import resolve_mesh
+
+    root = ET.fromstring(robot.urdf_xml)
+    src = Path(robot.source)
+    base_dir = src.parent if src.is_file() else None
+    dropped = False
+    for link in root.findall("link"):
+        for visual in link.findall("visual"):
+            mesh = visual.find("geometry/mesh")
+            if mesh is None:
+                continue
+            name = (mesh.get("filename") or "").strip()
+            if resolve_mesh(name, robot.package_dirs, base_dir)[0] is None:
+                link.remove(visual)
+                dropped = True
+    return ET.tostring(root, encoding="unicode") if dropped else robot.urdf_xml
+
+
 def _rotation_from_to(a, b) -> np.ndarray:
     """The smallest rotation taking unit vector ``a`` to unit vector ``b``."""
     a = np.asarray(a, float) / np.linalg.norm(a)
@@ -380,7 +403,8 @@ class Viewer:
         if r.urdf_xml is None:
             return pin.GeometryModel()
         try:
-            return pin.buildGeomFromUrdfString(r.model, r.urdf_xml, pin.GeometryType.VISUAL,
+            return pin.buildGeomFromUrdfString(r.model, _without_missing_meshes(r),
+                                               pin.GeometryType.VISUAL,
                                                package_dirs=list(r.package_dirs))
         except Exception as exc:  # pinocchio raises ValueError/RuntimeError with C++ text
             raise RobotLoadError(
