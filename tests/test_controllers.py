@@ -92,3 +92,19 @@ def test_robust_term_options():
     np.testing.assert_allclose(robust_term(s, w, "sign", 0.01), [-2, 0, 2])
     np.testing.assert_allclose(robust_term(s, w, "sat", 0.01), [-2, 0, 1])
     np.testing.assert_allclose(robust_term(s, w, "tanh", 0.01), 2 * np.tanh(s / 0.01))
+
+
+def test_reproduction_doc_agrees_with_this_run(example2_run):
+    """docs/reproduction.md was generated from the code as it is (python -m vicontrol.reproduce)."""
+    from vicontrol.reproduce import fmt, summarize
+
+    from .helpers import ROOT
+
+    text = (ROOT / "docs" / "reproduction.md").read_text(encoding="utf-8")
+    row = next(line for line in text.splitlines() if line.startswith("| FBAVIC, paper |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    S = summarize(example2_run)
+    assert cells[1] == S["status"]
+    assert cells[2] == fmt(S["overshoot"])
+    assert cells[6] == fmt(S["rms_f"])
+    assert cells[13] == fmt(S["theta_max"])

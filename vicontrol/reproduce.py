@@ -253,6 +253,23 @@ def main(out: Path | None = None) -> int:
     w(f"Mean change of overshoot from the Duffing wall to the linear one (same generator): "
       f"{env_effect:+.3g} points; from PBAVITG to AVITG (same wall): {gen_effect:+.3g} points.")
     w("")
+    if env_effect < 0:
+        w("So the nonlinear wall does not reduce the overshoot here, against the paper's "
+          "reading of its Fig. 3: the same generator overshoots more on the Duffing wall than on "
+          "the linear spring of equal secant stiffness. The Duffing wall is soft at first touch "
+          "(`g = a1 = 8 N/m`) and stiff at `F_d` (local stiffness 732 N/m, three times the "
+          "secant 248.8 N/m), so the arm enters deep before the force builds up and then meets "
+          "a stiff spring.")
+    else:
+        w("The nonlinear wall reduces the overshoot, as the paper says of its Fig. 3.")
+    pairs_same = [(e, s_) for e in ("duffing", "linear") for s_ in ("paper", "tuned")]
+    wins = sum(S[f"2x2_pbavitg_{e}_{s_}"]["overshoot"] < S[f"2x2_avitg_{e}_{s_}"]["overshoot"]
+               for e, s_ in pairs_same)
+    w(f"On the same wall PBAVITG overshoots less than AVITG in {wins} of the {len(pairs_same)} "
+      "(wall, parameter set) pairs. The generator effect the paper claims is there when the "
+      "generators are compared on one wall; the paper's pairing (PBAVITG on the Duffing wall, "
+      "AVITG on the spring) mixes it with the effect of the wall.")
+    w("")
     # ---------------------------------------------------------------- Example 2
     w("## Example 2: FBAVIC vs FBIC on the Duffing wall, F_d = 50 N")
     w("")
