@@ -167,6 +167,11 @@ def metrics_table(rows: dict[str, dict], fmt: str = "markdown") -> str:
         vals = [name, str(m.get("status", ""))] + [num(m.get(k)) for k, _ in cols]
         vals += [num(m.get("position_rms_error_m", {}).get(a), 1e3) for a in axes]
         lines.append(vals)
+    return render_table(header, lines, fmt)
+
+
+def render_table(header: list[str], rows: list[list[str]], fmt: str = "markdown") -> str:
+    """A table as Markdown (``|`` in cells escaped) or CSV."""
     if fmt == "csv":
         import csv
         import io
@@ -174,10 +179,14 @@ def metrics_table(rows: dict[str, dict], fmt: str = "markdown") -> str:
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(header)
-        w.writerows(lines)
+        w.writerows(rows)
         return buf.getvalue()
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(v) + " |" for v in lines]
+
+    def cell(x):
+        return str(x).replace("|", "\\|")
+
+    out = ["| " + " | ".join(map(cell, header)) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(map(cell, r)) + " |" for r in rows]
     return "\n".join(out) + "\n"
 
 

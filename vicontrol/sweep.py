@@ -61,7 +61,8 @@ from vicontrol.config.loader import deep_merge, load_document
 from vicontrol.config.scenario import DISTRIBUTION, SCENARIO, Scenario
 from vicontrol.config.schema import show, validate
 from vicontrol.exceptions import ConfigError, VicontrolError
-from vicontrol.simulation.result import write_atomic
+from vicontrol.runner import render_table
+from vicontrol.simulation.result import json_clean, write_atomic
 
 __all__ = [
     "MAIN_METRICS",
@@ -643,7 +644,7 @@ def _sample_table(records, params, summary, fmt: str) -> str:
     for what in ("mean", "std", "worst"):
         rows.append([what, *[""] * len(params), f"n={summary['n_completed']}"]
                     + [_num(stats[c][what], stats[c]["scale"], csv) for c in cols])
-    return _render(header, rows, fmt)
+    return render_table(header, rows, fmt)
 
 
 def _stats_table(summary: dict, fmt: str = "markdown") -> str:
@@ -654,38 +655,7 @@ def _stats_table(summary: dict, fmt: str = "markdown") -> str:
         rows.append([s["label"], _num(s["mean"], s["scale"]), _num(s["std"], s["scale"]),
                      _num(s["worst"], s["scale"]), s["worst_sample"] or "",
                      f"{s['defined']}/{summary['n_completed']}"])
-    return _render(header, rows, fmt)
-
-
-def _render(header: list[str], rows: list[list[str]], fmt: str) -> str:
-    if fmt == "csv":
-        import csv
-        import io
-
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(header)
-        w.writerows(rows)
-        return buf.getvalue()
-
-    def cell(x):
-        return str(x).replace("|", "\\|")
-
-    out = ["| " + " | ".join(map(cell, header)) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(map(cell, r)) + " |" for r in rows]
-    return "\n".join(out) + "\n"
-
-
-def _clean(o):
-    if isinstance(o, float):
-        return o if math.isfinite(o) else None
-    if isinstance(o, dict):
-        return {k: _clean(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_clean(v) for v in o]
-    if isinstance(o, Path):
-        return str(o)
-    return o
+    return render_table(header, rows, fmt)
 
 
 def _write_summary(out: Path, records, params, kind, summary, title) -> list[Path]:
@@ -702,7 +672,7 @@ def _write_summary(out: Path, records, params, kind, summary, title) -> list[Pat
                          "status": r.status, "message": r.message,
                          "metrics": {c: _value(r.metrics, c) for c in summary["columns"]}}
                         for r in records]}
-    write_atomic(out / "summary.json", json.dumps(_clean(data), indent=2) + "\n")
+    write_atomic(out / "summary.json", json.dumps(json_clean(data), indent=2) + "\n")
     return [out / "summary.md", out / "summary.csv", out / "summary.json"]
 
 
@@ -937,7 +907,7 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
             "parameters": params, **spec, "engine": engine,
             "samples": [{"index": s.index, "name": s.name, "overrides": s.overrides,
                          "fingerprint": s.fingerprint} for s in samples]}
-    write_atomic(out / PLAN, json.dumps(_clean(plan), indent=2, default=str) + "\n")
+    write_atomic(out / PLAN, json.dumps(json_clean(plan), indent=2, default=str) + "\n")
 
     tasks = [{"index": s.index, "name": s.name, "overrides": s.overrides, "doc": s.doc,
               "source": source, "files": list(files), "folder": str(sdir / s.name),

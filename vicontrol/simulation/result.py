@@ -28,14 +28,17 @@ def _json_default(o):
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
-def _clean(o):
-    """Replace NaN/inf by None recursively so the JSON is strict (and readable by any tool)."""
+def json_clean(o):
+    """Replace NaN/inf by None recursively so the JSON is strict (and readable by any tool);
+    paths become strings."""
     if isinstance(o, float):
         return o if math.isfinite(o) else None
     if isinstance(o, dict):
-        return {k: _clean(v) for k, v in o.items()}
+        return {k: json_clean(v) for k, v in o.items()}
     if isinstance(o, (list, tuple)):
-        return [_clean(v) for v in o]
+        return [json_clean(v) for v in o]
+    if isinstance(o, Path):
+        return str(o)
     return o
 
 
@@ -119,11 +122,11 @@ class SimulationResult:
         if csv_signals:
             write_atomic(out / "signals.csv", self._csv_text())
         write_atomic(out / "metrics.json",
-                     json.dumps(_clean(self.metrics), indent=2, default=_json_default) + "\n")
+                     json.dumps(json_clean(self.metrics), indent=2, default=_json_default) + "\n")
         run = {"status": self.status, "stop_reason": self.stop_reason,
                "stop_message": self.stop_message, "warnings": self.warnings,
                "n_samples": self.n_samples, "meta": self.meta}
-        write_atomic(out / "run.json", json.dumps(_clean(run), indent=2, default=_json_default)
+        write_atomic(out / "run.json", json.dumps(json_clean(run), indent=2, default=_json_default)
                      + "\n")
         return out
 
