@@ -98,6 +98,10 @@ def main() -> int:
     timed(sim.nominal, "task_dynamics", b)
     timed(sim.generator, "step", b)
     timed(sim.controller, "task_force", b)
+    has_fls = hasattr(sim.controller, "fls")
+    if has_fls:
+        timed(sim.controller.fls, "basis_batch_unchecked", b)
+        timed(sim.controller.adaptive, "step_inplace", b)
     t0 = time.perf_counter()
     r = sim.run()
     total = time.perf_counter() - t0
@@ -107,8 +111,13 @@ def main() -> int:
         "plant dynamics (integrator: ABA, FK, contact)": b["_integrate"],
         "controller model terms (compute + task_dynamics)": b["compute"] + b["task_dynamics"],
         "generator": b["step"],
-        "control law (task_force: FLS, adaptation, feedforward)": b["task_force"],
     }
+    if has_fls:
+        fuzzy = b["basis_batch_unchecked"] + b["step_inplace"]
+        parts["fuzzy system (basis + adaptive law)"] = fuzzy
+        parts["control law without the fuzzy system"] = b["task_force"] - fuzzy
+    else:
+        parts["control law"] = b["task_force"]
     rest = total - sum(parts.values())
     parts["recording, limits and loop overhead"] = rest
     print(f"\nper controller step (instrumented run, {1e6 * total / steps:.1f} us in all):")
