@@ -116,3 +116,16 @@ def test_run_with_dead_viewer_still_completes(tmp_path):
                              "--zmq-url", "tcp://127.0.0.1:1", "--viz-timeout", "0.5")
     assert code == 0, err
     assert "no viewer" in err and "completed" in out
+
+
+def test_default_run_is_the_papers_example2_with_figures(tmp_path, monkeypatch):
+    """`vicontrol run` with no scenario runs configs/paper/example2_fbavic.yaml (20 s)."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["run"]) == 0
+    runs = list((tmp_path / "runs").iterdir())
+    assert len(runs) == 1 and runs[0].name.startswith("example2_fbavic-")
+    m = json.loads((runs[0] / "metrics.json").read_text())
+    assert m["status"] == "completed" and m["force_desired_n"] == 50.0
+    assert m["duration_s"] == pytest.approx(20.0)
+    for fig in ("force", "position_x", "position_y", "impedance", "fls", "torque"):
+        assert (runs[0] / "figures" / f"{fig}.png").stat().st_size > 10_000

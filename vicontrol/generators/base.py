@@ -134,6 +134,7 @@ class ReferenceGenerator(ABC):
         self.x_e = float(surface_offset)
         self.period = float(period)
         self.free = free
+        self._cb, self._ck = -free.b_d / free.m_d, -free.k_d / free.m_d
         self.warnings: list[str] = []
         self._in_contact = False
         self._E_t = np.zeros(d.shape[0])
@@ -171,17 +172,14 @@ class ReferenceGenerator(ABC):
         """
         lam = self.period
         d = self.d
-        # motion along the surface: the free-space filter, E = X_d - X_r
         imp = self.free
-        Edd_t = -(imp.b_d * self._Ed_t + imp.k_d * self._E_t) / imp.m_d
+        # motion along the surface: the free-space filter, E = X_d - X_r. It is linear and
+        # starts orthogonal to d, so E_t stays orthogonal to d and
+        # X_r = P_t (X_d - E_t) + d x_r = X_d - E_t + d (x_r - d . X_d).
+        Edd_t = self._cb * self._Ed_t + self._ck * self._E_t
         self._Ed_t = self._Ed_t + lam * Edd_t
         self._E_t = self._E_t + lam * self._Ed_t
         xd_n, xdd_n, xddd_n = float(d @ X_d), float(d @ Xdot_d), float(d @ Xddot_d)
-        # the filter is linear and starts orthogonal to d, so E_t stays orthogonal to d:
-        # P_t (X_d - E_t) = X_d - E_t - d (d . X_d)
-        Xt = X_d - self._E_t - d * xd_n
-        Xdt = Xdot_d - self._Ed_t - d * xdd_n
-        Xddt = Xddot_d - Edd_t - d * xddd_n
         want_contact = xd_n >= self.x_e
         if want_contact and not self._in_contact:
             self._in_contact = True
@@ -203,9 +201,9 @@ class ReferenceGenerator(ABC):
             fd_out = 0.0
         self._last = (x_r, xd_r, xd_n, xdd_n)
         return Reference(
-            X=Xt + d * x_r,
-            Xdot=Xdt + d * xd_r,
-            Xddot=Xddt + d * xdd_r,
+            X=X_d - self._E_t + d * (x_r - xd_n),
+            Xdot=Xdot_d - self._Ed_t + d * (xd_r - xdd_n),
+            Xddot=Xddot_d - Edd_t + d * (xdd_r - xddd_n),
             in_contact=self._in_contact,
             f_d=fd_out,
             force_direction=d,
