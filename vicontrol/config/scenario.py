@@ -181,16 +181,13 @@ DESIRED = Section({
                    **NONNEG),
 }, "desired motion and force")
 
-_GEN_COMMON = {
-    "free": None,
-    "surface_error": Float("error of the generator's surface position along the force "
-                           "direction (its x_e = true x_e + this)", unit="m", default=0.0),
-}
+_SURFACE_ERROR = Float("error of the generator's surface position along the force direction "
+                       "(its x_e = true x_e + this)", unit="m", default=0.0)
 
 
 def _gen(fields, doc):
     f = {"free": _impedance("free-space impedance (paper: 1, 50, 500)", 1.0, 50.0, 500.0),
-         "surface_error": _GEN_COMMON["surface_error"]}
+         "surface_error": _SURFACE_ERROR}
     f.update(fields)
     return Section(f, doc)
 
