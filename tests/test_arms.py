@@ -218,3 +218,37 @@ def test_package_meshes_resolve_in_a_ros_layout(tmp_path):
     geom = pin.buildGeomFromUrdf(r.model, str(urdf), pin.GeometryType.VISUAL,
                                  package_dirs=list(r.package_dirs))
     assert any(o.meshPath.endswith("hand.stl") for o in geom.geometryObjects)
+
+
+def test_null_space_keeps_joints_away_from_their_limits(tmp_path):
+    """A posture target inside the joint-limit band of joint 7: the avoidance term holds the
+    joint out of the band (balance of the two stiffnesses), without it the joint goes there;
+    the task is not disturbed."""
+    sim = vc.load_scenario(ARMS / "panda" / "fbavic.yaml").build()
+    lo, hi = sim.plant.limits.lower[6], sim.plant.limits.upper[6]
+    margin, k_post, k_lim = 0.1, 10.0, 50.0
+    edge = hi - margin * (hi - lo)
+    target = sim.q0.copy()
+    target[6] = hi - 0.02  # 0.02 rad from the limit, deep in the band
+    runs = {}
+    for name, m in (("without", 0.0), ("with", margin)):
+        f = tmp_path / f"{name}.yaml"
+        f.write_text(yaml.safe_dump(_panda_doc(
+            {"stiffness": k_post, "damping": 2.0, "posture": target.tolist(),
+             "limit_margin": m, "limit_stiffness": k_lim}, duration=4.0)), encoding="utf-8")
+        runs[name] = vc.simulate(f)
+        assert runs[name].status == "completed", runs[name].stop_message
+    q_without = runs["without"]["q"][-1, 6]
+    q_with = runs["with"]["q"][-1, 6]
+    balance = (k_post * target[6] + k_lim * edge) / (k_post + k_lim)
+    assert q_without > edge + 0.5 * (target[6] - edge)  # drawn deep into the band
+    assert q_with < q_without - 0.1
+    assert q_with == pytest.approx(balance, abs=0.05)
+    np.testing.assert_allclose(runs["with"]["X"], runs["without"]["X"], atol=2e-3)
+
+
+def test_bad_limit_margin():
+    from vicontrol.exceptions import ParameterError
+
+    with pytest.raises(ParameterError, match="limit_margin"):
+        NullSpace(limit_margin=0.6)

@@ -225,7 +225,12 @@ _NULL_SPACE = Section({
     "damping": Float("joint damping", unit="N m s/rad", default=2.0, **NONNEG),
     "posture": Vector("posture q_0; null: the model's reference posture", unit="rad",
                       default=None),
-}, "null-space posture task (redundant arms only)", default={})
+    "limit_margin": Float("joint-limit avoidance band, a fraction of each joint's range "
+                          "(0: off)", unit="-", default=0.1, min=0.0, max=0.5,
+                          max_inclusive=False),
+    "limit_stiffness": Float("stiffness of the push away from a joint limit inside the band",
+                             unit="N m/rad", default=50.0, **NONNEG),
+}, "null-space posture task and joint-limit avoidance (redundant arms only)", default={})
 
 _SINGULARITY = Section({
     "threshold": Float("damp the task-space inverse when the smallest eigenvalue of "
@@ -647,7 +652,8 @@ def build_simulator(cfg: dict, source: str | None = None):
                                   f"(one per {what}: {', '.join(plant.joint_names)})", key)
         ns = ccfg["null_space"]
         null_space = NullSpace(ns["stiffness"], ns["damping"],
-                               None if ns["posture"] is None else tuple(ns["posture"]))
+                               None if ns["posture"] is None else tuple(ns["posture"]),
+                               ns["limit_margin"], ns["limit_stiffness"])
         common = {"effort_limit": ccfg["effort_limit"], "rate_limit": ccfg["rate_limit"],
                   "null_space": null_space,
                   "singularity": Singularity(ccfg["singularity"]["threshold"],

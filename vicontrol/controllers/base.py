@@ -55,15 +55,32 @@ class NullSpace:
     compensates the task-space part ``J^T G_x`` of gravity: without ``N^T G_0`` a redundant
     arm would fall through its null space.
 
+    Joint-limit avoidance: inside a margin of ``limit_margin`` times its range from either
+    limit, a joint gets ``limit_stiffness * (depth into the margin)`` pushing it back, in the
+    same null space (``tau_0`` above gains that term).
+
     Attributes:
         stiffness: Joint stiffness towards the posture [N m/rad].
         damping: Joint damping [N m s/rad].
         posture: Target posture ``q_0`` [rad]; ``None`` uses the model's reference posture.
+        limit_margin: Width of the avoidance band as a fraction of each joint's range [-]
+            (0 disables it; joints with infinite limits are never pushed).
+        limit_stiffness: Stiffness of the push away from a limit [N m/rad].
     """
 
     stiffness: float = 10.0
     damping: float = 2.0
     posture: tuple[float, ...] | None = None
+    limit_margin: float = 0.1
+    limit_stiffness: float = 50.0
+
+    def __post_init__(self):
+        if not 0.0 <= self.limit_margin < 0.5:
+            raise ParameterError("limit_margin", self.limit_margin,
+                                 "a fraction of the joint range, 0 <= limit_margin < 0.5")
+        if not self.limit_stiffness >= 0.0:
+            raise ParameterError("limit_stiffness", self.limit_stiffness,
+                                 "a non-negative stiffness [N m/rad]")
 
 
 #: Default posture task for redundant arms.
@@ -132,6 +149,14 @@ class Controller(ABC):
                 raise ParameterError("null_space.posture", list(p),
                                      f"{model.nv} joint positions [rad]")
         self._tau_prev: np.ndarray | None = None
+        # joint-limit avoidance band edges (finite limits only)
+        self._band = None
+        if self.null_space is not None and self.null_space.limit_margin > 0:
+            lo, hi = model.limits.lower, model.limits.upper
+            finite = np.isfinite(lo) & np.isfinite(hi)
+            width = np.where(finite, (hi - lo) * self.null_space.limit_margin, 0.0)
+            self._band = (np.where(finite, lo + width, -np.inf),
+                          np.where(finite, hi - width, np.inf))
 
     def reset(self) -> None:
         """Forget the state of a previous run."""
@@ -172,6 +197,11 @@ class Controller(ABC):
         if ns is not None:
             q0 = self.model.q0 if ns.posture is None else np.asarray(ns.posture, float)
             tau0 += ns.stiffness * (q0 - state.q) - ns.damping * state.v
+            if self._band is not None:
+                lo_edge, hi_edge = self._band
+                q = state.q
+                tau0 += ns.limit_stiffness * (np.maximum(lo_edge - q, 0.0)
+                                              - np.maximum(q - hi_edge, 0.0))
         return tau0 - state.J.T @ (td.J_bar.T @ tau0)
 
     def _limit(self, tau_cmd: np.ndarray, period: float):
