@@ -18,7 +18,6 @@ import json
 import math
 import os
 import re
-import socket
 import sys
 import tempfile
 from pathlib import Path
@@ -42,7 +41,7 @@ from vicontrol.generators.base import Reference
 from vicontrol.simulation import SimulationResult, SimulationSettings, Simulator
 from vicontrol.trajectory import Constant, MinimumJerk
 
-from .helpers import PAPER, ROOT
+from .helpers import PAPER, ROOT, taken_port
 
 TWO_LINK = ROOT / "robots" / "two_link_paper.urdf"
 FIXTURES = ROOT / "tests" / "fixtures"
@@ -836,18 +835,6 @@ class _FailingViewer:
         self.closed = True
 
 
-def _taken(port: int):
-    s = socket.socket()
-    s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-    try:
-        s.bind(("127.0.0.1", port))
-        s.listen(1)
-        return s
-    except OSError:  # held by someone else already: taken all the same
-        s.close()
-        return None
-
-
 def test_run_without_meshcat_still_runs(tmp_path, capfd, monkeypatch):
     monkeypatch.setitem(sys.modules, "meshcat", None)
     code, out, err = _cli(capfd, "run", _scenario(tmp_path, duration=0.2), "--out",
@@ -873,7 +860,7 @@ def test_viewer_lost_mid_run_does_not_stop_it(tmp_path, capfd, monkeypatch):
 
 def test_viewer_with_ports_taken_reports_the_real_url_and_stops_its_server(tmp_path, capfd):
     import psutil
-    holders = [_taken(7000), _taken(6000)]
+    holders = [taken_port(7000), taken_port(6000)]
     try:
         code, out, err = _cli(capfd, "run", _scenario(tmp_path, duration=0.2), "--out",
                               tmp_path / "r", "--no-plots", "--viz", "--viz-timeout", "10")

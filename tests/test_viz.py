@@ -30,6 +30,8 @@ from vicontrol.simulation import SimulationSettings, Simulator  # noqa: E402
 from vicontrol.trajectory import paper_sinusoid  # noqa: E402
 from vicontrol.viz import LiveView, Viewer, ViewerUnavailable  # noqa: E402
 
+from .helpers import taken_port  # noqa: E402
+
 CHROMIUM = "/usr/bin/chromium"
 BROWSER_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
                 "--disable-gpu", "--disable-background-networking", "--disable-component-update",
@@ -368,21 +370,8 @@ def test_missing_meshcat(paper_true, monkeypatch):
         Viewer(paper_true)
 
 
-def _taken(port: int) -> socket.socket | None:
-    s = socket.socket()
-    # SO_REUSEADDR as a server would: lingering TIME_WAIT connections do not block the bind
-    s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-    try:
-        s.bind(("127.0.0.1", port))
-        s.listen(1)
-        return s
-    except OSError:  # a live listener holds it already: fine, it is taken
-        s.close()
-        return None
-
-
 def test_taken_port_reports_real_url(paper_true):
-    holders = [_taken(7000), _taken(6000)]
+    holders = [taken_port(7000), taken_port(6000)]
     try:
         with Viewer(paper_true, timeout=10.0) as viewer:
             assert ":7000/" not in viewer.url and not viewer.zmq_url.endswith(":6000")

@@ -191,6 +191,7 @@ class Simulator:
         self._pd = plant.model.createData()
         self._fid = plant.frame_id
         self._nv = plant.nv
+        self._contact_memo = None
         self._dist = self.disturbance.torque
         self._has_dist = not isinstance(self.disturbance, NoDisturbance)
         if environment is not None:
@@ -200,7 +201,19 @@ class Simulator:
 
     # ------------------------------------------------------------------ dynamics
     def _contact(self, q, v):
-        """Contact at the task frame of the true model: (depth [m], normal force [N])."""
+        """Contact at the task frame of the true model: (depth [m], normal force [N]).
+
+        The loop measures the contact at the state it then integrates from, so the first RK4
+        stage asks again for the same ``(q, v)`` objects: the last answer is kept for that.
+        """
+        c = self._contact_memo
+        if c is not None and c[0] is q and c[1] is v:
+            return c[2]
+        out = self._contact_eval(q, v)
+        self._contact_memo = (q, v, out)
+        return out
+
+    def _contact_eval(self, q, v):
         m, d = self._pm, self._pd
         pin.forwardKinematics(m, d, q, v)
         p = pin.updateFramePlacement(m, d, self._fid).translation
