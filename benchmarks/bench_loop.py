@@ -97,11 +97,11 @@ def main() -> int:
     timed(sim.nominal, "compute", b)
     timed(sim.nominal, "task_dynamics", b)
     timed(sim.generator, "step", b)
-    timed(sim.controller, "task_force", b)
-    has_fls = hasattr(sim.controller, "fls")
+    timed(sim.controller.law, "task_wrench", b)
+    has_fls = hasattr(sim.controller.law, "fls")
     if has_fls:
-        timed(sim.controller.fls, "basis_batch_unchecked", b)
-        timed(sim.controller.adaptive, "step_inplace", b)
+        timed(sim.controller.law.fls, "basis_batch_unchecked", b)
+        timed(sim.controller.law.adaptive, "step_inplace", b)
     t0 = time.perf_counter()
     r = sim.run()
     total = time.perf_counter() - t0
@@ -115,9 +115,9 @@ def main() -> int:
     if has_fls:
         fuzzy = b["basis_batch_unchecked"] + b["step_inplace"]
         parts["fuzzy system (basis + adaptive law)"] = fuzzy
-        parts["control law without the fuzzy system"] = b["task_force"] - fuzzy
+        parts["control law without the fuzzy system"] = b["task_wrench"] - fuzzy
     else:
-        parts["control law"] = b["task_force"]
+        parts["control law"] = b["task_wrench"]
     rest = total - sum(parts.values())
     parts["recording, limits and loop overhead"] = rest
     print(f"\nper controller step (instrumented run, {1e6 * total / steps:.1f} us in all):")

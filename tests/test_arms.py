@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 import vicontrol as vc
-from vicontrol.controllers import ImpedanceController, NullSpace
+from vicontrol.controllers import ImpedanceController, NullSpacePosture, TaskSpaceController
 from vicontrol.generators.base import Reference
 
 from .helpers import CONFIGS, ROOT
@@ -178,8 +178,8 @@ def test_null_space_gravity_is_compensated_on_a_redundant_arm():
     """Holding still with no posture stiffness: the arm does not fall through its null space."""
     robot = vc.RobotModel.from_urdf(FIXTURES / "four_dof_arm.urdf", "tool")
     q = np.array([0.0, -0.6, 1.6, 1.7])
-    ctrl = ImpedanceController(robot, stiffness=500.0,
-                               null_space=NullSpace(stiffness=0.0, damping=0.0))
+    ctrl = TaskSpaceController(ImpedanceController(robot, stiffness=500.0),
+                               posture=NullSpacePosture(stiffness=0.0, damping=0.0))
     st = robot.compute(q, np.zeros(4))
     ref = Reference(st.X, np.zeros(3), np.zeros(3), False, 0.0,
                                        np.array([1.0, 0.0, 0.0]))
@@ -251,4 +251,4 @@ def test_bad_limit_margin():
     from vicontrol.exceptions import ParameterError
 
     with pytest.raises(ParameterError, match="limit_margin"):
-        NullSpace(limit_margin=0.6)
+        NullSpacePosture(limit_margin=0.6)

@@ -85,7 +85,7 @@ def test_impedance_controller_tracks_in_free_space(tmp_path):
 
 
 def test_robust_term_options():
-    from vicontrol.controllers.base import robust_term
+    from vicontrol.controllers.law import robust_term
 
     s = np.array([-0.02, 0.0, 0.005])
     w = np.array([2.0, 2.0, 2.0])

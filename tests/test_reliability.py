@@ -33,8 +33,14 @@ from vicontrol.cli import main
 from vicontrol.config.loader import load_document
 from vicontrol.config.scenario import SCENARIO
 from vicontrol.config.schema import ListOf, Mapping, OneOf, Section
-from vicontrol.controllers import ImpedanceController
-from vicontrol.controllers.base import Controller, ControlOutput
+from vicontrol.controllers import (
+    ControlOutput,
+    EffortLimit,
+    ImpedanceController,
+    RateLimit,
+    TaskLaw,
+    TaskSpaceController,
+)
 from vicontrol.environment import Environment, LinearSpringDamper, Surface
 from vicontrol.exceptions import FrameNotFound, RobotLoadError
 from vicontrol.generators.base import Reference
@@ -332,16 +338,23 @@ def test_frame_lookup_never_trusts_getFrameId():
 
 
 # ============================================================= torque limits (case 11)
-class TorqueController(Controller):
-    """The base controller's limits around a commanded torque ``fn(t, state)`` (square arm:
-    ``F = J^-T tau`` so that ``tau_cmd = J^T F = tau``)."""
+class TorqueLaw(TaskLaw):
+    """A task law whose torque is ``fn(t, state)`` (square arm: ``F = J^-T tau`` so that
+    ``tau_cmd = J^T F = tau``)."""
 
-    def __init__(self, model, fn, **kw):
-        super().__init__(model, **kw)
+    def __init__(self, model, fn):
+        super().__init__(model)
         self.fn = fn
 
-    def task_force(self, t, state, td, ref, F, f, period):
+    def task_wrench(self, t, state, td, ref, F, f, period):
         return np.linalg.solve(state.J.T, np.asarray(self.fn(t, state), float)), {}
+
+
+def TorqueController(model, fn, effort_limit=None, rate_limit=None):
+    """:class:`TorqueLaw` through the task-space controller's limits (rate, then effort)."""
+    limits = [] if rate_limit is None else [RateLimit(rate_limit, model.nv)]
+    limits.append(EffortLimit.from_model(model, effort_limit))
+    return TaskSpaceController(TorqueLaw(model, fn), limits=limits)
 
 
 class RawController:
@@ -583,7 +596,7 @@ SWEEP_Q4 = [-2.36, -1.5, -1.0, -0.5, -0.2, -0.07, -0.01, 0.0]
 def test_near_singular_panda_torque_bounded(q4):
     panda = _panda()
     q = np.zeros(7) if q4 is None else np.array([0.0, 0.0, 0.0, q4, 0.0, 2.9, 0.785])
-    ctrl = ImpedanceController(panda)
+    ctrl = TaskSpaceController(ImpedanceController(panda))
     st = panda.compute(q, np.zeros(7))
     for push in np.eye(3) * 0.05:  # a reference 5 cm away along each axis
         ref = Reference(st.X + push, np.zeros(3), np.zeros(3), False, 0.0,
@@ -669,14 +682,14 @@ def _inject(monkeypatch, exc_type, k):
     """Make the controller of every run raise ``exc_type`` at its step ``k``."""
     from vicontrol.controllers import FBAVIC
 
-    orig = FBAVIC.__call__
+    orig = FBAVIC.task_wrench
 
     def call(self, t, *args, **kw):
         if round(t / 1e-3) >= k:
             raise exc_type("fault injected")
         return orig(self, t, *args, **kw)
 
-    monkeypatch.setattr(FBAVIC, "__call__", call)
+    monkeypatch.setattr(FBAVIC, "task_wrench", call)
 
 
 @pytest.mark.parametrize("exc, k, status", [(Boom, 200, "error"),

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from vicontrol.controllers.base import ControlOutput
+from vicontrol.controllers import ControlOutput
 from vicontrol.environment import Duffing, Environment, HuntCrossley, LinearSpringDamper, Surface
 from vicontrol.exceptions import ParameterError
 from vicontrol.simulation import SimulationResult, SimulationSettings, Simulator
@@ -117,13 +117,13 @@ def test_torque_held_between_controller_steps(paper_true):
                     q0=q0, v0=np.zeros(2),
                     settings=SimulationSettings(duration=0.1, dt=1e-4, control_period=1e-3))
     seen = []
-    orig = sim._accel_eff
+    orig = sim.true_plant.acceleration
 
     def spy(q, v, tau):
         seen.append(tau.copy())
         return orig(q, v, tau)
 
-    sim._accel_eff = spy
+    sim.true_plant.acceleration = spy
     r = sim.run()
     assert len(ctrl.calls) == r.n_samples == 101
     np.testing.assert_allclose(np.diff(ctrl.calls), 1e-3, atol=1e-12)

@@ -12,6 +12,8 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
+from vicontrol.config.defaults import constructor_defaults
+from vicontrol.config.schema import Float, Int, OneOf, Section, Vector
 from vicontrol.environment.base import check_real
 from vicontrol.exceptions import ParameterError
 
@@ -44,6 +46,14 @@ class Disturbance(ABC):
     @abstractmethod
     def torque(self, t: float, nv: int) -> np.ndarray:
         """Disturbance torque at time ``t`` [s] for ``nv`` joints, shape (nv,) [N m]."""
+
+    @classmethod
+    def from_config(cls, cfg: dict, nv: int) -> Disturbance:
+        """From a validated section of this disturbance's ``type:`` (its keys are the
+        constructor's arguments), checked now against ``nv`` joints rather than mid-run."""
+        disturbance = cls(**{k: v for k, v in cfg.items() if k != "type"})
+        disturbance.torque(0.0, nv)
+        return disturbance
 
 
 class NoDisturbance(Disturbance):
@@ -188,8 +198,35 @@ class RandomBoundedDisturbance(Disturbance):
 #: Disturbances by name (for scenario files).
 DISTURBANCES = {
     "none": NoDisturbance,
-    "constant": ConstantDisturbance,
     "paper": PaperDisturbance,
+    "constant": ConstantDisturbance,
     "sinusoid": SinusoidDisturbance,
     "random": RandomBoundedDisturbance,
 }
+
+_PAPER = constructor_defaults(PaperDisturbance)
+_RANDOM = constructor_defaults(RandomBoundedDisturbance)
+NoDisturbance.SCHEMA = Section({}, "no disturbance")
+PaperDisturbance.SCHEMA = Section({
+    "amplitude": Float("A of [-A cos(w t), A sin(w t)]", unit="N m", default=_PAPER["amplitude"]),
+    "frequency": Float("w", unit="rad/s", default=_PAPER["frequency"]),
+}, "the paper's tau_d = [-2 cos 2t, 2 sin 2t] (two joints)")
+ConstantDisturbance.SCHEMA = Section({
+    "values": Vector("torque per joint (or one for all)", unit="N m", scalar_ok=True),
+}, "constant torque")
+SinusoidDisturbance.SCHEMA = Section({
+    "amplitudes": Vector("per joint", unit="N m", scalar_ok=True),
+    "frequencies": Vector("per joint", unit="rad/s", scalar_ok=True),
+    "phases": Vector("per joint", unit="rad", scalar_ok=True,
+                     default=constructor_defaults(SinusoidDisturbance)["phases"]),
+}, "a sinusoid per joint")
+RandomBoundedDisturbance.SCHEMA = Section({
+    "bound": Vector("bound per joint (or one)", unit="N m", scalar_ok=True, min=0.0),
+    "period": Float("knot spacing", unit="s", default=_RANDOM["period"], min=0.0,
+                    min_inclusive=False),
+    "seed": Int("seed", default=_RANDOM["seed"], min=0),
+}, "seeded bounded random, piecewise linear")
+
+#: The ``disturbance`` section of a scenario.
+SCHEMA = OneOf({name: cls.SCHEMA for name, cls in DISTURBANCES.items()},
+               "joint torque disturbance tau_d(t)", default_variant="none", default={})

@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 
+from vicontrol.config.defaults import constructor_defaults
+from vicontrol.config.schema import Float, Int, Section, Vector
 from vicontrol.environment.base import check_real
 from vicontrol.exceptions import ParameterError
 
@@ -47,6 +49,11 @@ class ForceSensor:
         self._alpha = 1.0
         self.reset()
 
+    @classmethod
+    def from_config(cls, cfg: dict) -> ForceSensor:
+        """From a validated ``sensing`` section."""
+        return cls(cfg["noise_std"], cfg["bias"], cfg["cutoff_hz"], cfg["seed"])
+
     def reset(self) -> None:
         """Restore the initial state: the same noise sequence again and an empty filter."""
         self._rng = np.random.default_rng(self.seed)
@@ -84,3 +91,15 @@ class ForceSensor:
             f"ForceSensor(noise_std={self.noise_std!r}, bias={self.bias.tolist()}, "
             f"cutoff_hz={self.cutoff_hz!r}, seed={self.seed!r})"
         )
+
+
+_D = constructor_defaults(ForceSensor)
+#: The ``sensing`` section of a scenario.
+SCHEMA = Section({
+    "noise_std": Float("Gaussian noise std per axis", unit="N", default=_D["noise_std"], min=0.0),
+    "bias": Vector("constant bias (world axes, or one)", unit="N", scalar_ok=True,
+                   default=_D["bias"]),
+    "cutoff_hz": Float("first-order low-pass cut-off; null: none", unit="Hz",
+                       default=_D["cutoff_hz"], min=0.0, min_inclusive=False),
+    "seed": Int("seed of the noise", default=_D["seed"], min=0),
+}, "force sensor", default={})

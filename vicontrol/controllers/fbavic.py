@@ -29,19 +29,19 @@ import math
 
 import numpy as np
 
-from vicontrol.controllers.base import (
-    DEFAULT_NULL_SPACE,
-    DEFAULT_SINGULARITY,
+from vicontrol.config.defaults import constructor_defaults
+from vicontrol.config.schema import Bool, Float, Str, Vector
+from vicontrol.controllers.law import (
     ROBUST_KINDS,
-    Controller,
-    NullSpace,
-    Singularity,
+    TaskLaw,
+    TaskWrench,
     finite_positive,
     positive_vector,
     robust_term,
 )
 from vicontrol.exceptions import ParameterError
 from vicontrol.fuzzy import AdaptiveLaw, FuzzySystem, GaussianMembership
+from vicontrol.fuzzy.adaptive import DEFAULT_ETA, PAPER_GAMMA
 
 CONTACT_ERRORS = ("force", "position")
 
@@ -51,7 +51,7 @@ def paper_fls(rule_base: str = "grid") -> FuzzySystem:
     return FuzzySystem([GaussianMembership.paper()] * 3, rule_base=rule_base)
 
 
-class FBAVIC(Controller):
+class FBAVIC(TaskLaw):
     """The paper's controller (see the module docstring).
 
     Args:
@@ -65,13 +65,12 @@ class FBAVIC(Controller):
         robust: ``"sign"`` (Eq. 40), ``"sat"`` or ``"tanh"`` (boundary layer ``robust_width``).
         robust_width: Boundary-layer width ``phi`` [m/s].
         fls: The fuzzy system (three inputs); default :func:`paper_fls`.
-        adaptive: The adaptive law; default ``Gamma = 100``, ``eta = 0.01``.
+        adaptive: The adaptive law; default ``Gamma = 100`` (paper), ``eta = 0.01``.
         model_feedforward: Add the nominal ``Psi_0`` (see the module docstring).
         force_feedforward: Add the measured ``F_e`` (Eq. 36).
         contact_error: ``"force"`` (Eq. 32) or ``"position"`` (``e* = E_s`` in contact too,
             with ``lambda_free`` on the force direction: the inner position loop of a
             position-based impedance scheme, so the generator alone sets the force).
-        effort_limit, rate_limit, null_space, singularity: see :class:`Controller`.
     """
 
     info_keys = ("theta_norm",)
@@ -79,11 +78,8 @@ class FBAVIC(Controller):
     def __init__(self, model, k_s=500.0, lambda_free=2.0, lambda_contact=0.1,
                  lambda_contact_motion=None, w0=2.0, robust="sign", robust_width=0.01,
                  fls: FuzzySystem | None = None, adaptive: AdaptiveLaw | None = None,
-                 model_feedforward=True, force_feedforward=True, contact_error="force",
-                 effort_limit=None, rate_limit=None,
-                 null_space: NullSpace | None = DEFAULT_NULL_SPACE,
-                 singularity: Singularity = DEFAULT_SINGULARITY):
-        super().__init__(model, effort_limit, rate_limit, null_space, singularity)
+                 model_feedforward=True, force_feedforward=True, contact_error="force"):
+        super().__init__(model)
         m = model.n_task
         self.k_s = positive_vector("k_s", k_s, m)
         self.lambda_free = finite_positive("lambda_free", lambda_free)
@@ -99,7 +95,7 @@ class FBAVIC(Controller):
         self.fls = fls if fls is not None else paper_fls()
         if self.fls.n_inputs != 3:
             raise ParameterError("fls", self.fls, "a fuzzy system with 3 inputs (X, X', Lambda e*)")
-        self.adaptive = adaptive if adaptive is not None else AdaptiveLaw(100.0, 0.01)
+        self.adaptive = adaptive if adaptive is not None else AdaptiveLaw(PAPER_GAMMA, DEFAULT_ETA)
         if contact_error not in CONTACT_ERRORS:
             raise ParameterError("contact_error", contact_error,
                                  " or ".join(map(repr, CONTACT_ERRORS)))
@@ -109,54 +105,72 @@ class FBAVIC(Controller):
         self.reset()
 
     def reset(self):
-        super().reset()
         self.theta = np.zeros((self.fls.n_rules, self.model.n_task))
-        self._fls_in = np.empty((self.model.n_task, 3))
-        self._force_err_prev = None
+        self._fls_inputs = np.empty((self.model.n_task, 3))
+        self._force_error_prev = None
 
-    def task_force(self, t, state, td, ref, F, f, period):
-        E = ref.X - state.X
-        Ed = ref.Xdot - state.Xdot
-        d = ref.force_direction
-        if ref.in_contact and self.contact_error == "force":
-            lt, ln = self.lambda_contact_motion, self.lambda_contact
-            Et = E - d * (d @ E)
-            Edt = Ed - d * (d @ Ed)
-            ferr = ref.f_d - f
-            if self._force_err_prev is None:
-                ferr_dot = 0.0
+    def task_wrench(self, t, state, task_dynamics, reference, force_task_measured,
+                    force_normal_measured, period) -> TaskWrench:
+        e_s = reference.X - state.X
+        e_s_dot = reference.Xdot - state.Xdot
+        force_dir = reference.force_direction
+        if reference.in_contact and self.contact_error == "force":
+            lambda_motion, lambda_force = self.lambda_contact_motion, self.lambda_contact
+            e_tangent = e_s - force_dir * (force_dir @ e_s)
+            e_tangent_dot = e_s_dot - force_dir * (force_dir @ e_s_dot)
+            force_error = reference.f_d - force_normal_measured
+            if self._force_error_prev is None:
+                force_error_dot = 0.0
             else:
-                ferr_dot = (ferr - self._force_err_prev) / period
-            self._force_err_prev = ferr
-            le = lt * Et + d * (ln * ferr)
-            le_dot = lt * Edt + d * (ln * ferr_dot)
-        elif ref.in_contact:  # contact_error == "position": track X_r on every axis
-            self._force_err_prev = None
-            lt, ln = self.lambda_contact_motion, self.lambda_free
-            le = lt * (E - d * (d @ E)) + d * (ln * (d @ E))
-            le_dot = lt * (Ed - d * (d @ Ed)) + d * (ln * (d @ Ed))
+                force_error_dot = (force_error - self._force_error_prev) / period
+            self._force_error_prev = force_error
+            lambda_e = lambda_motion * e_tangent + force_dir * (lambda_force * force_error)
+            lambda_e_dot = (lambda_motion * e_tangent_dot
+                            + force_dir * (lambda_force * force_error_dot))
+        elif reference.in_contact:  # contact_error == "position": track X_r on every axis
+            self._force_error_prev = None
+            lambda_motion, lambda_normal = self.lambda_contact_motion, self.lambda_free
+            lambda_e = (lambda_motion * (e_s - force_dir * (force_dir @ e_s))
+                        + force_dir * (lambda_normal * (force_dir @ e_s)))
+            lambda_e_dot = (lambda_motion * (e_s_dot - force_dir * (force_dir @ e_s_dot))
+                            + force_dir * (lambda_normal * (force_dir @ e_s_dot)))
         else:
-            self._force_err_prev = None
-            le = self.lambda_free * E
-            le_dot = self.lambda_free * Ed
-        s = Ed + le
-        X_in = self._fls_in
-        X_in[:, 0] = state.X
-        X_in[:, 1] = state.Xdot
-        X_in[:, 2] = le
-        xi = self.fls.basis_batch_unchecked(X_in)
+            self._force_error_prev = None
+            lambda_e = self.lambda_free * e_s
+            lambda_e_dot = self.lambda_free * e_s_dot
+        s = e_s_dot + lambda_e
+        fls_inputs = self._fls_inputs
+        fls_inputs[:, 0] = state.X
+        fls_inputs[:, 1] = state.Xdot
+        fls_inputs[:, 2] = lambda_e
+        xi = self.fls.basis_batch_unchecked(fls_inputs)
         theta = self.theta
-        fuzzy = np.einsum("jp,pj->j", xi, theta)
+        fls_output = np.einsum("jp,pj->j", xi, theta)
         u = robust_term(s, self.w0, self.robust, self.robust_width)
-        F_cmd = self.k_s * s + fuzzy + u
+        wrench = self.k_s * s + fls_output + u
         if self.force_feedforward:
-            F_cmd = F_cmd + F
+            wrench = wrench + force_task_measured
         if self.model_feedforward:
-            F_cmd = F_cmd + td.M_x @ (ref.Xddot + le_dot) + td.C_x @ (ref.Xdot + le) + td.G_x
+            td = task_dynamics
+            wrench = (wrench + td.M_x @ (reference.Xddot + lambda_e_dot)
+                      + td.C_x @ (reference.Xdot + lambda_e) + td.G_x)
         self.adaptive.step_inplace(theta, xi, s, period)
         flat = theta.ravel()
-        info = {"s": s, "fls_output": fuzzy, "theta_norm": math.sqrt(float(flat @ flat))}
-        return F_cmd, info
+        info = {"s": s, "fls_output": fls_output, "theta_norm": math.sqrt(float(flat @ flat))}
+        return TaskWrench(wrench, info)
+
+    @classmethod
+    def from_config(cls, cfg: dict, context) -> FBAVIC:
+        """From a validated ``controller`` section of ``type: fbavic`` or ``fbic``."""
+        return cls(
+            context.nominal, k_s=cfg["k_s"], lambda_free=cfg["lambda_free"],
+            lambda_contact=cfg["lambda_contact"],
+            lambda_contact_motion=cfg["lambda_contact_motion"], w0=cfg["w0"],
+            robust=cfg["robust"], robust_width=cfg["robust_width"],
+            fls=FuzzySystem.from_config(cfg["fls"]),
+            adaptive=AdaptiveLaw.from_config(cfg["adaptive"]),
+            model_feedforward=cfg["model_feedforward"],
+            force_feedforward=cfg["force_feedforward"], contact_error=cfg["contact_error"])
 
 
 class FBIC(FBAVIC):
@@ -164,3 +178,34 @@ class FBIC(FBAVIC):
 
     The class is the same law; the scenario pairs it with ``generator: {type: constant}``.
     """
+
+
+_D = constructor_defaults(FBAVIC)
+_POS = {"min": 0.0, "min_inclusive": False}
+
+#: The ``controller`` keys of FBAVIC and FBIC (the task-space controller adds its own).
+FBAVIC.SCHEMA_FIELDS = {
+    "k_s": Vector("gain on s (one, or one per axis)", unit="N s/m", scalar_ok=True,
+                  default=_D["k_s"], **_POS),
+    "lambda_free": Float("Lambda in free space", unit="1/s", default=_D["lambda_free"], **_POS),
+    "lambda_contact": Float("Lambda on the force direction in contact", unit="m/(N s)",
+                            default=_D["lambda_contact"], **_POS),
+    "lambda_contact_motion": Float("Lambda on motion axes in contact; null: lambda_contact",
+                                   unit="1/s", default=_D["lambda_contact_motion"], **_POS),
+    "w0": Vector("robust gain of Eq. (40) (one, or one per axis)", unit="N", scalar_ok=True,
+                 default=_D["w0"], min=0.0),
+    "robust": Str("robust term: sign (Eq. 40), sat or tanh (boundary layer)",
+                  default=_D["robust"], choices=ROBUST_KINDS),
+    "robust_width": Float("boundary-layer width phi", unit="m/s", default=_D["robust_width"],
+                          **_POS),
+    "contact_error": Str("e* in contact on the force direction: force (Eq. 32) or position",
+                         default=_D["contact_error"], choices=CONTACT_ERRORS),
+    "model_feedforward": Bool("add the nominal part of Psi (Eq. 34) computed from the nominal "
+                              "model; false: the literal Eq. (36)",
+                              default=_D["model_feedforward"]),
+    "force_feedforward": Bool("add the measured contact force F_e (Eq. 36)",
+                              default=_D["force_feedforward"]),
+    "fls": FuzzySystem.SCHEMA,
+    "adaptive": AdaptiveLaw.SCHEMA,
+}
+FBAVIC.SCHEMA_DOC = "the paper's fuzzy controller (Eqs. 30-41)"

@@ -1,6 +1,6 @@
-"""Classic model-based Cartesian impedance controller (a non-fuzzy baseline).
+"""Classic model-based Cartesian impedance law (a non-fuzzy baseline).
 
-    F = M_0x X_r'' + C_0x X_r' + G_0x + K (X_r - X) + D (X_r' - X') (+ F_e),   tau = J^T F,
+    F = M_0x X_r'' + C_0x X_r' + G_0x + K (X_r - X) + D (X_r' - X') (+ F_e),
 
 with the nominal model's task-space terms. ``D`` is given directly or from a damping ratio
 ``zeta``: ``D = 2 zeta sqrt(K diag(M_0x))`` per axis, updated every step.
@@ -10,19 +10,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from vicontrol.controllers.base import (
-    DEFAULT_NULL_SPACE,
-    DEFAULT_SINGULARITY,
-    Controller,
-    NullSpace,
-    Singularity,
-    positive_vector,
-)
+from vicontrol.config.defaults import constructor_defaults
+from vicontrol.config.schema import Bool, Float, Vector
+from vicontrol.controllers.law import TaskLaw, TaskWrench, positive_vector
 from vicontrol.exceptions import ParameterError
 
 
-class ImpedanceController(Controller):
-    """Cartesian impedance control on the nominal model.
+class ImpedanceController(TaskLaw):
+    """Cartesian impedance law on the nominal model.
 
     Args:
         model: Nominal model.
@@ -30,14 +25,11 @@ class ImpedanceController(Controller):
         damping: ``D`` per axis [N s/m] (exclusive with ``damping_ratio``).
         damping_ratio: ``zeta`` [-]; default 1 when ``damping`` is not given.
         force_feedforward: Add the measured contact force ``F_e``.
-        effort_limit, rate_limit, null_space, singularity: see :class:`Controller`.
     """
 
     def __init__(self, model, stiffness=2000.0, damping=None, damping_ratio=None,
-                 force_feedforward=True, effort_limit=None, rate_limit=None,
-                 null_space: NullSpace | None = DEFAULT_NULL_SPACE,
-                 singularity: Singularity = DEFAULT_SINGULARITY):
-        super().__init__(model, effort_limit, rate_limit, null_space, singularity)
+                 force_feedforward=True):
+        super().__init__(model)
         m = model.n_task
         self.K = positive_vector("stiffness", stiffness, m)
         if damping is not None and damping_ratio is not None:
@@ -47,10 +39,35 @@ class ImpedanceController(Controller):
         self.zeta = positive_vector("damping_ratio", zeta, m)
         self.force_feedforward = bool(force_feedforward)
 
-    def task_force(self, t, state, td, ref, F, f, period):
+    def task_wrench(self, t, state, task_dynamics, reference, force_task_measured,
+                    force_normal_measured, period) -> TaskWrench:
+        td = task_dynamics
         D = self.D if self.D is not None else 2 * self.zeta * np.sqrt(self.K * np.diag(td.M_x))
-        F_cmd = (td.M_x @ ref.Xddot + td.C_x @ ref.Xdot + td.G_x + self.K * (ref.X - state.X)
-                 + D * (ref.Xdot - state.Xdot))
+        wrench = (td.M_x @ reference.Xddot + td.C_x @ reference.Xdot + td.G_x
+                  + self.K * (reference.X - state.X) + D * (reference.Xdot - state.Xdot))
         if self.force_feedforward:
-            F_cmd = F_cmd + F
-        return F_cmd, {}
+            wrench = wrench + force_task_measured
+        return TaskWrench(wrench, {})
+
+    @classmethod
+    def from_config(cls, cfg: dict, context) -> ImpedanceController:
+        """From a validated ``controller`` section of ``type: impedance``."""
+        return cls(context.nominal, stiffness=cfg["stiffness"], damping=cfg["damping"],
+                   damping_ratio=None if cfg["damping"] is not None else cfg["damping_ratio"],
+                   force_feedforward=cfg["force_feedforward"])
+
+
+_D = constructor_defaults(ImpedanceController)
+_POS = {"min": 0.0, "min_inclusive": False}
+
+#: The ``controller`` keys of the impedance law (the task-space controller adds its own).
+ImpedanceController.SCHEMA_FIELDS = {
+    "stiffness": Vector("K per axis (one, or one per axis)", unit="N/m", scalar_ok=True,
+                        default=_D["stiffness"], **_POS),
+    "damping": Vector("D per axis; null: from damping_ratio", unit="N s/m", scalar_ok=True,
+                      default=_D["damping"], **_POS),
+    "damping_ratio": Float("zeta (used when damping is null)", unit="-", default=1.0, **_POS),
+    "force_feedforward": Bool("add the measured contact force",
+                              default=_D["force_feedforward"]),
+}
+ImpedanceController.SCHEMA_DOC = "classic Cartesian impedance control on the nominal model"

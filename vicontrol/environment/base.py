@@ -53,6 +53,12 @@ class ContactModel(ABC):
     def stiffness(self, depth: float) -> float:
         """Local stiffness ``dF/dD`` at zero rate [N/m] (right derivative at 0, 0 for D < 0)."""
 
+    @classmethod
+    def from_config(cls, cfg: dict) -> ContactModel:
+        """From a validated section of this model's ``type:`` (its keys are the constructor's
+        arguments)."""
+        return cls(**{k: v for k, v in cfg.items() if k != "type"})
+
     @staticmethod
     def _clip(force: float) -> float:
         """Clip a force to be non-negative (the environment never pulls); NaN propagates."""
@@ -108,6 +114,41 @@ class Environment:
             force_on_robot=f * self.surface.normal,
             in_contact=depth > 0.0,
         )
+
+    @classmethod
+    def from_config(cls, cfg: dict) -> Environment:
+        """From a validated ``environment`` section (its ``model.type`` resolved by
+        :data:`vicontrol.environment.CONTACT_MODELS`)."""
+        from vicontrol.environment import CONTACT_MODELS
+        from vicontrol.exceptions import ConfigError
+
+        try:
+            surface = Surface(cfg["surface"]["point"], cfg["surface"]["normal"])
+        except ParameterError as exc:
+            raise ConfigError(exc.detail, f"surface.{exc.name}") from None
+        try:
+            model = CONTACT_MODELS[cfg["model"]["type"]].from_config(cfg["model"])
+        except ParameterError as exc:
+            raise ConfigError(exc.detail, f"model.{exc.name}") from None
+        return cls(surface, model)
+
+    def force_direction(self, task_rows) -> np.ndarray:
+        """The unit task-space direction into the environment, ``-n`` on the task axes
+        ``task_rows`` (indices into world x, y, z), normalised.
+
+        Raises:
+            ParameterError: The normal has no component along the task axes.
+        """
+        direction = -self.surface.normal[task_rows]
+        norm = float(np.linalg.norm(direction))
+        if norm < 1e-9:
+            raise ParameterError("surface.normal", self.surface.normal.tolist(),
+                                 "a normal with a component along the task axes")
+        return direction / norm
+
+    def surface_offset(self, task_rows) -> float:
+        """The surface's position along :meth:`force_direction` [m]."""
+        return float(self.force_direction(task_rows) @ self.surface.point[task_rows])
 
     def __repr__(self) -> str:
         return f"Environment({self.surface!r}, {self.model!r})"

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+from vicontrol.config.defaults import constructor_defaults
+from vicontrol.config.schema import Float, Section
 from vicontrol.environment.base import ContactModel, check_real
 from vicontrol.exceptions import ParameterError
 
@@ -44,6 +46,15 @@ class Duffing(ContactModel):
         w0 = check_real("omega0", omega0, 0.0)
         be = check_real("beta0_sq_eps", beta0_sq_eps, 0.0)
         return cls(1e2 * m * w0 * w0, 1e6 * m * 0.75 * be)
+
+    @classmethod
+    def from_config(cls, cfg: dict) -> Duffing:
+        """From a validated Duffing section: the paper's form, with ``a1`` or ``a2`` replacing
+        its coefficient when given (so a sweep over ``a1`` alone keeps the cubic term)."""
+        paper = cls.from_paper(cfg["mass"], cfg["omega0"], cfg["beta0_sq_eps"])
+        a1 = paper.a1 if cfg["a1"] is None else cfg["a1"]
+        a2 = paper.a2 if cfg["a2"] is None else cfg["a2"]
+        return cls(a1, a2)
 
     def force(self, depth: float, depth_rate: float = 0.0) -> float:
         if depth <= 0.0:
@@ -99,3 +110,18 @@ class Duffing(ContactModel):
 
     def __repr__(self) -> str:
         return f"Duffing(a1={self.a1!r}, a2={self.a2!r})"
+
+
+_PAPER = constructor_defaults(Duffing.from_paper)
+Duffing.SCHEMA = Section({
+    "a1": Float("linear coefficient of f = a1 D + a2 D^3 (Eq. 15); null: from the paper's form "
+                "(mass, omega0)", unit="N/m", default=None, min=0.0),
+    "a2": Float("cubic coefficient; null: from the paper's form (mass, beta0_sq_eps)",
+                unit="N/m^3", default=None, min=0.0),
+    "mass": Float("m of Eq. (5), the paper's 'mass of the rigid manipulator'", unit="kg",
+                  default=2.0, min=0.0, min_inclusive=False),
+    "omega0": Float("omega_0 of Eq. (5)", unit="-", default=_PAPER["omega0"], min=0.0),
+    "beta0_sq_eps": Float("beta_0^2 epsilon of Eq. (5)", unit="-",
+                          default=_PAPER["beta0_sq_eps"], min=0.0),
+}, "Duffing contact model of Eq. (5)/(15), a1 = 1e2 m omega0^2, a2 = 1e6 m 3/4 beta0^2 eps "
+   "(the paper's centimetre scaling); a1 or a2 given explicitly replaces that coefficient")

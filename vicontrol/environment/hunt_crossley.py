@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from vicontrol.config.defaults import constructor_defaults
+from vicontrol.config.schema import Float, Section
 from vicontrol.environment.base import ContactModel, check_real
 
 
@@ -39,3 +41,12 @@ class HuntCrossley(ContactModel):
 
     def __repr__(self) -> str:
         return f"HuntCrossley(stiffness={self.k!r}, exponent={self.n!r}, damping={self.lam!r})"
+
+
+_D = constructor_defaults(HuntCrossley)
+HuntCrossley.SCHEMA = Section({
+    "stiffness": Float("k of F = k D^n + lambda D^n D'", unit="N/m^n", min=0.0,
+                       min_inclusive=False),
+    "exponent": Float("n", unit="-", default=_D["exponent"], min=1.0),
+    "damping": Float("lambda", unit="N s/m^(n+1)", default=_D["damping"], min=0.0),
+}, "Hunt-Crossley F = k D^n + lambda D^n D'")

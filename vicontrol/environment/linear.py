@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from vicontrol.config.defaults import constructor_defaults
+from vicontrol.config.schema import Float, Section
 from vicontrol.environment.base import ContactModel, check_real
 
 
@@ -33,3 +35,10 @@ class LinearSpringDamper(ContactModel):
 
     def __repr__(self) -> str:
         return f"LinearSpringDamper(stiffness={self.k!r}, damping={self.b!r})"
+
+
+LinearSpringDamper.SCHEMA = Section({
+    "stiffness": Float("spring stiffness k", unit="N/m", min=0.0, min_inclusive=False),
+    "damping": Float("damping b (the total force is clipped so it never pulls)", unit="N s/m",
+                     default=constructor_defaults(LinearSpringDamper)["damping"], min=0.0),
+}, "linear spring-damper F = k D + b D'")

@@ -19,10 +19,21 @@ import math
 
 import numpy as np
 
+from vicontrol.config.schema import Float, Section
 from vicontrol.exceptions import ParameterError
 
 #: The paper's adaptation gain (Step 3).
 PAPER_GAMMA = 100.0
+#: The leakage used when none is given in a scenario (the paper gives none).
+DEFAULT_ETA = 0.01
+
+_SCHEMA = Section({
+    "gamma": Float("Gamma of Eq. (41)", default=PAPER_GAMMA, min=0.0, min_inclusive=False),
+    "eta": Float("sigma-modification eta of Eq. (41) (not given in the paper)",
+                 default=DEFAULT_ETA, min=0.0),
+    "theta_bound": Float("bound on ||Theta||_F (projection); null: none", default=None,
+                         min=0.0, min_inclusive=False),
+}, "adaptive law Eq. (41)", default={})
 
 
 class AdaptiveLaw:
@@ -39,6 +50,9 @@ class AdaptiveLaw:
         ParameterError: ``gamma <= 0``, ``eta < 0``, ``theta_bound <= 0`` or non-finite values.
     """
 
+    #: The ``adaptive`` section of a fuzzy controller.
+    SCHEMA = _SCHEMA
+
     def __init__(self, gamma: float = PAPER_GAMMA, eta: float = 0.0,
                  theta_bound: float | None = None) -> None:
         gamma = _as_float("gamma", gamma)
@@ -54,6 +68,11 @@ class AdaptiveLaw:
         self.gamma = gamma
         self.eta = eta
         self.theta_bound = theta_bound
+
+    @classmethod
+    def from_config(cls, cfg: dict) -> AdaptiveLaw:
+        """From a validated ``adaptive`` section."""
+        return cls(cfg["gamma"], cfg["eta"], cfg["theta_bound"])
 
     def __repr__(self) -> str:
         return (f"AdaptiveLaw(gamma={self.gamma!r}, eta={self.eta!r}, "

@@ -21,15 +21,25 @@ Two rule bases are offered (the paper does not say which it uses):
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
 
+from vicontrol.config.schema import Float, Section, Str, Vector
 from vicontrol.exceptions import ParameterError
 from vicontrol.fuzzy.membership import GaussianMembership
 
 #: Accepted values of ``rule_base``.
 RULE_BASES = ("grid", "diagonal")
+
+_SCHEMA = Section({
+    "rule_base": Str("grid (all combinations) or diagonal", default="grid", choices=RULE_BASES),
+    "centers": Vector("membership centres for every input; null: the paper's "
+                      "-pi/6 + (l-1) pi/12, l = 1..5", default=None),
+    "width": Float("membership width; null: the paper's pi/24", default=None, min=0.0,
+                   min_inclusive=False),
+}, "fuzzy logic system, one per task axis with inputs (X, X', Lambda e*)", default={})
 
 
 class FuzzySystem:
@@ -49,6 +59,9 @@ class FuzzySystem:
         ParameterError: No memberships, an entry that is not a ``GaussianMembership``, an
             unknown rule base, or a diagonal rule base with different set counts.
     """
+
+    #: The ``fls`` section of a fuzzy controller.
+    SCHEMA = _SCHEMA
 
     def __init__(
         self, memberships: Sequence[GaussianMembership], rule_base: str = "grid"
@@ -78,6 +91,7 @@ class FuzzySystem:
         self.rule_base = rule_base
         self.rule_indices = idx.astype(np.intp)
         self.rule_indices.setflags(write=False)
+
         # Flat parameters of all sets, so that all log memberships are one vectorised operation.
         offsets = np.concatenate(([0], np.cumsum(counts)[:-1]))
         self._input_of_set = np.repeat(np.arange(len(mfs)), counts)
@@ -91,6 +105,19 @@ class FuzzySystem:
             self._centers_2d = self._centers.reshape(len(counts), counts[0])
             self._inv_widths_2d = self._inv_widths.reshape(len(counts), counts[0])
         self._bounds = [(int(o), int(o + c)) for o, c in zip(offsets, counts, strict=True)]
+
+    @classmethod
+    def from_config(cls, cfg: dict, n_inputs: int = 3) -> FuzzySystem:
+        """From a validated ``fls`` section: ``n_inputs`` inputs sharing one membership (the
+        paper's Step 2 unless ``centers`` or ``width`` is given)."""
+        paper = GaussianMembership.paper()
+        if cfg["centers"] is None and cfg["width"] is None:
+            mf = paper
+        else:
+            centers = paper.centers if cfg["centers"] is None else cfg["centers"]
+            width = math.pi / 24 if cfg["width"] is None else cfg["width"]
+            mf = GaussianMembership(centers, width)
+        return cls([mf] * n_inputs, rule_base=cfg["rule_base"])
 
     @property
     def n_inputs(self) -> int:
@@ -208,3 +235,4 @@ class FuzzySystem:
         if not np.isfinite(X).all():
             raise ParameterError("X", X.tolist(), "finite inputs")
         return X
+

@@ -1,5 +1,6 @@
 """Reference generators: constant impedance, AVITG (Duan et al.) and the paper's PBAVITG."""
 
+from vicontrol.config.schema import OneOf
 from vicontrol.generators.avitg import AVITG
 from vicontrol.generators.base import (
     PAPER_CONTACT,
@@ -14,6 +15,10 @@ from vicontrol.generators.pbavitg import PBAVITG
 
 GENERATORS = {"constant": ConstantImpedanceGenerator, "avitg": AVITG, "pbavitg": PBAVITG}
 
+#: The ``generator`` section of a scenario (each variant owned by its class).
+SCHEMA = OneOf({name: cls.SCHEMA for name, cls in GENERATORS.items()}, "reference generator",
+               default_variant="constant", default={})
+
 __all__ = [
     "AVITG",
     "GENERATORS",
@@ -24,5 +29,6 @@ __all__ = [
     "Impedance",
     "Reference",
     "ReferenceGenerator",
+    "SCHEMA",
     "routh_bound",
 ]

@@ -18,12 +18,17 @@ from __future__ import annotations
 
 import math
 
+from vicontrol.config.defaults import constructor_default
+from vicontrol.config.schema import Bool, Float
 from vicontrol.generators.base import (
     PAPER_CONTACT,
     PAPER_FREE,
+    ContactStep,
     Impedance,
     ReferenceGenerator,
     check_integral_gain,
+    generator_schema,
+    impedance_schema,
 )
 
 
@@ -55,9 +60,9 @@ class AVITG(ReferenceGenerator):
         self._phi = 0.0
         self._df_prev = f_meas - f_d
 
-    def _contact_step(self, t, xd_n, xdd_n, xddd_n, f_d, f_meas):
+    def _contact_step(self, t, desired, force_desired, force_measured):
         imp = self.contact
-        df = f_meas - f_d
+        df = force_measured - force_desired
         self._phi -= self.sigma * self._df_prev / imp.b_d
         self._df_prev = df
         edd = (df - imp.b_d * self._ed - imp.b_d * self._phi) / imp.m_d
@@ -65,4 +70,20 @@ class AVITG(ReferenceGenerator):
         self._e += self.period * self._ed
         B_t = imp.b_d + imp.b_d * self._phi / self._ed if abs(self._ed) > 1e-9 else math.nan
         info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": 0.0, "phi": self._phi, "B_d_t": B_t}
-        return self.x_e - self._e, -self._ed, -edd, info
+        return ContactStep(self.x_e - self._e, -self._ed, -edd, info)
+
+    @classmethod
+    def from_config(cls, cfg, context):
+        contact = cfg["contact"]
+        return cls(context.force_direction, context.surface_offset(cfg), context.period,
+                   Impedance(**cfg["free"]), Impedance(contact["m_d"], contact["b_d"], 0.0),
+                   cfg["sigma"], cfg["allow_unstable"])
+
+
+AVITG.SCHEMA = generator_schema({
+    "contact": impedance_schema("contact m_d, b_d (paper: 1, 1)", PAPER_CONTACT, with_k=False),
+    "sigma": Float("adaptation rate, 0 < sigma < lambda b_d / (lambda b_d + m_d)", unit="-",
+                   default=constructor_default(AVITG, "sigma")),
+    "allow_unstable": Bool("accept sigma outside the Routh bound (with a warning)",
+                           default=False),
+}, "AVITG of Duan et al. (2018): only the damping adapts")

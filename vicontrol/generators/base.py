@@ -21,9 +21,11 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
+from vicontrol.config.schema import Float, Section
 from vicontrol.exceptions import ParameterError, StabilityError
 
 
@@ -80,6 +82,57 @@ def check_integral_gain(
         raise StabilityError(name, value, allowed + " (or set allow_unstable: true)")
     msg = f"{name} = {value!r} violates {allowed}"
     warnings.append(msg + " (allowed by allow_unstable: true)")
+
+
+def impedance_schema(doc: str, default: Impedance, with_k: bool = True) -> Section:
+    """The schema section of one :class:`Impedance` (``m_d``, ``b_d`` and maybe ``k_d``)."""
+    fields = {
+        "m_d": Float("target inertia", unit="kg", default=default.m_d, min=0.0,
+                     min_inclusive=False),
+        "b_d": Float("target damping", unit="N s/m", default=default.b_d, min=0.0),
+    }
+    if with_k:
+        fields["k_d"] = Float("target stiffness", unit="N/m", default=default.k_d, min=0.0)
+    return Section(fields, doc, default={})
+
+
+def generator_schema(fields: dict, doc: str) -> Section:
+    """A generator's section: the keys every generator has (``free``, ``surface_error``), then
+    its own."""
+    common = {
+        "free": impedance_schema("free-space impedance (paper: 1, 50, 500)", PAPER_FREE),
+        "surface_error": Float("error of the generator's surface position along the force "
+                               "direction (its x_e = true x_e + this)", unit="m", default=0.0),
+    }
+    return Section({**common, **fields}, doc)
+
+
+class NormalMotion(NamedTuple):
+    """A motion along the force direction ``d`` at one step.
+
+    Attributes:
+        x: Position along ``d`` [m].
+        xdot: Velocity [m/s].
+        xddot: Acceleration [m/s^2].
+    """
+
+    x: float
+    xdot: float
+    xddot: float
+
+
+class ContactStep(NamedTuple):
+    """What a contact law returns for one period: the reference along ``d`` and its record.
+
+    Attributes:
+        x_r, xdot_r, xddot_r: Reference position [m], velocity [m/s], acceleration [m/s^2].
+        info: Values recorded as ``gen_<name>``.
+    """
+
+    x_r: float
+    xdot_r: float
+    xddot_r: float
+    info: dict
 
 
 @dataclass
@@ -179,7 +232,8 @@ class ReferenceGenerator(ABC):
         Edd_t = self._cb * self._Ed_t + self._ck * self._E_t
         self._Ed_t = self._Ed_t + lam * Edd_t
         self._E_t = self._E_t + lam * self._Ed_t
-        xd_n, xdd_n, xddd_n = float(d @ X_d), float(d @ Xdot_d), float(d @ Xddot_d)
+        desired = NormalMotion(float(d @ X_d), float(d @ Xdot_d), float(d @ Xddot_d))
+        xd_n, xdd_n, xddd_n = desired
         want_contact = xd_n >= self.x_e
         if want_contact and not self._in_contact:
             self._in_contact = True
@@ -190,7 +244,7 @@ class ReferenceGenerator(ABC):
             x_r, xd_r, x_d_prev, xd_d_prev = self._last
             self._e_n, self._ed_n = x_d_prev - x_r, xd_d_prev - xd_r
         if self._in_contact:
-            x_r, xd_r, xdd_r, info = self._contact_step(t, xd_n, xdd_n, xddd_n, f_d, f_meas)
+            x_r, xd_r, xdd_r, info = self._contact_step(t, desired, f_d, f_meas)
             fd_out = f_d
         else:
             edd = -(imp.b_d * self._ed_n + imp.k_d * self._e_n) / imp.m_d
@@ -222,5 +276,18 @@ class ReferenceGenerator(ABC):
         """Start the contact law from the reference position and velocity along ``d``."""
 
     @abstractmethod
-    def _contact_step(self, t, xd_n, xdd_n, xddd_n, f_d, f_meas):
-        """One period of the contact law: ``(x_r, x_r', x_r'', info)`` along ``d``."""
+    def _contact_step(self, t: float, desired: NormalMotion, force_desired: float,
+                      force_measured: float) -> ContactStep:
+        """One period of the contact law along ``d``.
+
+        Args:
+            t: Time [s].
+            desired: The desired motion along ``d``.
+            force_desired: Desired normal force [N].
+            force_measured: Measured normal force [N].
+        """
+
+    @classmethod
+    def from_config(cls, cfg: dict, context) -> ReferenceGenerator:
+        """From a validated ``generator`` section of this generator's ``type:``."""
+        raise NotImplementedError

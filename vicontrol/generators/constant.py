@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
-from vicontrol.generators.base import PAPER_FREE, Impedance, ReferenceGenerator
+from vicontrol.generators.base import (
+    PAPER_CONTACT,
+    PAPER_FREE,
+    ContactStep,
+    Impedance,
+    ReferenceGenerator,
+    generator_schema,
+    impedance_schema,
+)
 
 
 class ConstantImpedanceGenerator(ReferenceGenerator):
@@ -25,10 +33,23 @@ class ConstantImpedanceGenerator(ReferenceGenerator):
     def _enter_contact(self, x_r, xd_r, f_d, f_meas):
         pass  # the filter state (_e_n, _ed_n) carries over unchanged
 
-    def _contact_step(self, t, xd_n, xdd_n, xddd_n, f_d, f_meas):
+    def _contact_step(self, t, desired, force_desired, force_measured):
         imp = self.contact
-        edd = ((f_meas - f_d) - imp.b_d * self._ed_n - imp.k_d * self._e_n) / imp.m_d
-        self._ed_n += self.period * edd
+        e_ddot = ((force_measured - force_desired) - imp.b_d * self._ed_n
+                  - imp.k_d * self._e_n) / imp.m_d
+        self._ed_n += self.period * e_ddot
         self._e_n += self.period * self._ed_n
         info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": imp.k_d}
-        return xd_n - self._e_n, xdd_n - self._ed_n, xddd_n - edd, info
+        return ContactStep(desired.x - self._e_n, desired.xdot - self._ed_n,
+                           desired.xddot - e_ddot, info)
+
+    @classmethod
+    def from_config(cls, cfg, context):
+        return cls(context.force_direction, context.surface_offset(cfg), context.period,
+                   Impedance(**cfg["free"]), Impedance(**cfg["contact"]))
+
+
+ConstantImpedanceGenerator.SCHEMA = generator_schema({
+    "contact": impedance_schema("contact impedance (null fields: the paper's 1, 1, 1)",
+                                PAPER_CONTACT),
+}, "constant impedance m_d E'' + b_d E' + k_d E = Delta f")

@@ -32,14 +32,19 @@ from __future__ import annotations
 
 import math
 
+from vicontrol.config.defaults import constructor_defaults
+from vicontrol.config.schema import Bool, Float, Section
 from vicontrol.environment.duffing import Duffing
-from vicontrol.exceptions import ParameterError
+from vicontrol.exceptions import ConfigError, ParameterError
 from vicontrol.generators.base import (
     PAPER_CONTACT,
     PAPER_FREE,
+    ContactStep,
     Impedance,
     ReferenceGenerator,
     check_integral_gain,
+    generator_schema,
+    impedance_schema,
 )
 
 _EPS = 1e-6
@@ -90,7 +95,8 @@ class PBAVITG(ReferenceGenerator):
         self._phi = 0.0
         self._c_prev = f_meas - f_d
 
-    def _contact_step(self, t, xd_n, xdd_n, xddd_n, f_d, f_meas):
+    def _contact_step(self, t, desired, force_desired, force_measured):
+        f_d, f_meas = force_desired, force_measured
         imp, lam = self.contact, self.period
         self._phi -= self.alpha * self._c_prev
         self._c_prev = f_meas - f_d
@@ -103,11 +109,12 @@ class PBAVITG(ReferenceGenerator):
         xd = self._fd / g
         xdd = (fdd - 6.0 * self.model.a2 * D * xd * xd) / g
         info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": imp.k_d, "phi": self._phi, "f_r": self._f}
-        info.update(self._eq17(D, xd, xdd, xd_n, xdd_n, xddd_n, f_d, f_meas))
-        return self.x_e + D, xd, xdd, info
+        info.update(self._eq17(D, xd, xdd, desired, f_d, f_meas))
+        return ContactStep(self.x_e + D, xd, xdd, info)
 
-    def _eq17(self, D, xd, xdd, xd_n, xdd_n, xddd_n, f_d, f_meas):
+    def _eq17(self, D, xd, xdd, desired, f_d, f_meas):
         """The paper's online M_d(t), B_d(t), K_d(t) (Eq. 17, corrected), NaN where undefined."""
+        xd_n, xdd_n, xddd_n = desired
         imp, a2 = self.contact, self.model.a2
         g = self.model.a1 + 3.0 * a2 * D * D
         gd = 6.0 * a2 * D * xd
@@ -125,3 +132,36 @@ class PBAVITG(ReferenceGenerator):
         K_t = (imp.k_d + imp.k_d * (g * D - f_d - df + self._phi) / (g * e)
                if abs(e) > _EPS and ok_g else nan)
         return {"M_d_t": M_t, "B_d_t": B_t, "K_d_t": K_t}
+
+    @classmethod
+    def from_config(cls, cfg, context):
+        """The generator's Duffing model is ``generator.model`` or the environment's, times
+        ``model_scale``."""
+        if cfg["model"] is not None:
+            model = Duffing.from_config(cfg["model"])
+        elif context.environment is not None and isinstance(context.environment.model, Duffing):
+            model = context.environment.model
+        else:
+            raise ConfigError("pbavitg needs a Duffing model: set generator.model, or use a "
+                              "duffing environment", "model")
+        if cfg["model_scale"] != 1.0:
+            model = Duffing(model.a1 * cfg["model_scale"], model.a2 * cfg["model_scale"])
+        return cls(context.force_direction, context.surface_offset(cfg), context.period, model,
+                   Impedance(**cfg["free"]), Impedance(**cfg["contact"]), cfg["alpha"],
+                   cfg["allow_unstable"], cfg["min_stiffness"])
+
+
+_D = constructor_defaults(PBAVITG)
+PBAVITG.SCHEMA = generator_schema({
+    "contact": impedance_schema("contact impedance (paper: 1, 1, 1)", PAPER_CONTACT),
+    "alpha": Float("integral gain of Phi, 0 < alpha < lambda b_d / (lambda b_d + m_d) "
+                   "(Eq. 27)", unit="-", default=_D["alpha"]),
+    "allow_unstable": Bool("accept alpha outside the Routh bound (with a warning)",
+                           default=_D["allow_unstable"]),
+    "model": Section(dict(Duffing.SCHEMA.fields), "the generator's own Duffing model; null: "
+                     "the environment's", default=None),
+    "model_scale": Float("factor on the generator's a1 and a2 (model error)", unit="-",
+                         default=1.0, min=0.0, min_inclusive=False),
+    "min_stiffness": Float("floor on g when mapping force rates to velocities", unit="N/m",
+                           default=_D["min_stiffness"], min=0.0, min_inclusive=False),
+}, "the paper's PBAVITG (Eqs. 14-18), realised in force space")

@@ -1,6 +1,7 @@
 """The simulation loop, its settings and its typed records."""
 
 from vicontrol.simulation.result import SimulationResult, compute_metrics
-from vicontrol.simulation.simulator import SimulationSettings, Simulator
+from vicontrol.simulation.settings import SimulationSettings
+from vicontrol.simulation.simulator import Simulator
 
 __all__ = ["SimulationResult", "SimulationSettings", "Simulator", "compute_metrics"]

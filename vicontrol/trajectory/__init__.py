@@ -1,6 +1,7 @@
 """Desired task-space motion ``X_d(t)`` with its first two derivatives."""
 
 from vicontrol.trajectory.paths import (
+    SCHEMA,
     TRAJECTORIES,
     Constant,
     MinimumJerk,
@@ -9,4 +10,12 @@ from vicontrol.trajectory.paths import (
     paper_sinusoid,
 )
 
-__all__ = ["TRAJECTORIES", "Constant", "MinimumJerk", "Sinusoid", "Trajectory", "paper_sinusoid"]
+__all__ = [
+    "SCHEMA",
+    "TRAJECTORIES",
+    "Constant",
+    "MinimumJerk",
+    "Sinusoid",
+    "Trajectory",
+    "paper_sinusoid",
+]

@@ -6,7 +6,8 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from vicontrol.exceptions import ParameterError
+from vicontrol.config.schema import OneOf, Section, Vector
+from vicontrol.exceptions import ConfigError, ParameterError
 
 
 def _vec(name, value, n=None) -> np.ndarray:
@@ -23,9 +24,25 @@ class Trajectory(ABC):
 
     dim: int
 
+    #: Keys of the scenario section that need one value per task axis, and those that take
+    #: one value or one per axis.
+    per_axis_keys: tuple[str, ...] = ()
+    per_axis_or_one_keys: tuple[str, ...] = ()
+
     @abstractmethod
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return ``X_d, X_d', X_d''`` at time ``t`` [s]."""
+
+    @classmethod
+    def from_config(cls, cfg: dict, context) -> Trajectory:
+        """From a validated ``desired.motion`` section of this path's ``type:``, its sizes
+        checked against the task axes."""
+        m, axes = context.plant.n_task, context.plant.task_axes
+        for key in cls.per_axis_keys:
+            context.check_size(key, cfg[key], (m,), "task axis", axes)
+        for key in cls.per_axis_or_one_keys:
+            context.check_size(key, cfg[key], (1, m), "task axis", axes)
+        return cls(**{k: v for k, v in cfg.items() if k != "type"})
 
 
 class Sinusoid(Trajectory):
@@ -37,6 +54,9 @@ class Sinusoid(Trajectory):
         phase: Phase per axis [rad].
         offset: Constant offset per axis [m].
     """
+
+    per_axis_keys = ("amplitude",)
+    per_axis_or_one_keys = ("omega", "phase", "offset")
 
     def __init__(self, amplitude, omega, phase=0.0, offset=0.0):
         self.amplitude = _vec("amplitude", amplitude)
@@ -61,6 +81,8 @@ def paper_sinusoid() -> Sinusoid:
 class Constant(Trajectory):
     """A fixed point ``X_d`` [m]."""
 
+    per_axis_keys = ("position",)
+
     def __init__(self, position):
         self.position = _vec("position", position)
         self.dim = self.position.shape[0]
@@ -78,6 +100,14 @@ class MinimumJerk(Trajectory):
         times: K increasing times at which the waypoints are reached [s]; before the first and
             after the last the path holds still.
     """
+
+    @classmethod
+    def from_config(cls, cfg, context):
+        m = context.plant.n_task
+        for i, point in enumerate(cfg["waypoints"]):
+            if len(point) != m:
+                raise ConfigError(f"got {len(point)} values, expected {m}", f"waypoints[{i}]")
+        return cls(cfg["waypoints"], cfg["times"])
 
     def __init__(self, waypoints, times):
         self.waypoints = np.asarray(waypoints, dtype=float)
@@ -111,3 +141,36 @@ class MinimumJerk(Trajectory):
 
 
 TRAJECTORIES = {"sinusoid": Sinusoid, "constant": Constant, "minimum_jerk": MinimumJerk}
+
+
+class _PointList(Vector):
+    """A list of at least two points."""
+
+    def _type_name(self):
+        return "list of points"
+
+    def allowed(self):
+        return "at least two points, each a list of numbers (one per task axis)"
+
+    def _validate(self, value, path, source):
+        if not isinstance(value, list) or len(value) < 2:
+            raise ConfigError(f"got {value!r}: expected a list of at least two points", path,
+                              source)
+        return [Vector("point")._validate(p, f"{path}[{i}]", source) for i, p in enumerate(value)]
+
+
+Sinusoid.SCHEMA = Section({
+    "amplitude": Vector("amplitude per axis", unit="m"),
+    "omega": Vector("angular frequency (one, or one per axis)", unit="rad/s", scalar_ok=True),
+    "phase": Vector("phase (one, or one per axis)", unit="rad", scalar_ok=True, default=0.0),
+    "offset": Vector("offset (one, or one per axis)", unit="m", scalar_ok=True, default=0.0),
+}, "X_d = offset + amplitude sin(omega t + phase)")
+Constant.SCHEMA = Section({"position": Vector("the point", unit="m")}, "a fixed point")
+MinimumJerk.SCHEMA = Section({
+    "waypoints": _PointList("waypoints", unit="m"),
+    "times": Vector("time of each waypoint", unit="s"),
+}, "minimum-jerk segments through waypoints, at rest at each")
+
+#: The ``desired.motion`` section of a scenario.
+SCHEMA = OneOf({name: cls.SCHEMA for name, cls in TRAJECTORIES.items()},
+               "desired task-space motion X_d(t)")

@@ -1,0 +1,116 @@
+"""The plant: the true model, its contact with the environment, the disturbance, the integrator.
+
+    M(q) q'' + C(q, q') q' + G(q) + tau_d(t) = tau + J_c^T f_env(q, q'),
+
+where ``f_env`` is the force the environment exerts on the robot at the task frame's origin,
+evaluated inside the integrator (at every RK4 stage). Joint accelerations come from Pinocchio's
+ABA on the true model. ``tau_d`` is the disturbance; the paper's ``-tau_e = -J^T F_e`` is the
+``J_c^T f_env`` term. The controller never sees this object.
+"""
+
+from __future__ import annotations
+
+import pinocchio as pin
+
+from vicontrol.disturbance import Disturbance, NoDisturbance
+from vicontrol.environment.base import Environment
+from vicontrol.robot.model import RobotModel
+
+
+class Plant:
+    """The true model under a held torque.
+
+    Args:
+        model: The true robot model.
+        environment: Contact surface and law; ``None`` for free space.
+        disturbance: Joint torque disturbance ``tau_d(t)``.
+        dt: Integration step [s].
+        integrator: ``"rk4"`` or ``"euler"`` (semi-implicit).
+    """
+
+    def __init__(self, model: RobotModel, environment: Environment | None,
+                 disturbance: Disturbance, dt: float, integrator: str):
+        self.model = model
+        self.environment = environment
+        self.disturbance = disturbance
+        self.dt = dt
+        self.integrator = integrator
+        self._pm = model.model
+        self._pd = model.model.createData()
+        self._frame_id = model.frame_id
+        self._nv = model.nv
+        self._contact_memo = None
+        self._has_disturbance = not isinstance(disturbance, NoDisturbance)
+        if environment is not None:
+            self._normal = environment.surface.normal.copy()
+            self._normal_offset = float(self._normal @ environment.surface.point)
+            self._force_law = environment.model.force
+
+    def contact(self, q, v) -> tuple[float, float]:
+        """Contact at the task frame: ``(depth [m], normal force [N])``; ``(0, 0)`` in free
+        space.
+
+        The loop measures the contact at the state it then integrates from, so the first RK4
+        stage asks again for the same ``(q, v)`` objects: the last answer is kept for that.
+        """
+        if self.environment is None:
+            return 0.0, 0.0
+        memo = self._contact_memo
+        if memo is not None and memo[0] is q and memo[1] is v:
+            return memo[2]
+        out = self._contact_eval(q, v)
+        self._contact_memo = (q, v, out)
+        return out
+
+    def _contact_eval(self, q, v):
+        m, d = self._pm, self._pd
+        pin.forwardKinematics(m, d, q, v)
+        p = pin.updateFramePlacement(m, d, self._frame_id).translation
+        signed = float(self._normal @ p) - self._normal_offset
+        if signed >= 0.0:
+            return 0.0, 0.0
+        vel = pin.getFrameVelocity(m, d, self._frame_id, pin.LOCAL_WORLD_ALIGNED).linear
+        depth = -signed
+        return depth, self._force_law(depth, -float(self._normal @ vel))
+
+    def _torque_at(self, tau, t):
+        """The torque the joints feel at ``t``: ``tau - tau_d(t)``."""
+        return tau - self.disturbance.torque(t, self._nv) if self._has_disturbance else tau
+
+    def acceleration(self, q, v, tau_effective):
+        """Joint accelerations under ``tau_effective`` (disturbance included) and contact."""
+        if self.environment is not None:
+            _, force = self.contact(q, v)
+            if force > 0.0:
+                J = pin.computeFrameJacobian(self._pm, self._pd, q, self._frame_id,
+                                             pin.LOCAL_WORLD_ALIGNED)
+                tau_effective = tau_effective + force * (self._normal @ J[:3])
+        return pin.aba(self._pm, self._pd, q, v, tau_effective)
+
+    def integrate(self, q, v, tau, t: float, substeps: int):
+        """``substeps`` steps of ``dt`` from ``(q, v)`` at time ``t`` with ``tau`` held."""
+        dt = self.dt
+        accel = self.acceleration
+        if self.integrator == "euler":
+            for i in range(substeps):
+                a = accel(q, v, self._torque_at(tau, t + i * dt))
+                v = v + dt * a
+                q = q + dt * v
+            return q, v
+        for i in range(substeps):
+            ti = t + i * dt
+            if self._has_disturbance:  # the torque at the three distinct stage times
+                tau0, tau_h, tau1 = (self._torque_at(tau, ti), self._torque_at(tau, ti + 0.5 * dt),
+                                     self._torque_at(tau, ti + dt))
+            else:
+                tau0 = tau_h = tau1 = tau
+            a1 = accel(q, v, tau0)
+            q2, v2 = q + 0.5 * dt * v, v + 0.5 * dt * a1
+            a2 = accel(q2, v2, tau_h)
+            q3, v3 = q + 0.5 * dt * v2, v + 0.5 * dt * a2
+            a3 = accel(q3, v3, tau_h)
+            q4, v4 = q + dt * v3, v + dt * a3
+            a4 = accel(q4, v4, tau1)
+            q = q + dt / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
+            v = v + dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
+        return q, v

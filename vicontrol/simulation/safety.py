@@ -1,0 +1,97 @@
+"""Safety checks of the loop: each raises :class:`SimulationStopped` with a reason, or warns.
+
+The simulator catches the exception once and records the reason; the record up to the stop is
+kept. Reasons (the ``stop_reason`` of a result): ``non_finite_torque``, ``torque_limit``,
+``contact_force_limit``, ``penetration_limit``, ``divergence``, ``non_finite_state``,
+``joint_limit``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vicontrol.exceptions import SimulationStopped
+
+
+class SafetyChecks:
+    """The checks of one run, with the warnings they collected.
+
+    Args:
+        settings: The run's :class:`~vicontrol.simulation.settings.SimulationSettings`.
+        model: The plant's model (joint names and limits).
+        warnings: The list warnings are appended to.
+    """
+
+    def __init__(self, settings, model, warnings: list[str]):
+        self.settings = settings
+        self.joint_names = model.joint_names
+        self.lower, self.upper = model.limits.lower, model.limits.upper
+        self.warnings = warnings
+        self._warned_joints: set[int] = set()
+        self._warned_manipulability = False
+
+    def torque_commanded(self, k: int, t: float, tau_cmd: np.ndarray) -> None:
+        """Before recording: the controller's torque is finite."""
+        if not np.isfinite(tau_cmd).all():
+            j = int(np.where(~np.isfinite(tau_cmd))[0][0])
+            raise SimulationStopped(
+                "non_finite_torque",
+                f"controller returned a non-finite torque at step {k} (t = {t:.4f} s): joint "
+                f"{j} ({self.joint_names[j]}) = {tau_cmd[j]!r}")
+
+    def after_control(self, k: int, t: float, output, force: float, depth: float,
+                      task_error: np.ndarray) -> None:
+        """After recording a step: manipulability, clipping, force, depth and divergence."""
+        st = self.settings
+        info = output.info
+        if not self._warned_manipulability and st.manipulability_warning is not None:
+            mu = info.get("manipulability")
+            if mu is not None and mu < st.manipulability_warning:
+                self._warned_manipulability = True
+                self.warnings.append(
+                    f"manipulability {mu:.3g} below manipulability_warning = "
+                    f"{st.manipulability_warning:g} at t = {t:.4f} s (near a singularity; "
+                    f"task-space damping {info.get('damping', 0.0):.3g})")
+        if st.strict_limits and output.saturated.any():
+            j = int(np.where(output.saturated)[0][0])
+            raise SimulationStopped(
+                "torque_limit",
+                f"torque of joint {j} ({self.joint_names[j]}) clipped at step {k} (t = {t:.4f} "
+                f"s): commanded {output.tau_cmd[j]:.6g} N m, applied {output.tau[j]:.6g} N m "
+                "(strict_limits: true)")
+        if st.max_force is not None and force > st.max_force:
+            raise SimulationStopped(
+                "contact_force_limit",
+                f"contact force {force:.4g} N above max_force = {st.max_force:g} N at "
+                f"t = {t:.4f} s")
+        if st.max_depth is not None and depth > st.max_depth:
+            raise SimulationStopped(
+                "penetration_limit",
+                f"penetration {depth:.4g} m above max_depth = {st.max_depth:g} m (the contact "
+                f"model's valid range) at t = {t:.4f} s")
+        err = math.sqrt(float(task_error @ task_error))
+        if err > st.divergence_bound:
+            raise SimulationStopped(
+                "divergence",
+                f"task error |X - X_r| = {err:.4g} m above divergence_bound = "
+                f"{st.divergence_bound:g} m at t = {t:.4f} s")
+
+    def after_integration(self, t_next: float, t: float, q: np.ndarray, v: np.ndarray) -> None:
+        """After integrating to ``t_next``: a finite state inside the joint limits."""
+        if not (np.isfinite(q).all() and np.isfinite(v).all()):
+            raise SimulationStopped("non_finite_state",
+                                    f"the state became non-finite after t = {t:.4f} s")
+        policy = self.settings.joint_limits
+        lo, hi = self.lower, self.upper
+        if policy == "ignore" or not ((q - lo) * (hi - q) < 0.0).any():
+            return
+        j = int(np.where((q < lo) | (q > hi))[0][0])
+        msg = (f"joint {j} ({self.joint_names[j]}) at {q[j]:.4f} rad left its URDF limits "
+               f"[{lo[j]:g}, {hi[j]:g}] at t = {t_next:.4f} s")
+        if policy == "stop":
+            raise SimulationStopped("joint_limit", msg)
+        if j not in self._warned_joints:
+            self._warned_joints.add(j)
+            self.warnings.append(msg)
