@@ -8,6 +8,7 @@ robot lives at ``x < 1`` and penetrates the wall when ``x > 1``.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -50,6 +51,25 @@ class Surface:
         self.normal = n
         self._px, self._py, self._pz = (float(c) for c in p)
         self._nx, self._ny, self._nz = (float(c) for c in n)
+
+    @classmethod
+    def from_config(cls, config) -> Surface:
+        """The surface of a scenario's ``environment.surface`` section (also in a saved run).
+
+        Args:
+            config: A mapping with ``point`` [m] and ``normal`` (each a 3-vector, world frame);
+                other keys are ignored.
+
+        Raises:
+            ParameterError: ``config`` is not a mapping with both keys, or a value is not a
+                valid 3-vector (see the constructor).
+        """
+        missing = ([key for key in ("point", "normal") if key not in config]
+                   if isinstance(config, Mapping) else ["point", "normal"])
+        if missing:
+            raise ParameterError("surface", config, "a mapping with the keys 'point' and "
+                                 f"'normal' (missing: {', '.join(map(repr, missing))})")
+        return cls(config["point"], config["normal"])
 
     def signed_distance(self, p) -> float:
         """Signed distance ``(p - point) . normal`` [m], positive outside the environment."""

@@ -2,9 +2,16 @@
 
 meshcat is optional: importing this package never fails, creating a :class:`Viewer` without
 meshcat raises :class:`ViewerUnavailable` with the install command.
+
+Modules: :mod:`~vicontrol.viz.server` (the meshcat server and the link to it),
+:mod:`~vicontrol.viz.scene` (the scene of a robot: geometry, surface, paths, marker, arrow,
+camera), :mod:`~vicontrol.viz.live` (the live view during a run), :mod:`~vicontrol.viz.replay`
+(replay, animation and HTML export) and :mod:`~vicontrol.viz.geometry` (rotations, camera).
 """
 
-from vicontrol.viz.meshcat_viewer import LiveView, Viewer, ViewerUnavailable
-from vicontrol.viz.replay import load_run_scene, replay
+from vicontrol.viz.live import LiveView
+from vicontrol.viz.replay import Viewer, load_run_scene, replay
+from vicontrol.viz.scene import Scene
+from vicontrol.viz.server import ViewerUnavailable
 
-__all__ = ["LiveView", "Viewer", "ViewerUnavailable", "load_run_scene", "replay"]
+__all__ = ["LiveView", "Scene", "Viewer", "ViewerUnavailable", "load_run_scene", "replay"]

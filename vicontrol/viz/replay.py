@@ -1,21 +1,131 @@
-"""Replay a saved run folder in meshcat, or write it as one self-contained HTML file."""
+"""Replay a run in meshcat with the browser's animation controls, or export it as one
+self-contained HTML file that works offline.
+
+:class:`Viewer` is a :class:`~vicontrol.viz.scene.Scene` that can also load a whole run as a
+meshcat animation; :func:`replay` does that for a run folder written by ``vicontrol run``.
+"""
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from pathlib import Path
 
+import numpy as np
+import pinocchio as pin
 import yaml
 
-from vicontrol.exceptions import VicontrolError
+from vicontrol.environment.surface import Surface
+from vicontrol.exceptions import ParameterError, VicontrolError
+from vicontrol.viz.geometry import homogeneous
+from vicontrol.viz.scene import FORCE_NODE, MARKER_NODE, Scene
+from vicontrol.viz.server import ViewerUnavailable, synced
+
+
+class Viewer(Scene):
+    """A meshcat scene of one robot that also replays whole runs and exports them as HTML.
+
+    The arguments are those of :class:`~vicontrol.viz.scene.Scene`.
+
+    Raises:
+        ViewerUnavailable: meshcat is not installed, the server did not start, or nothing answers
+            at ``zmq_url`` within ``timeout``.
+    """
+
+    @synced
+    def animate(self, result, speed: float = 1.0, fps: int = 30, paths: bool = True):
+        """Load the whole run as a meshcat animation (robot, marker, arrow), paused at t = 0.
+
+        The browser's animation controls (play, pause, reset, time) replay it; it is part of
+        :meth:`static_html`. The still scene is set to the first sample. (meshcat's time slider
+        only moves the scene once "play" has been pressed; from JavaScript:
+        ``viewer.animator.play(); viewer.animator.pause(); viewer.animator.seek(t)``.)
+
+        Args:
+            result: A :class:`~vicontrol.simulation.result.SimulationResult`.
+            speed: Simulated seconds per second of playback.
+            fps: Frames per second of the animation.
+            paths: Also draw ``X_d`` and ``X_r`` (:meth:`set_paths`).
+
+        Returns:
+            The ``meshcat.animation.Animation``.
+        """
+        if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
+            raise ParameterError("speed", speed, "a positive playback speed")
+        if not (isinstance(fps, (int, float)) and fps >= 1):
+            raise ParameterError("fps", fps, "at least 1 frame per second")
+        s = result.signals
+        t = np.asarray(s["t"], float)
+        if t.size == 0:
+            raise ParameterError("result", "a run with no samples", "at least one sample")
+        q = np.asarray(s["q"], float)
+        F = np.asarray(s["F"], float) if "F" in s else np.zeros((t.size, len(self.robot.rows)))
+        contact = np.asarray(s["contact"], bool) if "contact" in s else np.zeros(t.size, bool)
+        fps = int(fps)
+        n_frames = int(math.floor((t[-1] - t[0]) / speed * fps + 1e-9)) + 1
+        times = t[0] + np.arange(n_frames) * speed / fps
+        idx = np.clip(np.searchsorted(t, times + 1e-12, side="right") - 1, 0, t.size - 1)
+        anim = self._mca.Animation(default_framerate=fps)
+        viz = self._viz
+        live = viz.viewer
+        free_node, contact_node = f"{FORCE_NODE}/free", f"{FORCE_NODE}/contact"
+        prev_contact = None
+        try:
+            for k, i in enumerate(idx):
+                fv = anim.at_frame(self._vis, k)
+                viz.viewer = fv  # pinocchio's display() writes placements into this frame
+                viz.display(q[i])
+                p = np.array(pin.updateFramePlacement(viz.model, viz.data,
+                                                      self.robot.frame_id).translation)
+                fv[MARKER_NODE].set_transform(homogeneous(p=p))
+                T, length = self._arrow(p, self._force_world(F[i]))
+                fv[FORCE_NODE].set_transform(T)
+                fv[FORCE_NODE].set_property("scale", "vector3", [1.0, length, 1.0])
+                c = bool(contact[i])
+                if c is not prev_contact or k == n_frames - 1:
+                    fv[free_node].set_property("visible", "boolean", not c)
+                    fv[contact_node].set_property("visible", "boolean", c)
+                    prev_contact = c
+        finally:
+            viz.viewer = live
+        self._frame_qs = [q[i] for i in idx[np.linspace(0, len(idx) - 1, min(len(idx), 12))
+                                             .round().astype(int)]]
+        if paths and "X_d" in s:
+            self.set_paths(s["X_d"], s.get("X_r"))
+        else:
+            self.frame_camera()
+        # the still scene (what the page shows before "play") is the run's first sample
+        self.display(q[idx[0]], self._force_world(F[idx[0]]), bool(contact[idx[0]]))
+        self._vis.set_animation(anim, play=False)
+        return anim
+
+    @synced
+    def static_html(self) -> str:
+        """The scene (and its animation) as one self-contained HTML page that works offline."""
+        return self._vis.static_html()
+
+    def save_html(self, path) -> Path:
+        """Write :meth:`static_html` to ``path`` and return it."""
+        path = Path(path)
+        path.write_text(self.static_html(), encoding="utf-8")
+        return path
 
 
 def load_run_scene(run_dir):
-    """The result, the robot and the surface of a run folder written by ``vicontrol run``."""
+    """The result, the robot and the surface of a run folder written by ``vicontrol run``.
+
+    Args:
+        run_dir: The run folder (it holds ``signals.npz`` and ``scenario.yaml``).
+
+    Returns:
+        ``(result, robot, surface)``; ``surface`` is ``None`` for a run in free space.
+
+    Raises:
+        VicontrolError: ``run_dir`` is not a run folder, or its scenario is invalid.
+    """
     from vicontrol.config.scenario import SCENARIO, build_robot
     from vicontrol.config.schema import validate
-    from vicontrol.environment import Surface
     from vicontrol.simulation.result import SimulationResult
 
     run_dir = Path(run_dir)
@@ -29,16 +139,28 @@ def load_run_scene(run_dir):
     robot = build_robot(cfg["robot"], source)
     surface = None
     if cfg["environment"] is not None:
-        s = cfg["environment"]["surface"]
-        surface = Surface(s["point"], s["normal"])
+        surface = Surface.from_config(cfg["environment"]["surface"])
     return result, robot, surface
 
 
 def replay(run_dir, html=None, speed: float = 1.0, zmq_url=None, timeout: float = 5.0,
            wait: bool = True) -> int:
-    """Replay ``run_dir`` (see ``vicontrol view --help``); returns a CLI exit code."""
-    from vicontrol.viz.meshcat_viewer import Viewer, ViewerUnavailable
+    """Replay ``run_dir`` (see ``vicontrol view --help``); returns a CLI exit code.
 
+    Args:
+        run_dir: The run folder written by ``vicontrol run``.
+        html: Write the replay to this HTML file (offline, self-contained) instead of serving it.
+        speed: Simulated seconds per second of playback.
+        zmq_url: Use the meshcat server there; ``None`` starts one.
+        timeout: Seconds to wait for the server [s].
+        wait: Keep serving until Ctrl-C (without ``html``).
+
+    Returns:
+        0 on success, 1 when no viewer is available.
+
+    Raises:
+        VicontrolError: ``speed`` is not positive, or the run has fewer than 2 samples.
+    """
     if not speed > 0:
         raise VicontrolError(f"--speed = {speed!r} is invalid: expected a positive factor")
     result, robot, surface = load_run_scene(run_dir)

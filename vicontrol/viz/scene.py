@@ -1,0 +1,426 @@
+"""The meshcat scene of one robot: its geometry, the contact surface, the paths, the marker and
+the force arrow, and the camera that frames them.
+
+The scene holds
+
+* the robot, from the visual geometry of its URDF (``/meshcat/robot/visuals/...``), drawn by
+  :class:`pinocchio.visualize.MeshcatVisualizer`;
+* the contact surface as a translucent slab whose outer face is the plane
+  (``/meshcat/surface``);
+* an end-effector marker, a small sphere at the task frame's origin (``/meshcat/ee_marker``);
+* the contact force on the environment as an arrow from the contact point, scaled by its
+  magnitude (``force_scale`` metres per newton), grey out of contact and red in contact
+  (``/meshcat/force/free`` and ``/meshcat/force/contact``);
+* the desired and the reference paths as lines (``/meshcat/paths/desired`` and
+  ``/meshcat/paths/reference``); task positions are embedded in world 3D with the non-task
+  coordinates of the task frame at the robot's reference configuration ``q0``.
+
+The camera looks at the robot and the surface with "up" against gravity (the paper's arm moves in
+a vertical x-y plane with gravity along -y, so its y axis is drawn upwards). meshcat's orbit
+controls always turn about the world origin with world z up, so :meth:`Scene.frame_camera` sets
+the transform of the content node ``/meshcat`` (turned and shifted: the scene's centre at the
+origin, "up" along z); objects added under ``scene.visualizer`` stay in robot world
+coordinates.
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from vicontrol.environment.surface import Surface
+from vicontrol.exceptions import ParameterError, RobotLoadError
+from vicontrol.robot.model import RobotModel
+from vicontrol.viz.geometry import (
+    UNIT_Y,
+    default_view,
+    framing,
+    homogeneous,
+    rotation_from_to,
+    up_from_gravity,
+)
+from vicontrol.viz.server import Connection, import_meshcat, locked, synced
+
+#: Vertical field of view of meshcat's default camera [deg] (``PerspectiveCamera(75, ...)``).
+CAMERA_FOV_DEG = 75.0
+#: Colours (0xRRGGBB).
+COLOR_FORCE_FREE = 0x8C8C8C
+COLOR_FORCE_CONTACT = 0xFF1A1A
+COLOR_SURFACE = 0x4F8FD0
+COLOR_MARKER = 0x2CA02C
+COLOR_DESIRED = 0x202020
+COLOR_REFERENCE = 0xC2185B
+#: Background gradient (top, bottom), RGB in [0, 1].
+BACKGROUND = ([0.98, 0.98, 0.99], [0.74, 0.77, 0.82])
+
+#: Scene paths (under meshcat's root ``/meshcat``).
+ROBOT_NODE = "robot"
+SURFACE_NODE = "surface"
+MARKER_NODE = "ee_marker"
+FORCE_NODE = "force"
+PATHS_NODE = "paths"
+
+
+def without_missing_meshes(robot: RobotModel) -> str:
+    """The robot's URDF without the visuals whose mesh cannot be found (each one is a warning
+    of the robot already, see :func:`vicontrol.robot.urdf_checks.check_urdf`)."""
+    import xml.etree.ElementTree as ET
+
+    from vicontrol.robot.urdf_checks import resolve_mesh
+
+    root = ET.fromstring(robot.urdf_xml)
+    src = Path(robot.source)
+    base_dir = src.parent if src.is_file() else None
+    dropped = False
+    for link in root.findall("link"):
+        for visual in link.findall("visual"):
+            mesh = visual.find("geometry/mesh")
+            if mesh is None:
+                continue
+            name = (mesh.get("filename") or "").strip()
+            if resolve_mesh(name, robot.package_dirs, base_dir)[0] is None:
+                link.remove(visual)
+                dropped = True
+    return ET.tostring(root, encoding="unicode") if dropped else robot.urdf_xml
+
+
+def visual_model(robot: RobotModel) -> pin.GeometryModel:
+    """The visual geometry of ``robot`` (empty without URDF text; missing meshes left out).
+
+    Raises:
+        RobotLoadError: pinocchio cannot load the visual geometry.
+    """
+    if robot.urdf_xml is None:
+        return pin.GeometryModel()
+    try:
+        return pin.buildGeomFromUrdfString(robot.model, without_missing_meshes(robot),
+                                           pin.GeometryType.VISUAL,
+                                           package_dirs=list(robot.package_dirs))
+    except Exception as exc:  # pinocchio raises ValueError/RuntimeError with C++ text
+        raise RobotLoadError(
+            f"{robot.source}: could not load the visual geometry (searched "
+            f"{list(robot.package_dirs)} for package:// meshes): {exc}") from None
+
+
+class Scene:
+    """A meshcat scene of one robot (and optionally its contact surface).
+
+    Args:
+        robot: The robot to draw (its URDF visuals; a model without URDF text draws only the
+            end-effector marker).
+        surface: The contact plane, drawn as a translucent slab; ``None`` for free space.
+        zmq_url: Connect to a running meshcat server (``tcp://127.0.0.1:6000``); ``None``
+            starts a server on localhost (stopped again by :meth:`close`).
+        open_browser: Open the viewer's page in the default web browser.
+        timeout: Seconds to wait for the server to start or answer.
+        force_scale: Arrow length per newton of contact force [m/N].
+        surface_size: Side of the square slab [m].
+        surface_thickness: Thickness of the slab [m]; it lies inside the environment.
+        marker_radius: Radius of the end-effector marker [m].
+        camera_direction: Direction from the scene's centre to the camera (world axes);
+            ``None`` chooses one (perpendicular to the plane of motion of a planar arm).
+        q0: Configuration drawn first and framed by the camera; it also gives the non-task
+            coordinates of drawn paths. Default ``robot.q0`` (pass the run's initial ``q``).
+
+    Raises:
+        ViewerUnavailable: meshcat is not installed, the server did not start, or nothing answers
+            at ``zmq_url`` within ``timeout``.
+    """
+
+    def __init__(self, robot: RobotModel, surface: Surface | None = None,
+                 zmq_url: str | None = None, open_browser: bool = False, timeout: float = 5.0,
+                 *, force_scale: float = 0.01, surface_size: float = 2.0,
+                 surface_thickness: float = 0.01, marker_radius: float = 0.05,
+                 camera_direction=None, q0=None):
+        for name, val in (("timeout", timeout), ("force_scale", force_scale),
+                          ("surface_size", surface_size),
+                          ("surface_thickness", surface_thickness),
+                          ("marker_radius", marker_radius)):
+            if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
+                raise ParameterError(name, val, "a positive number")
+        self.robot = robot
+        self.surface = surface
+        self.q0 = np.array(robot.q0 if q0 is None else q0, dtype=float)
+        if self.q0.shape != (robot.nq,) or not np.all(np.isfinite(self.q0)):
+            raise ParameterError("q0", q0, f"{robot.nq} finite joint positions")
+        self.force_scale = float(force_scale)
+        self.surface_size = float(surface_size)
+        self.surface_thickness = float(surface_thickness)
+        self.marker_radius = float(marker_radius)
+        self.camera_direction = (None if camera_direction is None
+                                 else np.asarray(camera_direction, float))
+        self._conn: Connection | None = None
+        meshcat, MeshcatVisualizer = import_meshcat()
+        import meshcat.animation as mca
+        import meshcat.geometry as mg
+
+        self._mg = mg
+        self._mca = mca
+        self._conn = Connection(meshcat, zmq_url, timeout)
+        self._vis = self._conn.visualizer
+        try:
+            self._viz = MeshcatVisualizer(robot.model, None, visual_model(robot))
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", message=".*get_image.*")
+                self._viz.initViewer(viewer=self._vis)
+            self._viz.loadViewerModel(rootNodeName=ROBOT_NODE)
+            self._setup_pipeline()
+            self._base3 = self._frame_position(self.q0)
+            self._frame_qs = [self.q0]
+            self._grid_hidden = False
+            self._contact_shown: bool | None = None
+            self._path_points = np.zeros((0, 3))
+            self._build_scene()
+            self.display(self.q0)
+            self.frame_camera()
+            if open_browser:
+                self._vis.open()
+        except BaseException:
+            self.close()
+            raise
+
+    # ------------------------------------------------------------------ server
+    @property
+    def url(self) -> str:
+        """The real web address of the viewer (meshcat may have moved to another port)."""
+        return self._conn.url
+
+    @property
+    def zmq_url(self) -> str:
+        """The ZeroMQ address of the server (pass it to another viewer)."""
+        return self._conn.zmq_url
+
+    @property
+    def server_proc(self) -> subprocess.Popen | None:
+        """The server process this viewer started, or ``None`` when it connected to one."""
+        return self._conn.server_proc
+
+    @property
+    def visualizer(self):
+        """The underlying ``meshcat.Visualizer``."""
+        return self._vis
+
+    @property
+    def closed(self) -> bool:
+        """True after :meth:`close`."""
+        return self._conn is None or self._conn.closed
+
+    def close(self) -> None:
+        """Close the connection and stop the server this viewer started (idempotent)."""
+        if self._conn is not None:
+            self._conn.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        state = "closed" if self.closed else self.url
+        return f"{type(self).__name__}({self.robot.source!r}, {state})"
+
+    # ------------------------------------------------------------------ scene
+    @locked
+    def _setup_pipeline(self) -> None:
+        self._conn.open_pipeline()
+        viz = self._viz
+        self._visual_nodes = []
+        for go in viz.visual_model.geometryObjects:
+            name = viz.getViewerNodeName(go, pin.GeometryType.VISUAL)
+            scale = np.asarray(go.meshScale, float).ravel()
+            S = None if np.allclose(scale, 1.0) else np.diag(np.concatenate([scale, [1.0]]))
+            self._visual_nodes.append((self._vis[name].path, viz.visual_model.getGeometryId(
+                go.name), S))
+        self._marker_path = self._vis[MARKER_NODE].path
+        self._force_path = self._vis[FORCE_NODE].path
+
+    @locked
+    def _frame_position(self, q) -> np.ndarray:
+        m, d = self._viz.model, self._viz.data
+        pin.forwardKinematics(m, d, np.asarray(q, float))
+        return np.array(pin.updateFramePlacement(m, d, self.robot.frame_id).translation)
+
+    def _build_scene(self) -> None:
+        mg, vis = self._mg, self._vis
+        vis["/Background"].set_property("top_color", BACKGROUND[0])
+        vis["/Background"].set_property("bottom_color", BACKGROUND[1])
+        if self.surface is not None:
+            vis[SURFACE_NODE].set_object(
+                mg.Box([self.surface_size, self.surface_size, self.surface_thickness]),
+                mg.MeshLambertMaterial(color=COLOR_SURFACE, opacity=0.25, transparent=True))
+            self._place_surface()
+        vis[MARKER_NODE].set_object(mg.Sphere(self.marker_radius),
+                                    mg.MeshLambertMaterial(color=COLOR_MARKER))
+        # A unit arrow along +y (three.js convention for cylinders): shaft 0.8, head 0.2;
+        # the node "force" is rotated onto the force and scaled along y by its length.
+        for state, color in (("free", COLOR_FORCE_FREE), ("contact", COLOR_FORCE_CONTACT)):
+            mat = mg.MeshLambertMaterial(color=color)
+            base = f"{FORCE_NODE}/{state}"
+            vis[base + "/shaft"].set_object(mg.Cylinder(0.8, radius=0.012), mat)
+            vis[base + "/shaft"].set_transform(homogeneous(p=[0.0, 0.4, 0.0]))
+            vis[base + "/head"].set_object(
+                mg.Cylinder(0.2, radiusTop=0.0, radiusBottom=0.035), mat)
+            vis[base + "/head"].set_transform(homogeneous(p=[0.0, 0.9, 0.0]))
+        self._show_contact(False)
+
+    def _place_surface(self) -> None:
+        """Put the slab's outer face on the plane, centred near the end effector and paths."""
+        s = self.surface
+        if s is None:
+            return
+        if self._path_points.size:
+            c = 0.5 * (self._path_points.min(axis=0) + self._path_points.max(axis=0))
+        else:
+            c = self._base3
+        c = c - s.signed_distance(c) * s.normal  # projection on the plane
+        R = rotation_from_to([0.0, 0.0, 1.0], s.normal)
+        self._surface_center = c
+        self._vis[SURFACE_NODE].set_transform(
+            homogeneous(R, c - 0.5 * self.surface_thickness * s.normal))
+
+    def _show_contact(self, in_contact: bool) -> None:
+        in_contact = bool(in_contact)
+        if self._contact_shown is in_contact:
+            return  # meshcat's server keeps every property: send only changes
+        self._conn.sync()
+        self._vis[f"{FORCE_NODE}/free"].set_property("visible", not in_contact)
+        self._vis[f"{FORCE_NODE}/contact"].set_property("visible", in_contact)
+        self._contact_shown = in_contact
+
+    def _arrow(self, p, force_world):
+        """Transform (rotation and origin, no scale) and length [m] of the force arrow."""
+        f = np.zeros(3) if force_world is None else np.asarray(force_world, float)
+        n = float(np.linalg.norm(f))
+        length = n * self.force_scale
+        if not (length > 1e-6 and math.isfinite(length)):
+            return homogeneous(p=p), 1e-6
+        return homogeneous(rotation_from_to(UNIT_Y, f / n), p), length
+
+    def _embed(self, X) -> np.ndarray:
+        """Task positions (N, m) -> world points (N, 3), other coordinates from ``q0``."""
+        X = np.asarray(X, float)
+        if X.ndim == 1:
+            X = X[:, None] if len(self.robot.rows) == 1 else X[None, :]
+        if X.ndim != 2 or X.shape[1] != len(self.robot.rows):
+            raise ParameterError("task positions", f"array of shape {X.shape}",
+                                 f"shape (N, {len(self.robot.rows)}) for task axes "
+                                 f"{list(self.robot.task_axes)}")
+        P = np.tile(self._base3, (X.shape[0], 1))
+        P[:, self.robot.rows] = X
+        return P
+
+    def _force_world(self, F_task) -> np.ndarray:
+        f = np.zeros(3)
+        f[self.robot.rows] = np.asarray(F_task, float)
+        return f
+
+    # ------------------------------------------------------------------ drawing
+    def display(self, q, force_world=None, in_contact: bool = False) -> None:
+        """Draw the robot at ``q``, the marker at its task frame and the force arrow.
+
+        The transforms are sent without waiting for meshcat's replies (a fraction of a
+        millisecond per call).
+
+        Args:
+            q: Joint positions [rad].
+            force_world: Force on the environment, world axes [N] (``None``: no force).
+            in_contact: Colours the arrow red when true, grey otherwise.
+        """
+        q = np.asarray(q, float)
+        viz, conn = self._viz, self._conn
+        with conn.lock:
+            m, d = viz.model, viz.data
+            pin.forwardKinematics(m, d, q)
+            pin.updateGeometryPlacements(m, d, viz.visual_model, viz.visual_data)
+            for path, gid, scale in self._visual_nodes:
+                T = viz.visual_data.oMg[gid].homogeneous
+                if scale is not None:
+                    T = T @ scale
+                conn.set_transform_nowait(T, path)
+            p = np.array(pin.updateFramePlacement(m, d, self.robot.frame_id).translation)
+            conn.set_transform_nowait(homogeneous(p=p), self._marker_path)
+            T, length = self._arrow(p, force_world)
+            T[:3, :3] = T[:3, :3] @ np.diag([1.0, length, 1.0])
+            conn.set_transform_nowait(T, self._force_path)
+            self._show_contact(in_contact)
+
+    @synced
+    def set_paths(self, X_d=None, X_r=None, max_points: int = 2000) -> None:
+        """Draw the desired path ``X_d`` and the reference path ``X_r`` (arrays (N, m), task axes).
+
+        Long paths are subsampled to ``max_points``. The slab and the camera follow the paths.
+        """
+        mg = self._mg
+        pts = []
+        for name, X, color in (("desired", X_d, COLOR_DESIRED),
+                               ("reference", X_r, COLOR_REFERENCE)):
+            if X is None:
+                continue
+            P = self._embed(X)
+            if P.shape[0] > max_points:
+                P = P[np.linspace(0, P.shape[0] - 1, max_points).round().astype(int)]
+            P = P[np.all(np.isfinite(P), axis=1)]
+            if P.shape[0] < 2:
+                continue
+            self._vis[f"{PATHS_NODE}/{name}"].set_object(
+                mg.Line(mg.PointsGeometry(P.T.astype(np.float32)),
+                        mg.LineBasicMaterial(color=color, linewidth=2)))
+            pts.append(P)
+        if pts:
+            self._path_points = np.vstack(pts)
+            self._place_surface()
+            self.frame_camera()
+
+    @synced
+    def frame_camera(self, direction=None) -> None:
+        """Place the camera to see the robot (at ``q0``, or along the run after an
+        animation is loaded), the contact region and the paths.
+
+        Args:
+            direction: Direction from the scene's centre to the camera, world axes; default the
+                constructor's ``camera_direction`` or an automatic choice.
+        """
+        m, d = self._viz.model, self._viz.data
+        pts = []
+        for q in self._frame_qs:
+            pts.append(self._frame_position(q))
+            pts.extend(np.array(d.oMi[j].translation) for j in range(m.njoints))
+        if self.surface is not None:
+            pts.append(self._surface_center)
+        if self._path_points.size:
+            pts.extend(self._path_points[:: max(1, len(self._path_points) // 200)])
+        center, dist = framing(np.array(pts), CAMERA_FOV_DEG)
+        up = up_from_gravity(m.gravity.linear)
+        if direction is None:
+            direction = self.camera_direction
+        if direction is None:
+            normal = None if self.surface is None else self.surface.normal
+            view = default_view(up, self.robot.task_axes, normal)
+        else:
+            view = np.asarray(direction, float) / np.linalg.norm(direction)
+        # meshcat's OrbitControls always look at the world origin with "up" world +z (three.js
+        # y, undone by the fixed quarter turn of /Cameras/default/rotated); so the content
+        # node /meshcat is turned ("up" against gravity onto +z) and shifted (the centre onto
+        # the origin), and the camera is placed at `dist` along the turned `view`, in three.js
+        # coordinates (x, z, -y).
+        R_up = rotation_from_to(up, [0.0, 0.0, 1.0])
+        scene_transform = homogeneous(R_up, -R_up @ center)
+        self._vis.set_transform(scene_transform)
+        cam = R_up @ (dist * view)
+        self._vis["/Cameras/default"].set_transform(np.eye(4))
+        self._vis["/Cameras/default/rotated/<object>"].set_property(
+            "position", [float(cam[0]), float(cam[2]), float(-cam[1])])
+        # meshcat's grid would lie at the scene's centre, not on a floor: hide it
+        if not self._grid_hidden:
+            self._vis["/Grid"].set_property("visible", False)
+            self._grid_hidden = True
+        # the axes at the robot's world origin
+        self._vis["/Axes"].set_transform(scene_transform)
+        self._camera = {"target": center, "position": center + dist * view, "up": up,
+                        "scene_transform": scene_transform}
