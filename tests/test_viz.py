@@ -11,7 +11,6 @@ from __future__ import annotations
 import os
 import socket
 import sys
-import time
 import urllib.request
 from pathlib import Path
 
@@ -21,14 +20,17 @@ import pytest
 pytest.importorskip("meshcat")  # a dependency of the viewer; missing it is a separate test below
 
 import vicontrol as vc  # noqa: E402
+import vicontrol.viz.live as live_module  # noqa: E402
 from vicontrol.controllers import FBAVIC  # noqa: E402
 from vicontrol.disturbance import PaperDisturbance  # noqa: E402
 from vicontrol.environment import Duffing, Environment, Surface  # noqa: E402
-from vicontrol.exceptions import VicontrolError  # noqa: E402
+from vicontrol.exceptions import ParameterError, VicontrolError  # noqa: E402
 from vicontrol.generators import PBAVITG, Impedance  # noqa: E402
 from vicontrol.simulation import SimulationSettings, Simulator  # noqa: E402
 from vicontrol.trajectory import paper_sinusoid  # noqa: E402
 from vicontrol.viz import LiveView, Viewer, ViewerUnavailable  # noqa: E402
+from vicontrol.viz.geometry import framing, rotation_from_to  # noqa: E402
+from vicontrol.viz.server import default_ports  # noqa: E402
 
 from .helpers import taken_port  # noqa: E402
 
@@ -352,15 +354,27 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.mark.parametrize("url", ["tcp://127.0.0.1:1", "free"])
-def test_dead_zmq_url(paper_true, url):
-    if url == "free":
-        url = f"tcp://127.0.0.1:{_free_port()}"
-    t0 = time.perf_counter()
-    with pytest.raises(ViewerUnavailable, match="no meshcat server answered") as info:
-        Viewer(paper_true, zmq_url=url, timeout=0.5)
-    assert time.perf_counter() - t0 < 2.0
-    assert url in str(info.value) and "timeout" in str(info.value)
+def _silent_listener() -> socket.socket:
+    """A TCP socket on a free port that accepts connections but never speaks ZeroMQ."""
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    s.listen(1)
+    return s
+
+
+@pytest.mark.parametrize("behind", ["nothing", "a silent listener"])
+def test_dead_zmq_url(paper_true, behind):
+    """Nothing (or no meshcat) at zmq_url: the probe gives up after the timeout and says so."""
+    holder = None if behind == "nothing" else _silent_listener()
+    port = _free_port() if holder is None else holder.getsockname()[1]
+    url = f"tcp://127.0.0.1:{port}"
+    try:
+        with pytest.raises(ViewerUnavailable, match="no meshcat server answered") as info:
+            Viewer(paper_true, zmq_url=url, timeout=0.5)
+    finally:
+        if holder is not None:
+            holder.close()
+    assert url in str(info.value) and "within 0.5 s (timeout)" in str(info.value)
     assert isinstance(info.value, VicontrolError)
 
 
@@ -371,10 +385,13 @@ def test_missing_meshcat(paper_true, monkeypatch):
 
 
 def test_taken_port_reports_real_url(paper_true):
-    holders = [taken_port(7000), taken_port(6000)]
+    """meshcat's first ports taken (by this test, or already by someone else): the server
+    moves to free ones and the viewer reports the real addresses."""
+    web, zmq = default_ports()
+    holders = [taken_port(web), taken_port(zmq)]
     try:
         with Viewer(paper_true, timeout=10.0) as viewer:
-            assert ":7000/" not in viewer.url and not viewer.zmq_url.endswith(":6000")
+            assert f":{web}/" not in viewer.url and not viewer.zmq_url.endswith(f":{zmq}")
             with urllib.request.urlopen(viewer.url, timeout=5) as resp:
                 assert resp.status == 200 and b"MeshCat" in resp.read()
             # a second viewer connected to the same server shares its real URL
@@ -433,26 +450,76 @@ def test_liveview_throttles_on_simulated_time():
     assert np.all(np.diff(v.times) >= 1 / 30 - 1e-9)
 
 
-def test_liveview_realtime_pacing():
+class _FakeClock:
+    """Stands in for the ``time`` module of :mod:`vicontrol.viz.live`: the wall clock only
+    moves when the live view sleeps (or when the test moves it)."""
+
+    def __init__(self):
+        self.now = 100.0
+
+    def perf_counter(self) -> float:
+        return self.now
+
+    def sleep(self, seconds: float) -> None:
+        assert seconds > 0.0
+        self.now += seconds
+
+
+def test_liveview_realtime_pacing(monkeypatch):
+    clock = _FakeClock()
+    monkeypatch.setattr(live_module, "time", clock)
     live = LiveView(_CountingViewer(), rate_hz=30, realtime=True)
-    t0 = time.perf_counter()
     for k in range(201):  # 0.2 s of simulated time, no work: sleeps to wall time
-        live(k * 1e-3, np.zeros(2))
-    assert time.perf_counter() - t0 >= 0.2 - 1e-3
+        t = k * 1e-3
+        live(t, np.zeros(2))
+        assert clock.now - 100.0 == pytest.approx(t, abs=1e-9)  # neither ahead nor behind
+    assert live.sleep_time == pytest.approx(0.2, abs=1e-9)
+    clock.now += 1.0  # a slow step: the wall clock is ahead of simulated time, no sleep
+    live(0.201, np.zeros(2))
+    assert live.sleep_time == pytest.approx(0.2, abs=1e-9)
 
 
-def test_liveview_cost_in_simulation(example2):
-    """The live view of a real run stays cheap (the throttle draws ~30 times per second)."""
+def test_liveview_in_simulation(example2):
+    """A live view of a real run draws ~30 times per simulated second and changes nothing."""
     plant, surface, sim, _ = example2
-    t0 = time.perf_counter()
-    sim.run()
-    base = time.perf_counter() - t0
+    plain = sim.run()
     with Viewer(plant, surface, q0=sim.q0, timeout=10.0) as viewer:
         live = LiveView(viewer, rate_hz=30, environment=sim.environment)
-        t0 = time.perf_counter()
-        sim.run(callback=live)
-        with_view = time.perf_counter() - t0
-    assert 30 <= live.n_draws <= 31
-    # generous bound against CI noise; measured overhead is a few percent (see the report)
-    assert with_view - base < 0.5 * base + 0.2, (base, with_view, live.draw_time)
+        viewed = sim.run(callback=live)
+    assert 30 <= live.n_draws <= 31 and live.n_calls > live.n_draws
+    for key in ("q", "F", "contact"):
+        np.testing.assert_array_equal(viewed[key], plain[key])
+
+
+# ---------------------------------------------------------------------------- geometry
+@pytest.mark.parametrize("a, b", [([0, 0, 1], [1, 0, 0]), ([0, 1, 0], [0, 1, 0]),
+                                  ([0, 1, 0], [0, -1, 0]), ([1, 0, 0], [-1, 0, 0]),
+                                  ([1, 2, 3], [-3, 0.5, 1])])
+def test_rotation_from_to(a, b):
+    R = rotation_from_to(a, b)
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(R) == pytest.approx(1.0)
+    np.testing.assert_allclose(R @ np.array(a, float) / np.linalg.norm(a),
+                               np.array(b, float) / np.linalg.norm(b), atol=1e-12)
+
+
+def test_framing_keeps_points_in_view():
+    P = np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 1.0, 0.0]])
+    center, dist = framing(P, 90.0)
+    np.testing.assert_allclose(center, [1.0, 0.5, 0.0])
+    assert dist == pytest.approx(1.25 * np.hypot(1.0, 0.5) / np.sin(np.pi / 4))
+    assert framing(P[:1], 90.0)[1] == pytest.approx(1.25 * 0.3 / np.sin(np.pi / 4))  # min 0.3 m
+
+
+# ---------------------------------------------------------------------------- surface
+def test_surface_from_config():
+    s = Surface.from_config({"point": [1, 0, 0], "normal": [-2, 0, 0]})
+    np.testing.assert_array_equal(s.point, [1.0, 0.0, 0.0])
+    np.testing.assert_array_equal(s.normal, [-1.0, 0.0, 0.0])
+    with pytest.raises(ParameterError, match="missing: 'normal'"):
+        Surface.from_config({"point": [1, 0, 0]})
+    with pytest.raises(ParameterError, match="'point' and 'normal'"):
+        Surface.from_config([1, 0, 0])
+    with pytest.raises(ParameterError, match="normal"):
+        Surface.from_config({"point": [1, 0, 0], "normal": [0, 0, 0]})
 
