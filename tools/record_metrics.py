@@ -38,10 +38,14 @@ def _clean(v):
     return v
 
 
-def one(rel: str) -> tuple[str, dict]:
-    from vicontrol import simulate
+def one(rel: str, duration: float | None = None) -> tuple[str, dict]:
+    """The metrics of one scenario (its first ``duration`` seconds when given)."""
+    from vicontrol import load_scenario, simulate
 
-    result = simulate(str(ROOT / rel))
+    scenario = load_scenario(str(ROOT / rel))
+    if duration is not None:
+        scenario.config["simulation"]["duration"] = duration
+    result = simulate(scenario)
     return rel, _clean(dict(result.metrics))
 
 
@@ -49,12 +53,14 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "tests" / "data" / "scenario_metrics.json"))
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--duration", type=float, default=None,
+                    help="simulate only the first DURATION seconds of each scenario")
     ap.add_argument("files", nargs="*", help="scenario files (default: every shipped one)")
     a = ap.parse_args(argv)
     files = a.files or scenario_files()
     table = {}
     with ProcessPoolExecutor(a.jobs) as pool:
-        for rel, metrics in pool.map(one, files):
+        for rel, metrics in pool.map(one, files, [a.duration] * len(files)):
             table[rel] = metrics
             print(f"{rel}: status {metrics.get('status')}", file=sys.stderr, flush=True)
     Path(a.out).write_text(json.dumps(table, indent=1, sort_keys=True) + "\n", encoding="utf-8")
