@@ -361,3 +361,31 @@ def test_schema_markdown():
     assert "| `generator.type` | string |  | `'constant'` | 'constant' |" in md
     assert "## perturb.<link name>" in md
     assert "| `perturb.<link name>.mass_scale` | number |  | `1.0` | x >= 0 | mass factor |" in md
+
+
+def test_old_import_paths_are_the_engine_and_the_renderer():
+    import vicontrol.config as config
+    from vicontrol.config import docs, engine, schema
+
+    for name in schema.__all__:
+        home = docs if name == "schema_markdown" else engine
+        assert getattr(schema, name) is getattr(home, name), name
+        assert getattr(config, name) is getattr(home, name), name
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        _ = schema.nope
+
+
+def test_config_docs_module_writes_the_page_without_warnings(tmp_path):
+    # importing vicontrol (and so vicontrol.config) must not import vicontrol.config.docs: runpy
+    # warns when the module it is about to run as __main__ is already imported
+    import subprocess
+    import sys
+
+    from vicontrol.config.docs import config_markdown
+
+    out = tmp_path / "config.md"
+    env = {**os.environ, "PYTHONWARNINGS": "error::RuntimeWarning"}
+    run = subprocess.run([sys.executable, "-m", "vicontrol.config.docs", str(out)], env=env,
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0 and run.stderr == "", run.stderr
+    assert out.read_text(encoding="utf-8") == config_markdown()

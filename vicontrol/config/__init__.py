@@ -1,11 +1,11 @@
 """Scenario configuration: a declarative schema engine and a strict YAML loader.
 
-See :mod:`vicontrol.config.schema` for the field types and :mod:`vicontrol.config.loader` for
-duplicate-key detection and ``extends:`` resolution.
+See :mod:`vicontrol.config.engine` for the field types, :mod:`vicontrol.config.docs` for the
+Markdown reference and :mod:`vicontrol.config.loader` for duplicate-key detection and
+``extends:`` resolution.
 """
 
-from vicontrol.config.loader import deep_merge, load_document, load_yaml
-from vicontrol.config.schema import (
+from vicontrol.config.engine import (
     MISSING,
     AnyValue,
     Bool,
@@ -19,10 +19,10 @@ from vicontrol.config.schema import (
     Section,
     Str,
     Vector,
-    schema_markdown,
     show,
     validate,
 )
+from vicontrol.config.loader import deep_merge, load_document, load_yaml
 
 __all__ = [
     "MISSING",
@@ -45,3 +45,13 @@ __all__ = [
     "show",
     "validate",
 ]
+
+
+def __getattr__(name: str):
+    # schema_markdown is looked up on first use: importing vicontrol.config.docs with the package
+    # would put it in sys.modules before ``python -m vicontrol.config.docs`` runs it (a warning)
+    if name == "schema_markdown":
+        from vicontrol.config.docs import schema_markdown
+
+        return schema_markdown
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,12 +1,18 @@
-"""Generate ``docs/config.md`` from the scenario schema: ``python -m vicontrol.config.docs``."""
+"""Markdown docs of a schema, and ``docs/config.md``: ``python -m vicontrol.config.docs``.
+
+:func:`schema_markdown` renders any schema of :mod:`vicontrol.config.engine` as Markdown tables;
+:func:`config_markdown` is the scenario reference page built from
+:data:`vicontrol.config.scenario.SCENARIO`, which :func:`main` writes to ``docs/config.md``.
+"""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
-from vicontrol.config.scenario import SCENARIO
-from vicontrol.config.schema import schema_markdown
+from vicontrol.config.engine import Field, ListOf, Mapping, OneOf, Section, join_key
+
+__all__ = ["INTRO", "config_markdown", "main", "schema_markdown"]
 
 INTRO = """\
 This page is generated from the schema (`vicontrol/config/scenario.py`) by
@@ -29,14 +35,76 @@ A scenario is one YAML file. Rules that hold for every key:
 """
 
 
+def _cell(text: str) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def _md_table(sec: Section, path: str, heading: str, lines: list[str],
+              first_rows: list[list[str]] = ()) -> None:
+    lines += [f"## {heading}", ""]
+    if sec.doc:
+        lines += [sec.doc, ""]
+    lines += ["| key | type | unit | default | allowed | description |",
+              "| --- | --- | --- | --- | --- | --- |"]
+    rows = list(first_rows)
+    for name, f in sec.fields.items():
+        default = "required" if f.required else f"`{f.default_text()}`"
+        rows.append([f"`{join_key(path, name)}`", f.type_name(), f.unit, default,
+                     f.allowed(), f.doc])
+    lines += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in rows]
+    lines.append("")
+    for name, f in sec.fields.items():
+        _md_children(f, join_key(path, name), lines)
+
+
+def _md_children(f: Field, path: str, lines: list[str]) -> None:
+    if isinstance(f, Section):
+        _md_table(f, path, path, lines)
+    elif isinstance(f, OneOf):
+        d = f.discriminator
+        for name, sec in f.variants.items():
+            default = f"`{name!r}`" if f.default_variant == name else "required"
+            row = [f"`{join_key(path, d)}`", "string", "", default, repr(name),
+                   f"selects this variant ({f.doc})" if f.doc else "selects this variant"]
+            _md_table(sec, path, f"{path} ({d}: {name})", lines, [row])
+    elif isinstance(f, Mapping):
+        _md_children(f.value, f"{path}.<{f.key_doc}>", lines)
+    elif isinstance(f, ListOf):
+        _md_children(f.item, f"{path}[i]", lines)
+
+
+def schema_markdown(schema: Section, title: str) -> str:
+    """Markdown docs of ``schema``: one table (key | type | unit | default | allowed |
+    description) per section, depth first in declaration order, one per variant of a
+    :class:`OneOf` (headed ``path (type: name)``). Keys are shown as full dotted paths;
+    ``<name>`` stands for a free key of a :class:`Mapping`, ``[i]`` for a list item.
+    The output is deterministic.
+    """
+    lines = [f"# {title}", ""]
+    if isinstance(schema, OneOf):
+        _md_children(schema, "", lines)
+    else:
+        _md_table(schema, "", "top level", lines)
+    return "\n".join(lines).rstrip("\n") + "\n"
+
+
 def config_markdown() -> str:
     """The whole reference page."""
+    # imported here, not at the top: vicontrol.config.schema re-exports schema_markdown from
+    # this module and scenario.py imports vicontrol.config.schema (a cycle at import time)
+    from vicontrol.config.scenario import SCENARIO
+
     body = schema_markdown(SCENARIO, "Scenario file reference")
     first, _, rest = body.partition("\n")
     return first + "\n\n" + INTRO + rest.lstrip("\n")
 
 
 def main() -> int:
+    """Write :func:`config_markdown` to the path given as first argument (``docs/config.md``).
+
+    Returns:
+        The exit code, 0.
+    """
     out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("docs/config.md")
     out.write_text(config_markdown(), encoding="utf-8")
     print(f"wrote {out}")
