@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 
 import vicontrol as vc
+from vicontrol.exceptions import InverseKinematicsError
 from vicontrol.robot import paper as P
+from vicontrol.robot.loading import ROBOT_NAME, URDF_FILE, resolve_robot_source
 from vicontrol.robot.uncertainty import LinkPerturbation, link_inertials
 
 from .conftest import random_states
@@ -157,8 +159,13 @@ def test_inverse_kinematics(paper_true):
     target = np.array([0.8, 1.6 * np.sin(np.pi / 3)])
     q = paper_true.inverse_kinematics(target, q_init=np.array([0.5, 0.5]))
     np.testing.assert_allclose(paper_true.task_position(q), target, atol=1e-9)
-    with pytest.raises(ValueError, match="out of reach"):
+    with pytest.raises(InverseKinematicsError, match="out of reach") as err:
         paper_true.inverse_kinematics(np.array([3.0, 0.0]))
+    e = err.value
+    assert isinstance(e, vc.VicontrolError) and isinstance(e, ValueError)  # old callers
+    assert e.target == [3.0, 0.0] and e.residual > 0.1 and e.key_path == "q"
+    assert "X = [3.0, 0.0]" in str(e) and f"residual {e.residual:.3g} m" in str(e)
+    assert paper_true.source in str(e) and "workspace" in str(e)
 
 
 def test_random_perturbation_seeded(paper_true):
@@ -218,3 +225,40 @@ def test_invalid_perturbation(paper_true, pert, match):
 def test_perturbation_unknown_field():
     with pytest.raises(vc.ParameterError, match="one of the keys"):
         LinkPerturbation.from_dict({"masss": 1.0})
+
+
+# ----------------------------------------------------------------------------- module layout
+@pytest.mark.parametrize("text, kind", [
+    ("panda", ROBOT_NAME), ("ur5", ROBOT_NAME), ("arm.urdf", URDF_FILE),
+    ("robots/arm.xml", URDF_FILE), ("/abs/arm", URDF_FILE), (P.TWO_LINK_URDF, URDF_FILE),
+])
+def test_resolve_robot_source(text, kind):
+    assert resolve_robot_source(text) == (kind, str(text))
+
+
+def test_load_tells_paths_from_names(paper_true):
+    with pytest.raises(vc.RobotLoadError, match="task_frame is required for a URDF file"):
+        vc.RobotModel.load(P.TWO_LINK_URDF)
+    robot = vc.RobotModel.load(P.TWO_LINK_URDF, "ee", ("x", "y"), paper_true.gravity)
+    np.testing.assert_array_equal(robot.mass_matrix(robot.q0), paper_true.mass_matrix(robot.q0))
+    assert vc.RobotModel.load("ur5").source == "example-robot-data:ur5"
+
+
+def test_old_import_paths_still_work():
+    from vicontrol.robot import loading, model, task_dynamics
+
+    for name in ("TaskDynamics", "DEFAULT_MAX_DAMPING", "DEFAULT_SINGULAR_THRESHOLD"):
+        assert getattr(model, name) is getattr(task_dynamics, name)
+    for name in ("parse_urdf_xml", "example_robot_names"):
+        assert getattr(model, name) is getattr(loading, name)
+    assert vc.robot.TaskDynamics is task_dynamics.TaskDynamics
+
+
+def test_task_space_dynamics_from_the_joint_terms(panda):
+    from vicontrol.robot.task_dynamics import manipulability, task_space_dynamics
+
+    s = panda.compute(panda.q0, np.linspace(-0.5, 0.5, panda.nv))
+    td = task_space_dynamics(s.J, s.Minv, s.C, s.G, s.Jdot)
+    for a, b in zip(td, panda.task_dynamics(s)):
+        np.testing.assert_array_equal(a, b)
+    assert manipulability(s.J) == pytest.approx(np.sqrt(np.linalg.det(s.J @ s.J.T)))

@@ -50,6 +50,29 @@ class StabilityError(ParameterError):
     """A gain violates a stability bound (for example the Routh bound of Eq. 27)."""
 
 
+class InverseKinematicsError(ConfigError):
+    """Inverse kinematics found no joint positions ``q`` that put the task point at a target.
+
+    The key path is ``q`` (the joint positions that could not be found), so a scenario reports
+    it at ``initial.q``.
+
+    Attributes:
+        target: The task target asked for [m].
+        residual: Distance from the target at the last iterate [m].
+        robot: Where the robot model came from (its ``source``).
+    """
+
+    def __init__(self, target: Iterable[float], residual: float, robot: str, iterations: int):
+        self.target = [float(x) for x in target]
+        self.residual = float(residual)
+        self.robot = robot
+        super().__init__(
+            f"inverse kinematics did not reach X = {self.target} on {robot} (residual "
+            f"{self.residual:.3g} m after {iterations} iterations): the point may be out of "
+            "reach; move the target into the arm's workspace or start from joint positions "
+            "near a solution", key_path="q")
+
+
 class RobotLoadError(VicontrolError):
     """A robot description could not be loaded (missing file, malformed URDF, unknown name)."""
 

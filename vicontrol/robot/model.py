@@ -1,50 +1,66 @@
-"""Robot models from URDF on Pinocchio: joint-space and task-space dynamics.
+"""Robot models from URDF on Pinocchio: the joint- and task-space terms of one arm.
 
 A :class:`RobotModel` wraps one Pinocchio model built from a URDF (a file, an XML string or an
-``example-robot-data`` name), a named task frame and a chosen set of task axes. Every quantity is
-in SI units and in the world frame of the URDF; Jacobians are ``LOCAL_WORLD_ALIGNED`` (the
-velocity of the task frame's origin expressed in world axes).
+``example-robot-data`` name, loaded by :mod:`vicontrol.robot.loading`), a named task frame and a
+chosen set of task axes. Every quantity is in SI units and in the world frame of the URDF;
+Jacobians are ``LOCAL_WORLD_ALIGNED`` (the velocity of the task frame's origin expressed in
+world axes). :meth:`RobotModel.compute` gives ``M, C, G, J, Jdot v`` at one state;
+:meth:`RobotModel.task_dynamics` the task-space terms of Eq. (13)
+(:mod:`vicontrol.robot.task_dynamics`); :meth:`RobotModel.inverse_kinematics` a ``q`` for a
+task position (:mod:`vicontrol.robot.ik`).
 
-Task-space dynamics follow the paper's Eq. (13), written for any number of joints:
-
-* ``Lambda^-1 = J M^-1 J^T`` and ``M_x = Lambda``, with a damped inverse near singularities;
-* ``J_bar = M^-1 J^T M_x`` (dynamically consistent generalised inverse; ``J^-1`` when square);
-* ``C_x = J_bar^T C J_bar - M_x Jdot J_bar`` and ``G_x = J_bar^T G``.
-
-For a square, non-singular ``J`` these are exactly ``J^-T M J^-1``,
-``J^-T (C - M J^-1 Jdot) J^-1`` and ``J^-T G``.
+The names that lived here before the split (``TaskDynamics``, ``DEFAULT_MAX_DAMPING``,
+``DEFAULT_SINGULAR_THRESHOLD``, ``parse_urdf_xml``, ``example_robot_names``) are re-exported.
 """
 
 from __future__ import annotations
 
-import contextlib
 import copy
-import math
 import os
-import tempfile
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
 from vicontrol.exceptions import FrameNotFound, RobotLoadError, suggest
-from vicontrol.robot.urdf_checks import check_urdf
+from vicontrol.robot.ik import solve_task_position, wrap_revolute_angles
+from vicontrol.robot.loading import (
+    URDF_FILE,
+    LoadedRobot,
+    apply_gravity,
+    example_robot_names,
+    load_example_robot,
+    load_urdf_file,
+    load_urdf_string,
+    parse_urdf_xml,
+    resolve_robot_source,
+)
+from vicontrol.robot.task_dynamics import (
+    DEFAULT_MAX_DAMPING,
+    DEFAULT_SINGULAR_THRESHOLD,
+    TaskDynamics,
+    task_space_dynamics,
+)
+
+__all__ = [
+    "DEFAULT_MAX_DAMPING",
+    "DEFAULT_SINGULAR_THRESHOLD",
+    "ROTATION_AXES",
+    "TRANSLATION_AXES",
+    "JointLimits",
+    "RobotModel",
+    "RobotState",
+    "TaskDynamics",
+    "example_robot_names",
+    "parse_urdf_xml",
+]
 
 #: Task axes that can be chosen. Translational axes of the task frame's origin, in world axes.
 TRANSLATION_AXES = ("x", "y", "z")
 #: Angular axes (rows of the angular Jacobian, world axes). Reserved: see ``task_axes``.
 ROTATION_AXES = ("rx", "ry", "rz")
 _AXIS_ROW = {"x": 0, "y": 1, "z": 2, "rx": 3, "ry": 4, "rz": 5}
-
-#: Default damping of the task-space inverse: below this smallest singular value of
-#: ``J M^-1 J^T`` [1/kg] the inverse is damped (see :meth:`RobotModel.task_dynamics`).
-DEFAULT_SINGULAR_THRESHOLD = 1e-6
-#: Largest squared damping added to ``J M^-1 J^T`` at an exact singularity [1/kg^2 ... units of
-#: Lambda^-1].
-DEFAULT_MAX_DAMPING = 1e-4
 
 
 @dataclass(frozen=True)
@@ -96,86 +112,6 @@ class RobotState(NamedTuple):
     Minv: np.ndarray
 
 
-class TaskDynamics(NamedTuple):
-    """Task-space dynamics of Eq. (13) at one state.
-
-    Attributes:
-        M_x: Task inertia ``(J M^-1 J^T)^-1`` (damped near singularities) [kg].
-        C_x: Task Coriolis matrix, ``C_x Xdot`` the task Coriolis force [kg/s].
-        G_x: Task gravity force ``J_bar^T G`` [N].
-        J_bar: Dynamically consistent inverse ``M^-1 J^T M_x`` [rad/m].
-        manipulability: ``sqrt(det(J J^T))`` [m^m], 0 at a singularity.
-        damping: Squared damping added to ``J M^-1 J^T`` (0 away from singularities).
-    """
-
-    M_x: np.ndarray
-    C_x: np.ndarray
-    G_x: np.ndarray
-    J_bar: np.ndarray
-    manipulability: float
-    damping: float
-
-
-def _check_urdf_file(path: Path) -> str:
-    if not path.exists():
-        raise RobotLoadError(f"URDF file not found: {path}")
-    if not path.is_file():
-        raise RobotLoadError(f"URDF path is not a file: {path}")
-    return path.read_text(encoding="utf-8", errors="replace")
-
-
-def parse_urdf_xml(xml: str, source: str) -> ET.Element:
-    """Parse URDF text, turning XML errors into a :class:`RobotLoadError` with the line."""
-    try:
-        root = ET.fromstring(xml)
-    except ET.ParseError as exc:
-        line, col = exc.position
-        raise RobotLoadError(
-            f"malformed URDF {source}: XML error at line {line}, column {col}: {exc}"
-        ) from None
-    if root.tag != "robot":
-        raise RobotLoadError(
-            f"malformed URDF {source}: root element is <{root.tag}>, expected <robot>")
-    return root
-
-
-@contextlib.contextmanager
-def _captured_stderr(lines: list[str]):
-    """Collect what C++ code (urdfdom) writes to file descriptor 2 into ``lines``."""
-    try:
-        fd = os.dup(2)
-    except OSError:  # pragma: no cover - no stderr at all
-        yield
-        return
-    with tempfile.TemporaryFile(mode="w+b") as tmp:
-        try:
-            os.dup2(tmp.fileno(), 2)
-            yield
-        finally:
-            os.dup2(fd, 2)
-            os.close(fd)
-            tmp.seek(0)
-            lines.extend(ln.strip() for ln in tmp.read().decode("utf-8", "replace").splitlines()
-                         if ln.strip())
-
-
-def _urdfdom_cause(lines: list[str]) -> str:
-    """The first error urdfdom printed (``"Error:   joint [j1]: ..."``), or ``""``."""
-    for ln in lines:
-        if ln.startswith("Error:"):
-            return ln[len("Error:"):].strip()
-    return ""
-
-
-def example_robot_names() -> list[str]:
-    """Names accepted by :meth:`RobotModel.from_example_robot_data`."""
-    try:
-        from example_robot_data.robots_loader import ROBOTS
-    except ImportError:  # pragma: no cover - dependency of the package
-        return []
-    return sorted(ROBOTS)
-
-
 class RobotModel:
     """A fixed-base arm: Pinocchio model, task frame, task axes and gravity.
 
@@ -220,10 +156,7 @@ class RobotModel:
                 "with unit-circle coordinates)"
             )
         if gravity is not None:
-            g = np.asarray(gravity, dtype=float)
-            if g.shape != (3,) or not np.all(np.isfinite(g)):
-                raise RobotLoadError(f"gravity must be 3 finite numbers [m/s^2], got {gravity!r}")
-            self.model.gravity.linear = g
+            apply_gravity(self.model, gravity)
         self.data = self.model.createData()
         names = [f.name for f in self.model.frames]
         if not self.model.existFrame(task_frame):
@@ -268,6 +201,26 @@ class RobotModel:
 
     # ------------------------------------------------------------------ construction
     @classmethod
+    def from_loaded(cls, loaded: LoadedRobot, task_frame: str | None = None,
+                    task_axes=("x", "y", "z"), gravity=None) -> RobotModel:
+        """Build from a :class:`~vicontrol.robot.loading.LoadedRobot` (``task_frame`` defaults
+        to its ``default_task_frame``)."""
+        if task_frame is None:
+            task_frame = loaded.default_task_frame
+        return cls(
+            loaded.model,
+            task_frame,
+            task_axes,
+            gravity,
+            urdf_xml=loaded.urdf_xml,
+            package_dirs=loaded.package_dirs,
+            source=loaded.source,
+            q0=loaded.q0,
+            locked_joints=loaded.locked_joints,
+            warnings=loaded.warnings,
+        )
+
+    @classmethod
     def from_urdf_string(
         cls,
         xml: str,
@@ -287,32 +240,11 @@ class RobotModel:
         The joints are checked first (:func:`~vicontrol.robot.urdf_checks.check_urdf`): bad
         limits or axes raise :class:`RobotLoadError` naming the joint; a mesh that cannot be
         found adds a warning to ``warnings``. What urdfdom prints on a failure becomes the
-        message instead of going to stderr.
+        message instead of going to stderr (:func:`~vicontrol.robot.loading.load_urdf_string`).
         """
-        root = parse_urdf_xml(xml, source)
-        warnings = check_urdf(root, source, package_dirs, base_dir)
-        printed: list[str] = []
-        try:
-            with _captured_stderr(printed):
-                model = pin.buildModelFromXML(xml)
-        except Exception as exc:  # pinocchio raises ValueError/RuntimeError with C++ text
-            cause = _urdfdom_cause(printed) or str(exc).strip()
-            raise RobotLoadError(f"Pinocchio could not build {source}: {cause}") from None
-        full_q0 = None if q0 is None else np.asarray(q0, float)
-        if locked_joints:
-            model, full_q0 = _lock_joints(model, locked_joints, source, full_q0)
-        return cls(
-            model,
-            task_frame,
-            task_axes,
-            gravity,
-            urdf_xml=xml,
-            package_dirs=tuple(package_dirs),
-            source=source,
-            q0=full_q0,
-            locked_joints=locked_joints,
-            warnings=warnings,
-        )
+        loaded = load_urdf_string(xml, package_dirs=package_dirs, source=source,
+                                  locked_joints=locked_joints, q0=q0, base_dir=base_dir)
+        return cls.from_loaded(loaded, task_frame, task_axes, gravity)
 
     @classmethod
     def from_urdf(cls, path: str | os.PathLike, task_frame: str, task_axes=("x", "y", "z"),
@@ -320,14 +252,9 @@ class RobotModel:
         """Build from a URDF file. ``package_dirs`` defaults to the file's folder, its parent
         and grandparent (so ``package://<pkg>/meshes/...`` resolves for ``<pkg>/<file>`` and
         the ROS layout ``<pkg>/urdf/<file>``)."""
-        p = Path(path)
-        xml = _check_urdf_file(p)
-        dirs = tuple(package_dirs) or (str(p.parent), str(p.parent.parent),
-                                       str(p.parent.parent.parent))
-        return cls.from_urdf_string(
-            xml, task_frame, task_axes, gravity, package_dirs=dirs, source=str(p),
-            locked_joints=locked_joints, q0=q0, base_dir=p.parent,
-        )
+        loaded = load_urdf_file(path, package_dirs=package_dirs, locked_joints=locked_joints,
+                                q0=q0)
+        return cls.from_loaded(loaded, task_frame, task_axes, gravity)
 
     @classmethod
     def from_example_robot_data(cls, name: str, task_frame: str | None = None,
@@ -337,39 +264,18 @@ class RobotModel:
 
         ``task_frame`` defaults to the last frame of the model (the tool frame of most arms).
         """
-        try:
-            from example_robot_data.robots_loader import ROBOTS
-        except ImportError as exc:  # pragma: no cover
-            raise RobotLoadError(
-                "example-robot-data loaders are missing: pip install example-robot-data-loaders"
-            ) from exc
-        if name not in ROBOTS:
-            raise RobotLoadError(
-                f"unknown example-robot-data robot {name!r}{suggest(name, ROBOTS)}; known robots: "
-                f"{', '.join(sorted(ROBOTS))}"
-            )
-        loader = ROBOTS[name]()
-        if loader.free_flyer:
-            raise RobotLoadError(
-                f"example-robot-data robot {name!r} has a floating base; vicontrol controls "
-                "fixed-base arms (for example panda, ur5, ur10, z1, kinova, xarm7, so100)"
-            )
-        xml = Path(loader.df_path).read_text(encoding="utf-8")
-        dirs = (os.path.join(loader.model_path, "../.."), loader.model_path)
-        if task_frame is None:
-            task_frame = loader.robot.model.frames[len(loader.robot.model.frames) - 1].name
-        return cls.from_urdf_string(
-            xml, task_frame, task_axes, gravity, package_dirs=dirs,
-            source=f"example-robot-data:{name}", locked_joints=locked_joints,
-            q0=np.asarray(loader.robot.q0, float),
-        )
+        loaded = load_example_robot(name, locked_joints=locked_joints)
+        return cls.from_loaded(loaded, task_frame, task_axes, gravity)
 
     @classmethod
     def load(cls, source: str | os.PathLike, task_frame: str | None = None,
              task_axes=("x", "y", "z"), gravity=None, **kwargs) -> RobotModel:
-        """Build from a URDF path (anything ending in ``.urdf`` or an existing file) or a name."""
-        s = str(source)
-        if s.endswith(".urdf") or os.path.sep in s or Path(s).exists():
+        """Build from a URDF path or an example-robot-data name, told apart by
+        :func:`~vicontrol.robot.loading.resolve_robot_source` (a path contains a slash, ends in
+        ``.urdf`` or exists). ``task_frame`` is required for a URDF file; ``kwargs`` go to
+        :meth:`from_urdf` or :meth:`from_example_robot_data`."""
+        kind, s = resolve_robot_source(source)
+        if kind == URDF_FILE:
             if task_frame is None:
                 raise RobotLoadError(f"{s}: task_frame is required for a URDF file")
             return cls.from_urdf(s, task_frame, task_axes, gravity, **kwargs)
@@ -548,76 +454,34 @@ class RobotModel:
         singular_threshold: float = DEFAULT_SINGULAR_THRESHOLD,
         max_damping: float = DEFAULT_MAX_DAMPING,
     ) -> TaskDynamics:
-        """Task-space dynamics ``M_x, C_x, G_x`` of Eq. (13) at ``state``.
+        """Task-space dynamics ``M_x, C_x, G_x`` of Eq. (13) at ``state``
+        (:func:`~vicontrol.robot.task_dynamics.task_space_dynamics`).
 
-        Near a singularity the inverse of ``A = J M^-1 J^T`` is damped: with ``s`` its smallest
-        eigenvalue, ``M_x = (A + d I)^-1`` where ``d = max_damping * (1 - s/threshold)^2`` when
-        ``s < singular_threshold`` and ``d = 0`` otherwise. ``d`` is returned as ``damping``.
-        (Two task axes use the closed forms of a symmetric 2x2 matrix; the numbers are the same.)
+        Near a singularity the inverse of ``J M^-1 J^T`` is damped as
+        :func:`~vicontrol.robot.task_dynamics.damped_inverse` says; the damping used is returned
+        as ``damping``.
         """
-        J = state.J
-        Minv_JT = state.Minv @ J.T
-        A = J @ Minv_JT
-        m = A.shape[0]
-        if m == 2:
-            a, b, c = float(A[0, 0]), 0.5 * float(A[0, 1] + A[1, 0]), float(A[1, 1])
-            half_tr = 0.5 * (a + c)
-            s_min = half_tr - math.sqrt(max(half_tr * half_tr - (a * c - b * b), 0.0))
-        else:
-            A = 0.5 * (A + A.T)
-            s_min = float(np.linalg.eigvalsh(A)[0])
-        d = 0.0
-        if s_min < singular_threshold:
-            d = max_damping * (1.0 - max(s_min, 0.0) / singular_threshold) ** 2
-        if m == 2:
-            a_, c_ = a + d, c + d
-            det = a_ * c_ - b * b
-            M_x = np.array([[c_ / det, -b / det], [-b / det, a_ / det]])
-            JJ = J @ J.T
-            manip = math.sqrt(max(float(JJ[0, 0] * JJ[1, 1] - JJ[0, 1] * JJ[1, 0]), 0.0))
-        else:
-            M_x = np.linalg.inv(A + d * np.eye(m))
-            M_x = 0.5 * (M_x + M_x.T)
-            manip = math.sqrt(max(float(np.linalg.det(J @ J.T)), 0.0))
-        J_bar = Minv_JT @ M_x
-        C_x = J_bar.T @ state.C @ J_bar - M_x @ state.Jdot @ J_bar
-        G_x = J_bar.T @ state.G
-        return TaskDynamics(M_x, C_x, G_x, J_bar, manip, d)
+        return task_space_dynamics(state.J, state.Minv, state.C, state.G, state.Jdot,
+                                   singular_threshold, max_damping)
 
     def inverse_kinematics(self, X_target, q_init=None, tol: float = 1e-10, max_iter: int = 200,
                            damping: float = 1e-6) -> np.ndarray:
-        """Joint positions that put the task point at ``X_target`` (damped Gauss-Newton).
+        """Joint positions that put the task point at ``X_target`` (damped Gauss-Newton from
+        ``q_init``, default ``q0``; see :func:`~vicontrol.robot.ik.solve_task_position`), with
+        revolute angles wrapped into (-pi, pi] where the limits allow.
 
         Raises:
-            ValueError: when no solution within ``tol`` [m] is found (unreachable target).
+            InverseKinematicsError: when no solution within ``tol`` [m] is found (unreachable
+                target); a ``ConfigError`` (and ``ValueError``) naming the target and residual.
         """
-        X_target = np.asarray(X_target, dtype=float)
-        q = (self.q0 if q_init is None else np.asarray(q_init, float)).copy()
-        for _ in range(max_iter):
-            err = X_target - self.task_position(q)
-            if np.linalg.norm(err) < tol:
-                return self._wrap_revolute(q)
-            J = self.task_jacobian(q)
-            dq = J.T @ np.linalg.solve(J @ J.T + damping * np.eye(len(err)), err)
-            q = q + dq
-        err = np.linalg.norm(X_target - self.task_position(q))
-        raise ValueError(
-            f"inverse kinematics did not reach X = {X_target.tolist()} (residual {err:.3g} m): "
-            "the point may be out of reach"
-        )
+        q = solve_task_position(self.task_position, self.task_jacobian, X_target,
+                                self.q0 if q_init is None else q_init, tol=tol,
+                                max_iter=max_iter, damping=damping, robot=self.source)
+        return self._wrap_revolute(q)
 
     def _wrap_revolute(self, q: np.ndarray) -> np.ndarray:
         """Bring revolute angles into (-pi, pi] where that stays inside the limits."""
-        q = q.copy()
-        for j in range(1, self.model.njoints):
-            jm = self.model.joints[j]
-            if "Revolute" not in jm.shortname() and not jm.shortname().startswith("JointModelR"):
-                continue
-            i = jm.idx_q
-            w = float(np.arctan2(np.sin(q[i]), np.cos(q[i])))
-            if self.limits.lower[i] <= w <= self.limits.upper[i]:
-                q[i] = w
-        return q
+        return wrap_revolute_angles(self.model, self.limits.lower, self.limits.upper, q)
 
     def __repr__(self) -> str:
         return (f"RobotModel({self.source!r}, nv={self.nv}, task_frame={self.task_frame!r}, "
@@ -631,17 +495,3 @@ def _frame_id(model: pin.Model, name: str) -> int:
     bodies = [i for i in ids if model.frames[i].type == pin.FrameType.BODY]
     return (bodies or ids)[0]
 
-
-def _lock_joints(model: pin.Model, locked: dict[str, float], source: str, q_full):
-    names = [model.names[i] for i in range(1, model.njoints)]
-    ids = []
-    q_ref = pin.neutral(model) if q_full is None else np.array(q_full, float)
-    for name, value in locked.items():
-        if not model.existJointName(name):
-            raise FrameNotFound(name, names, what=f"locked joint of {source}")
-        jid = model.getJointId(name)
-        ids.append(jid)
-        q_ref[model.joints[jid].idx_q] = float(value)
-    reduced = pin.buildReducedModel(model, ids, q_ref)
-    keep = [model.joints[j].idx_q for j in range(1, model.njoints) if j not in ids]
-    return reduced, q_ref[keep]

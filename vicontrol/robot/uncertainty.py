@@ -17,7 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from vicontrol.exceptions import FrameNotFound, InvalidInertia, ParameterError
-from vicontrol.robot.model import RobotModel, parse_urdf_xml
+from vicontrol.robot.loading import parse_urdf_xml
+from vicontrol.robot.model import RobotModel
 
 
 @dataclass(frozen=True)
