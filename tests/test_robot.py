@@ -259,6 +259,6 @@ def test_task_space_dynamics_from_the_joint_terms(panda):
 
     s = panda.compute(panda.q0, np.linspace(-0.5, 0.5, panda.nv))
     td = task_space_dynamics(s.J, s.Minv, s.C, s.G, s.Jdot)
-    for a, b in zip(td, panda.task_dynamics(s)):
+    for a, b in zip(td, panda.task_dynamics(s), strict=True):
         np.testing.assert_array_equal(a, b)
     assert manipulability(s.J) == pytest.approx(np.sqrt(np.linalg.det(s.J @ s.J.T)))

@@ -4,6 +4,7 @@ from vicontrol.config.scenario import Scenario, load_scenario
 from vicontrol.exceptions import (
     ConfigError,
     FrameNotFound,
+    InverseKinematicsError,
     ParameterError,
     RobotLoadError,
     StabilityError,
@@ -24,6 +25,7 @@ __version__ = "0.1.0"
 __all__ = [
     "ConfigError",
     "FrameNotFound",
+    "InverseKinematicsError",
     "LinkPerturbation",
     "ParameterError",
     "RobotLoadError",

@@ -13,7 +13,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from vicontrol.config.defaults import constructor_defaults
-from vicontrol.config.schema import Float, Int, OneOf, Section, Vector
+from vicontrol.config.engine import Float, Int, OneOf, Section, Vector
 from vicontrol.environment.base import check_real
 from vicontrol.exceptions import ParameterError
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from vicontrol.config.defaults import constructor_defaults
-from vicontrol.config.schema import Float, Int, Section, Vector
+from vicontrol.config.engine import Float, Int, Section, Vector
 from vicontrol.environment.base import check_real
 from vicontrol.exceptions import ParameterError
 

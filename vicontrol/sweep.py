@@ -57,9 +57,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from vicontrol.config.engine import show, validate
 from vicontrol.config.loader import deep_merge, load_document
 from vicontrol.config.scenario import DISTRIBUTION, SCENARIO, Scenario
-from vicontrol.config.schema import show, validate
 from vicontrol.exceptions import ConfigError, VicontrolError
 from vicontrol.runner import render_table
 from vicontrol.simulation.result import json_clean, write_atomic

@@ -18,8 +18,7 @@ from pathlib import Path
 
 from vicontrol import controllers, disturbance, environment, generators, sensing, trajectory
 from vicontrol.config.context import BuildContext
-from vicontrol.config.loader import load_document
-from vicontrol.config.schema import (
+from vicontrol.config.engine import (
     AnyValue,
     Bool,
     Float,
@@ -32,7 +31,9 @@ from vicontrol.config.schema import (
     Vector,
     validate,
 )
+from vicontrol.config.loader import load_document
 from vicontrol.exceptions import ConfigError, ParameterError, VicontrolError
+from vicontrol.robot.loading import URDF_FILE, resolve_robot_source
 from vicontrol.simulation import settings
 
 POS = {"min": 0.0, "min_inclusive": False}
@@ -205,8 +206,8 @@ class Scenario:
         """Validate a document built in code. Relative ``robot.urdf`` paths use ``base_dir``."""
         doc = copy.deepcopy(doc)
         urdf = (doc.get("robot") or {}).get("urdf")
-        if isinstance(urdf, str) and base_dir is not None and _looks_like_path(urdf) \
-                and not os.path.isabs(urdf):
+        if isinstance(urdf, str) and base_dir is not None and not os.path.isabs(urdf) \
+                and resolve_robot_source(urdf).kind == URDF_FILE:
             doc["robot"]["urdf"] = str((Path(base_dir) / urdf).resolve())
         return cls(validate(doc, SCENARIO, source=source), source=source, files=[])
 
@@ -225,10 +226,6 @@ class Scenario:
         return build_simulator(self.config, self.source)
 
 
-def _looks_like_path(s: str) -> bool:
-    return "/" in s or os.sep in s or s.endswith(".urdf") or os.path.exists(s)
-
-
 def load_scenario(path: str | os.PathLike) -> Scenario:
     """Load and validate a scenario file (with its ``extends:`` chain)."""
     path = str(path)
@@ -243,16 +240,11 @@ def build_robot(cfg: dict, source: str | None = None):
     from vicontrol.robot.model import RobotModel
 
     with _at("robot", source):
-        r = cfg
-        kw = {"locked_joints": r["locked_joints"] or None}
-        urdf = r["urdf"]
-        if _looks_like_path(urdf):
-            if r["task_frame"] is None:
-                raise ConfigError("task_frame is required with a URDF file", "task_frame")
-            return RobotModel.from_urdf(urdf, r["task_frame"], tuple(r["task_axes"]),
-                                        r["gravity"], **kw)
-        return RobotModel.from_example_robot_data(urdf, r["task_frame"], tuple(r["task_axes"]),
-                                                  r["gravity"], **kw)
+        urdf = cfg["urdf"]
+        if cfg["task_frame"] is None and resolve_robot_source(urdf).kind == URDF_FILE:
+            raise ConfigError("task_frame is required with a URDF file", "task_frame")
+        return RobotModel.load(urdf, cfg["task_frame"], tuple(cfg["task_axes"]),
+                               cfg["gravity"], locked_joints=cfg["locked_joints"] or None)
 
 
 def build_nominal(plant, cfg: dict, source: str | None = None):

@@ -1,4 +1,4 @@
-"""Old home of the schema engine, kept so that ``from vicontrol.config.schema import ...`` works.
+"""Old home of the schema engine, kept so that ``from vicontrol.config.engine import ...`` works.
 
 The field types and :func:`validate` live in :mod:`vicontrol.config.engine`, the Markdown
 renderer :func:`schema_markdown` in :mod:`vicontrol.config.docs`. New code imports from there.
@@ -36,7 +36,7 @@ __all__ = [
     "Section",
     "Str",
     "Vector",
-    "schema_markdown",
+    "schema_markdown",  # noqa: F822 (provided lazily by __getattr__)
     "show",
     "validate",
 ]

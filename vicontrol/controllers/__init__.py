@@ -6,7 +6,7 @@ and torque limits by one :class:`TaskSpaceController`.
 controller's (limits, posture, singularity).
 """
 
-from vicontrol.config.schema import Float, OneOf, Section, Vector
+from vicontrol.config.engine import Float, OneOf, Section, Vector
 from vicontrol.controllers.fbavic import FBAVIC, FBIC, paper_fls
 from vicontrol.controllers.impedance import ImpedanceController
 from vicontrol.controllers.law import TaskLaw, TaskWrench

@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from vicontrol.config.defaults import constructor_defaults
-from vicontrol.config.schema import Bool, Float, Str, Vector
+from vicontrol.config.engine import Bool, Float, Str, Vector
 from vicontrol.controllers.law import (
     ROBUST_KINDS,
     TaskLaw,

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from vicontrol.config.defaults import constructor_defaults
-from vicontrol.config.schema import Bool, Float, Vector
+from vicontrol.config.engine import Bool, Float, Vector
 from vicontrol.controllers.law import TaskLaw, TaskWrench, positive_vector
 from vicontrol.exceptions import ParameterError
 

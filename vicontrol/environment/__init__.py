@@ -1,6 +1,6 @@
 """Compliant environments: a contact plane and force laws (linear, Duffing, Hunt-Crossley)."""
 
-from vicontrol.config.schema import OneOf, Section, Vector
+from vicontrol.config.engine import OneOf, Section, Vector
 from vicontrol.environment.base import ContactModel, ContactState, Environment
 from vicontrol.environment.duffing import Duffing
 from vicontrol.environment.hunt_crossley import HuntCrossley

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from vicontrol.config.defaults import constructor_defaults
-from vicontrol.config.schema import Float, Section
+from vicontrol.config.engine import Float, Section
 from vicontrol.environment.base import ContactModel, check_real
 from vicontrol.exceptions import ParameterError
 

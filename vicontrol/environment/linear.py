@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from vicontrol.config.defaults import constructor_defaults
-from vicontrol.config.schema import Float, Section
+from vicontrol.config.engine import Float, Section
 from vicontrol.environment.base import ContactModel, check_real
 
 

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from vicontrol.config.schema import Float, Section
+from vicontrol.config.engine import Float, Section
 from vicontrol.exceptions import ParameterError
 
 #: The paper's adaptation gain (Step 3).

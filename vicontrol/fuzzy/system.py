@@ -26,7 +26,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from vicontrol.config.schema import Float, Section, Str, Vector
+from vicontrol.config.engine import Float, Section, Str, Vector
 from vicontrol.exceptions import ParameterError
 from vicontrol.fuzzy.membership import GaussianMembership
 

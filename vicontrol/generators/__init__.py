@@ -1,6 +1,6 @@
 """Reference generators: constant impedance, AVITG (Duan et al.) and the paper's PBAVITG."""
 
-from vicontrol.config.schema import OneOf
+from vicontrol.config.engine import OneOf
 from vicontrol.generators.avitg import AVITG
 from vicontrol.generators.base import (
     PAPER_CONTACT,

@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 
 from vicontrol.config.defaults import constructor_default
-from vicontrol.config.schema import Bool, Float
+from vicontrol.config.engine import Bool, Float
 from vicontrol.generators.base import (
     PAPER_CONTACT,
     PAPER_FREE,

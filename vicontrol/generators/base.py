@@ -25,7 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from vicontrol.config.schema import Float, Section
+from vicontrol.config.engine import Float, Section
 from vicontrol.exceptions import ParameterError, StabilityError
 
 

@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 
 from vicontrol.config.defaults import constructor_defaults
-from vicontrol.config.schema import Bool, Float, Section
+from vicontrol.config.engine import Bool, Float, Section
 from vicontrol.environment.duffing import Duffing
 from vicontrol.exceptions import ConfigError, ParameterError
 from vicontrol.generators.base import (

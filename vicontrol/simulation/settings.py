@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from vicontrol.config.schema import Bool, Float, Section, Str
+from vicontrol.config.engine import Bool, Float, Section, Str
 from vicontrol.exceptions import ParameterError
 
 INTEGRATORS = ("rk4", "euler")

@@ -6,7 +6,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from vicontrol.config.schema import OneOf, Section, Vector
+from vicontrol.config.engine import OneOf, Section, Vector
 from vicontrol.exceptions import ConfigError, ParameterError
 
 

@@ -124,8 +124,8 @@ def load_run_scene(run_dir):
     Raises:
         VicontrolError: ``run_dir`` is not a run folder, or its scenario is invalid.
     """
+    from vicontrol.config.engine import validate
     from vicontrol.config.scenario import SCENARIO, build_robot
-    from vicontrol.config.schema import validate
     from vicontrol.simulation.result import SimulationResult
 
     run_dir = Path(run_dir)
