@@ -10,7 +10,7 @@ from vicontrol.config.engine import Float, OneOf, Section, Vector
 from vicontrol.controllers.fbavic import FBAVIC, FBIC, paper_fls
 from vicontrol.controllers.impedance import ImpedanceController
 from vicontrol.controllers.law import TaskLaw, TaskWrench
-from vicontrol.controllers.limits import EffortLimit, RateLimit, TorqueLimit
+from vicontrol.controllers.limits import UNLIMITED, EffortLimit, RateLimit, TorqueLimit
 from vicontrol.controllers.posture import DEFAULT_POSTURE, NullSpacePosture
 from vicontrol.controllers.task_space import (
     DEFAULT_SINGULARITY,
@@ -26,10 +26,24 @@ _NONNEG = {"min": 0.0}
 _P = DEFAULT_POSTURE
 _S = DEFAULT_SINGULARITY
 
+class _EffortLimitField(Vector):
+    """Torque limits per joint, or ``unlimited`` (an actuator without limit, for comparison)."""
+
+    def _type_name(self) -> str:
+        return "'unlimited', " + super()._type_name()
+
+    def _validate(self, value, path, source):
+        if value == UNLIMITED:
+            return value
+        return super()._validate(value, path, source)
+
+
 #: The task-space controller's own keys, common to every law.
 COMMON_FIELDS = {
-    "effort_limit": Vector("torque limit per joint; null: the URDF's", unit="N m",
-                           scalar_ok=True, default=None, **_POS),
+    "effort_limit": _EffortLimitField(
+        "torque limit per joint; null: the URDF's; 'unlimited': no limit at all (only to show "
+        "what a limit changes: such a run is labelled as having an unlimited actuator)",
+        unit="N m", scalar_ok=True, default=None, **_POS),
     "rate_limit": Vector("torque-rate limit per joint; null: none", unit="N m/s",
                          scalar_ok=True, default=None, **_POS),
     "null_space": Section({

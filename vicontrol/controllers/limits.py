@@ -13,6 +13,9 @@ import numpy as np
 
 from vicontrol.exceptions import ParameterError
 
+#: The scenario value of ``controller.effort_limit`` for an actuator without limit.
+UNLIMITED = "unlimited"
+
 
 def _per_joint(name: str, value, nv: int, unit: str) -> np.ndarray:
     arr = np.asarray(value, dtype=float)

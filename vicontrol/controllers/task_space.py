@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vicontrol.controllers.law import TaskLaw
-from vicontrol.controllers.limits import EffortLimit, RateLimit, TorqueLimit
+from vicontrol.controllers.limits import UNLIMITED, EffortLimit, RateLimit, TorqueLimit
 from vicontrol.controllers.posture import DEFAULT_POSTURE, NullSpacePosture
 from vicontrol.exceptions import ParameterError
 from vicontrol.generators.base import Reference
@@ -148,7 +148,8 @@ class TaskSpaceController:
         from vicontrol.controllers import CONTROLLERS
 
         nv, joints = context.nominal.nv, context.plant.joint_names
-        for key in ("effort_limit", "rate_limit"):
+        unlimited = cfg["effort_limit"] == UNLIMITED
+        for key in ("rate_limit",) if unlimited else ("effort_limit", "rate_limit"):
             context.check_size(key, cfg[key], (1, nv), "joint", joints)
         context.check_size("null_space.posture", cfg["null_space"]["posture"], (nv,), "joint",
                            joints)
@@ -156,7 +157,8 @@ class TaskSpaceController:
         limits: list[TorqueLimit] = []
         if cfg["rate_limit"] is not None:
             limits.append(RateLimit(cfg["rate_limit"], nv))
-        limits.append(EffortLimit.from_model(context.nominal, cfg["effort_limit"]))
+        if not unlimited:
+            limits.append(EffortLimit.from_model(context.nominal, cfg["effort_limit"]))
         sing = cfg["singularity"]
         return cls(law, posture=NullSpacePosture.from_config(cfg["null_space"]), limits=limits,
                    singularity=Singularity(sing["threshold"], sing["max_damping"]))

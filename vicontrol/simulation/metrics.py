@@ -270,3 +270,67 @@ def torque_metrics(t, tau, saturated=None) -> dict:
         "saturated_fraction": float(np.mean(sat_any)),
         "torque_total_variation_nm_per_s": tv,
     }
+
+
+def _episodes(flags: np.ndarray) -> tuple[int, int]:
+    """``(number of runs of True, length of the longest run)`` of a 1-D boolean array."""
+    if flags.size == 0 or not flags.any():
+        return 0, 0
+    padded = np.concatenate(([False], flags, [False]))
+    edges = np.flatnonzero(np.diff(padded.astype(np.int8)))
+    lengths = edges[1::2] - edges[::2]
+    return int(lengths.size), int(lengths.max())
+
+
+def actuator_metrics(t, tau_commanded, tau_applied, saturated, velocity,
+                     velocity_limit) -> dict:
+    """What the actuators were asked for and gave: torque peaks, saturation, velocity breaches.
+
+    Each sample stands for one controller period (``t[1] - t[0]``).
+
+    Args:
+        t: Sample times, shape ``(N,)`` [s].
+        tau_commanded: Torque the controller asked for, shape ``(N, n_joints)`` [N m].
+        tau_applied: Torque after the limits, same shape [N m].
+        saturated: True where a joint was clipped, same shape.
+        velocity: Joint velocities, same shape [rad/s].
+        velocity_limit: Per-joint velocity limits, shape ``(n_joints,)`` [rad/s] (inf: none).
+
+    Returns:
+        ``torque_commanded_peak_nm``, ``torque_applied_peak_nm`` [N m], ``saturated_time_s``
+        [s] and ``saturated_time_pct`` [%] (time with any joint clipped),
+        ``saturation_longest_episode_s`` [s], ``velocity_limit_breaches`` (number of episodes
+        with a joint above its velocity limit), each with a ``_per_joint`` list beside it.
+    """
+    t = _check_t(t)
+    n = t.shape[0]
+    cmd = np.asarray(tau_commanded, float).reshape(n, -1)
+    applied = np.asarray(tau_applied, float).reshape(n, -1)
+    sat = np.asarray(saturated, bool).reshape(n, -1)
+    v = np.asarray(velocity, float).reshape(n, -1)
+    nj = cmd.shape[1]
+    limit = np.broadcast_to(np.asarray(velocity_limit, float), (nj,))
+    period = float(t[1] - t[0]) if n >= 2 else 0.0
+    if n == 0:
+        peak_cmd = peak_applied = np.full(nj, NAN)
+    else:
+        peak_cmd, peak_applied = np.max(np.abs(cmd), axis=0), np.max(np.abs(applied), axis=0)
+    breach = np.abs(v) > limit
+    sat_joint = [_episodes(sat[:, j]) for j in range(nj)]
+    breach_joint = [_episodes(breach[:, j])[0] for j in range(nj)]
+    sat_any = sat.any(axis=1)
+    share = (lambda count: 100.0 * count / n) if n else (lambda count: NAN)
+    return {
+        "torque_commanded_peak_nm": float(np.max(peak_cmd)) if nj else NAN,
+        "torque_commanded_peak_nm_per_joint": [float(x) for x in peak_cmd],
+        "torque_applied_peak_nm": float(np.max(peak_applied)) if nj else NAN,
+        "torque_applied_peak_nm_per_joint": [float(x) for x in peak_applied],
+        "saturated_time_s": float(sat_any.sum()) * period,
+        "saturated_time_s_per_joint": [float(sat[:, j].sum()) * period for j in range(nj)],
+        "saturated_time_pct": share(float(sat_any.sum())),
+        "saturated_time_pct_per_joint": [share(float(sat[:, j].sum())) for j in range(nj)],
+        "saturation_longest_episode_s": _episodes(sat_any)[1] * period,
+        "saturation_longest_episode_s_per_joint": [e[1] * period for e in sat_joint],
+        "velocity_limit_breaches": int(sum(breach_joint)),
+        "velocity_limit_breaches_per_joint": breach_joint,
+    }

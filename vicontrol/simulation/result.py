@@ -12,10 +12,20 @@ from pathlib import Path
 
 import numpy as np
 
-from vicontrol.simulation.metrics import force_metrics, position_metrics, torque_metrics
+from vicontrol.simulation.metrics import (
+    actuator_metrics,
+    force_metrics,
+    position_metrics,
+    torque_metrics,
+)
 
 #: Status of a run: it reached its duration, it was stopped safely, or an error ended it.
-STATUSES = ("completed", "stopped", "error", "interrupted")
+STATUSES = ("completed", "completed_degraded", "stopped", "error", "interrupted")
+
+
+def reached_end(status: str) -> bool:
+    """True for the statuses of a run that reached its duration."""
+    return status in ("completed", "completed_degraded")
 
 
 def _json_default(o):
@@ -97,8 +107,14 @@ class SimulationResult:
 
     @property
     def ok(self) -> bool:
-        """True when the run reached its duration."""
-        return self.status == "completed"
+        """True when the run reached its duration (``completed``, or ``completed_degraded``:
+        to the end, but with its actuators beyond the tolerated saturation or velocity)."""
+        return reached_end(self.status)
+
+    @property
+    def degraded(self) -> bool:
+        """True when the run reached its end with its actuators beyond what is tolerated."""
+        return self.status == "completed_degraded"
 
     @property
     def metrics(self) -> dict:
@@ -197,6 +213,9 @@ def compute_metrics(result: SimulationResult) -> dict:
     out["position"] = pos
     out["position_rms_error_m"] = {a: pos[a]["rms_error_m"] for a in axes}
     out.update(torque_metrics(t, s["tau"], s["saturated"]))
+    velocity_limit = meta.get("velocity_limit", np.inf)
+    out.update(actuator_metrics(t, s["tau_cmd"], s["tau"], s["saturated"], s["v"],
+                                np.inf if velocity_limit is None else velocity_limit))
     if "ctrl_theta_norm" in s:
         th = s["ctrl_theta_norm"]
         out["theta_norm_max"] = float(np.nanmax(th))

@@ -95,3 +95,30 @@ class SafetyChecks:
         if j not in self._warned_joints:
             self._warned_joints.add(j)
             self.warnings.append(msg)
+
+
+def degradation(settings, model, signals: dict) -> str:
+    """Why a completed run is degraded (saturated too long, or above a velocity limit), naming
+    the joint; ``""`` when it is not."""
+    from vicontrol.simulation.metrics import actuator_metrics
+
+    t = signals["t"]
+    if t.size == 0:
+        return ""
+    m = actuator_metrics(t, signals["tau_cmd"], signals["tau"], signals["saturated"],
+                         signals["v"], model.limits.velocity)
+    reasons = []
+    if m["saturated_time_pct"] > settings.saturation_tolerance_pct:
+        j = int(np.argmax(m["saturated_time_pct_per_joint"]))
+        reasons.append(
+            f"torque saturated {m['saturated_time_pct']:.1f} % of the time (tolerated: "
+            f"{settings.saturation_tolerance_pct:g} %), most on joint {j} "
+            f"({model.joint_names[j]}, {m['saturated_time_pct_per_joint'][j]:.1f} %); peak "
+            f"commanded {m['torque_commanded_peak_nm']:.4g} N m")
+    if m["velocity_limit_breaches"] > settings.velocity_breaches_tolerated:
+        j = int(np.argmax(m["velocity_limit_breaches_per_joint"]))
+        reasons.append(
+            f"{m['velocity_limit_breaches']} velocity-limit breaches (tolerated: "
+            f"{settings.velocity_breaches_tolerated}), first joint {j} "
+            f"({model.joint_names[j]}, limit {model.limits.velocity[j]:g} rad/s)")
+    return "; ".join(reasons)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from vicontrol.config.engine import Bool, Float, Section, Str
+from vicontrol.config.engine import Bool, Float, Int, Section, Str
 from vicontrol.exceptions import ParameterError
 
 INTEGRATORS = ("rk4", "euler")
@@ -32,6 +32,10 @@ class SimulationSettings:
             limit (otherwise it is clipped and counted).
         manipulability_warning: Warn (once) when the manipulability the controller reports
             drops below this [m^m]; ``None`` never warns.
+        saturation_tolerance_pct: A run that reaches its end with a torque clipped during more
+            than this share of its time ends ``completed_degraded`` [%].
+        velocity_breaches_tolerated: A run with more episodes of a joint above its URDF
+            velocity limit ends ``completed_degraded``.
     """
 
     duration: float = 20.0
@@ -44,6 +48,8 @@ class SimulationSettings:
     max_depth: float | None = None
     strict_limits: bool = False
     manipulability_warning: float | None = 1e-3
+    saturation_tolerance_pct: float = 1.0
+    velocity_breaches_tolerated: int = 0
 
     def __post_init__(self):
         for name in ("duration", "dt", "control_period", "divergence_bound"):
@@ -67,6 +73,14 @@ class SimulationSettings:
         if self.max_depth is not None and not (math.isfinite(self.max_depth)
                                                and self.max_depth > 0):
             raise ParameterError("max_depth", self.max_depth, "a positive depth [m] or None")
+        if not (math.isfinite(self.saturation_tolerance_pct)
+                and 0.0 <= self.saturation_tolerance_pct <= 100.0):
+            raise ParameterError("saturation_tolerance_pct", self.saturation_tolerance_pct,
+                                 "a share of the run's time, 0 <= x <= 100 [%]")
+        if not (isinstance(self.velocity_breaches_tolerated, int)
+                and self.velocity_breaches_tolerated >= 0):
+            raise ParameterError("velocity_breaches_tolerated", self.velocity_breaches_tolerated,
+                                 "a non-negative whole number")
         mw = self.manipulability_warning
         if mw is not None and not (math.isfinite(mw) and mw >= 0):
             raise ParameterError("manipulability_warning", mw, "a non-negative number or None")
@@ -105,4 +119,11 @@ SCHEMA = Section({
     "manipulability_warning": Float("warn once when the manipulability drops below this; "
                                     "null: never", unit="m^m",
                                     default=_D["manipulability_warning"], min=0.0),
+    "saturation_tolerance_pct": Float(
+        "a run with a torque clipped for more than this share of its time ends "
+        "completed_degraded", unit="%", default=_D["saturation_tolerance_pct"], min=0.0,
+        max=100.0),
+    "velocity_breaches_tolerated": Int(
+        "a run with more episodes of a joint above its URDF velocity limit ends "
+        "completed_degraded", default=_D["velocity_breaches_tolerated"], min=0),
 }, "time and safety", default={})

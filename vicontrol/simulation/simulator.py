@@ -17,6 +17,7 @@ from dataclasses import asdict
 import numpy as np
 
 from vicontrol.controllers.law import TaskLaw
+from vicontrol.controllers.limits import UNLIMITED, EffortLimit
 from vicontrol.controllers.task_space import TaskSpaceController
 from vicontrol.disturbance import Disturbance, NoDisturbance
 from vicontrol.environment.base import Environment
@@ -27,7 +28,7 @@ from vicontrol.sensing import ForceSensor
 from vicontrol.simulation.plant import Plant
 from vicontrol.simulation.recorder import Recorder
 from vicontrol.simulation.result import SimulationResult
-from vicontrol.simulation.safety import SafetyChecks
+from vicontrol.simulation.safety import SafetyChecks, degradation
 from vicontrol.simulation.settings import SimulationSettings
 from vicontrol.trajectory.paths import Trajectory
 
@@ -109,6 +110,13 @@ class Simulator:
                 f"a position of joint {plant.joint_names[j]} inside its URDF limits "
                 f"{lo[j]:g} <= q <= {hi[j]:g} rad", key_path=f"q[{j}]")
         return q0, v0
+
+    def _effort_limit(self):
+        """The effort limit the controller applies, per joint [N m], or ``"unlimited"``."""
+        for limit in getattr(self.controller, "limits", []):
+            if isinstance(limit, EffortLimit):
+                return limit.limit.tolist()
+        return UNLIMITED
 
     def _desired_force(self, t: float) -> float:
         fd = self.force_desired
@@ -200,6 +208,12 @@ class Simulator:
             message = f"{type(exc).__name__} at step {k}: {exc}"
         if progress is not None:
             progress(1.0)
+        signals = recorder.signals()
+        if status == "completed":
+            why = degradation(st, plant, signals)
+            if why:
+                status, reason, message = "completed_degraded", "actuator_limits", why
+                warnings.append(f"degraded: {why}")
         meta = {
             "task_axes": list(plant.task_axes),
             "joint_names": plant.joint_names,
@@ -207,7 +221,9 @@ class Simulator:
             "settings": asdict(st),
             "robot": plant.source,
             "task_frame": plant.task_frame,
+            "velocity_limit": plant.limits.velocity.tolist(),
+            "effort_limit": self._effort_limit(),
         }
         meta.update(self.meta)
-        return SimulationResult(signals=recorder.signals(), meta=meta, status=status,
+        return SimulationResult(signals=signals, meta=meta, status=status,
                                 stop_reason=reason, stop_message=message, warnings=warnings)
