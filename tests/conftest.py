@@ -1,4 +1,11 @@
-"""Shared fixtures: the paper's arm (true and nominal) and example-robot-data arms, cached."""
+"""Shared fixtures: the paper's arm (true and nominal), example-robot-data arms and the
+full-length scenario runs, each built or simulated once per session.
+
+A test that only reads a run takes it from here (``example2_fbavic_result``,
+``example2_fbic_result``, ``full_run(path)``); a test that needs its own run (a CLI process, an
+injected fault, an override) simulates it itself, as short as its property allows. Tests that
+use a full-length run are marked ``slow`` (registered in pyproject.toml; CI runs them).
+"""
 
 from functools import cache
 
@@ -7,10 +14,18 @@ import pytest
 
 import vicontrol as vc
 
+from .helpers import EXAMPLE2_FBAVIC, EXAMPLE2_FBIC
+
 
 @cache
 def _erd(name, frame):
     return vc.RobotModel.from_example_robot_data(name, frame)
+
+
+@cache
+def _full_run(path):
+    """``vc.simulate(path)`` at the scenario's own duration, once per session and path."""
+    return vc.simulate(path)
 
 
 @pytest.fixture(scope="session")
@@ -31,6 +46,25 @@ def panda():
 @pytest.fixture(scope="session")
 def ur5():
     return _erd("ur5", "tool0")
+
+
+@pytest.fixture(scope="session")
+def full_run():
+    """``full_run(path)``: the shared full-length run of a scenario file (read it, do not
+    modify it)."""
+    return _full_run
+
+
+@pytest.fixture(scope="session")
+def example2_fbavic_result():
+    """The paper's Example 2 with FBAVIC (paper parameters, uncertainty, disturbance), 20 s."""
+    return _full_run(EXAMPLE2_FBAVIC)
+
+
+@pytest.fixture(scope="session")
+def example2_fbic_result():
+    """The paper's Example 2 with FBIC (the constant-impedance baseline), 20 s."""
+    return _full_run(EXAMPLE2_FBIC)
 
 
 def random_states(robot, n, seed, vel_scale=2.0):

@@ -1,6 +1,9 @@
-"""Helpers shared by the scenario, controller and CLI tests."""
+"""Helpers shared by the scenario, controller and CLI tests: paths of the shipped scenarios and
+ports chosen at run time."""
 
+import contextlib
 import socket
+from collections.abc import Iterator
 from pathlib import Path
 
 import yaml
@@ -8,6 +11,23 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
 PAPER = CONFIGS / "paper"
+ARMS = CONFIGS / "arms"
+EXAMPLE2_FBAVIC = PAPER / "example2_fbavic.yaml"
+EXAMPLE2_FBIC = PAPER / "example2_fbic.yaml"
+
+#: The paper's method on each shipped arm.
+ARM_FBAVIC_SCENARIOS = [ARMS / "panda" / "fbavic.yaml", ARMS / "ur5" / "fbavic.yaml",
+                        ARMS / "z1" / "fbavic.yaml"]
+#: The classic Cartesian impedance baseline on each shipped arm.
+ARM_IMPEDANCE_SCENARIOS = [ARMS / "panda" / "impedance.yaml", ARMS / "ur5" / "impedance.yaml",
+                           ARMS / "z1" / "impedance.yaml"]
+#: The Panda reaching to near its singular stretched pose.
+PANDA_STRETCH = ARMS / "panda" / "stretch.yaml"
+#: Shipped scenarios that some test simulates at full length (through conftest's shared runs).
+FULL_LENGTH_SCENARIOS = [EXAMPLE2_FBAVIC, EXAMPLE2_FBIC, *ARM_FBAVIC_SCENARIOS,
+                         *ARM_IMPEDANCE_SCENARIOS, PANDA_STRETCH]
+
+LOCALHOST = "127.0.0.1"
 
 
 def shortened(tmp_path: Path, scenario: Path, duration: float, **overrides) -> Path:
@@ -26,15 +46,37 @@ def shipped_scenarios() -> list[Path]:
                   and not p.name.startswith("_"))
 
 
-def taken_port(port: int) -> socket.socket | None:
-    """Hold ``port`` on 127.0.0.1 with a listening socket (None if someone else holds it)."""
+def taken_port(port: int = 0) -> socket.socket | None:
+    """Hold ``port`` on 127.0.0.1 with a listening socket (None if someone else holds it).
+
+    With ``port = 0`` the system picks a free port: ``taken_port().getsockname()[1]``.
+    """
     s = socket.socket()
     # SO_REUSEADDR as a server would: lingering TIME_WAIT connections do not block the bind
     s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
     try:
-        s.bind(("127.0.0.1", port))
+        s.bind((LOCALHOST, port))
         s.listen(1)
         return s
     except OSError:  # a live listener holds it already: taken all the same
         s.close()
         return None
+
+
+@contextlib.contextmanager
+def refused_port() -> Iterator[int]:
+    """A port on 127.0.0.1 where connections are refused, for the duration of the block.
+
+    The system picks it (bind to port 0); the socket stays bound and never listens, so no other
+    process can start a server there meanwhile.
+    """
+    with socket.socket() as s:
+        s.bind((LOCALHOST, 0))
+        yield s.getsockname()[1]
+
+
+def meshcat_default_ports() -> tuple[int, int]:
+    """The (web, zmq) ports a new meshcat server tries first (meshcat's own constants)."""
+    from meshcat.servers import zmqserver
+
+    return zmqserver.DEFAULT_FILESERVER_PORT, zmqserver.DEFAULT_ZMQ_PORT

@@ -1,10 +1,10 @@
 """Real arms (issue "Any arm"): the shipped spatial scenarios of configs/arms/, the null-space
 posture task, the singularity damping and an arm the project does not ship (tests/fixtures/).
 
-Every run is seeded (nominal.random.seed) and simulates 5 s or less.
+Every run is seeded (nominal.random.seed) and simulates 5 s or less; the full-length runs of
+the shipped scenarios are shared with other test modules (conftest's ``full_run``) and marked
+``slow``.
 """
-
-from functools import cache
 
 import numpy as np
 import pinocchio as pin
@@ -15,17 +15,9 @@ import vicontrol as vc
 from vicontrol.controllers import ImpedanceController, NullSpace
 from vicontrol.generators.base import Reference
 
-from .helpers import CONFIGS, ROOT
+from .helpers import ARM_FBAVIC_SCENARIOS, ARM_IMPEDANCE_SCENARIOS, ARMS, PANDA_STRETCH, ROOT
 
-ARMS = CONFIGS / "arms"
 FIXTURES = ROOT / "tests" / "fixtures"
-
-#: The paper's method on each shipped arm.
-FBAVIC_SCENARIOS = [ARMS / "panda" / "fbavic.yaml", ARMS / "ur5" / "fbavic.yaml",
-                    ARMS / "z1" / "fbavic.yaml"]
-#: The classic Cartesian impedance baseline on each shipped arm.
-IMPEDANCE_SCENARIOS = [ARMS / "panda" / "impedance.yaml", ARMS / "ur5" / "impedance.yaml",
-                       ARMS / "z1" / "impedance.yaml"]
 
 #: Acceptance thresholds of the issue.
 FORCE_SS_PCT = 2.0           # steady-state contact force within 2 % of F_d
@@ -39,11 +31,6 @@ NULL_SPACE_FORCE_TOL_N = 0.2
 
 def _ids(p):
     return str(p.relative_to(ROOT))
-
-
-@cache
-def _run(path):
-    return vc.simulate(path)
 
 
 def _tangential_rms(result) -> float:
@@ -75,9 +62,10 @@ def _check_contact_run(path, result):
     assert result.t[-1] <= 5.0 + 1e-9
 
 
-@pytest.mark.parametrize("path", FBAVIC_SCENARIOS, ids=_ids)
-def test_fbavic_pbavitg_on_spatial_arm(path):
-    r = _run(path)
+@pytest.mark.slow
+@pytest.mark.parametrize("path", ARM_FBAVIC_SCENARIOS, ids=_ids)
+def test_fbavic_pbavitg_on_spatial_arm(path, full_run):
+    r = full_run(path)
     _check_contact_run(path, r)
     # three translational task axes, a redundant arm, the record shows the singularity terms
     assert r.meta["task_axes"] == ["x", "y", "z"]
@@ -86,13 +74,15 @@ def test_fbavic_pbavitg_on_spatial_arm(path):
         assert np.all(np.isfinite(r.signals[key]))
 
 
-@pytest.mark.parametrize("path", IMPEDANCE_SCENARIOS, ids=_ids)
-def test_impedance_baseline_on_spatial_arm(path):
-    _check_contact_run(path, _run(path))
+@pytest.mark.slow
+@pytest.mark.parametrize("path", ARM_IMPEDANCE_SCENARIOS, ids=_ids)
+def test_impedance_baseline_on_spatial_arm(path, full_run):
+    _check_contact_run(path, full_run(path))
 
 
-def test_panda_wall_is_tilted_and_y_is_a_motion_axis():
-    r = _run(ARMS / "panda" / "fbavic.yaml")
+@pytest.mark.slow
+def test_panda_wall_is_tilted_and_y_is_a_motion_axis(full_run):
+    r = full_run(ARMS / "panda" / "fbavic.yaml")
     d = np.asarray(r.meta["force_direction"])
     assert abs(d[0]) > 0.5 and abs(d[2]) > 0.2 and d[1] == 0.0
     roles = {a: v["role"] for a, v in r.metrics["position"].items()}
@@ -135,9 +125,10 @@ def test_null_space_posture_does_not_change_the_force_and_moves_the_posture(tmp_
     assert d_on < 0.7 * d_off
 
 
-def test_near_singularity_torques_bounded_and_damping_recorded():
-    path = ARMS / "panda" / "stretch.yaml"
-    r = _run(path)
+@pytest.mark.slow
+def test_near_singularity_torques_bounded_and_damping_recorded(full_run):
+    path = PANDA_STRETCH
+    r = full_run(path)
     assert r.status == "completed", r.stop_message
     s = r.signals
     sim = vc.load_scenario(path).build()
@@ -154,6 +145,7 @@ def test_near_singularity_torques_bounded_and_damping_recorded():
     assert np.max(np.abs(s["X"] - s["X_d"])) < 0.02
 
 
+@pytest.mark.slow
 def test_fixture_arm_runs_from_its_yaml_alone():
     path = FIXTURES / "four_dof_arm.yaml"
     r = vc.simulate(path)

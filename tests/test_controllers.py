@@ -8,12 +8,6 @@ import vicontrol as vc
 from .helpers import PAPER, shortened
 
 
-@pytest.fixture(scope="module")
-def example2_run():
-    """The paper's Example 2 with FBAVIC (paper parameters, uncertainty, disturbance), 20 s."""
-    return vc.simulate(PAPER / "example2_fbavic.yaml")
-
-
 def test_fbavic_exact_model_tracks_free_space_path_sub_mm(tmp_path):
     """Nominal = true model, no disturbance: sub-millimetre tracking in free space."""
     sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 7.0,
@@ -32,8 +26,9 @@ def test_fbavic_exact_model_tracks_free_space_path_sub_mm(tmp_path):
     assert np.max(np.abs(r["X"][late] - r["X_d"][late])) < 1e-3
 
 
-def test_fbavic_with_uncertainty_theta_bounded_force_converges(example2_run):
-    r = example2_run
+@pytest.mark.slow
+def test_fbavic_with_uncertainty_theta_bounded_force_converges(example2_fbavic_result):
+    r = example2_fbavic_result
     assert r.ok
     th = r["ctrl_theta_norm"]
     # sigma modification keeps ||Theta|| bounded: it peaks (about 32) while the path is out of
@@ -46,10 +41,10 @@ def test_fbavic_with_uncertainty_theta_bounded_force_converges(example2_run):
         assert abs(ph["force_steady_state_error_n"]) < 0.01 * 50.0
 
 
-def test_fbavic_beats_fbic_in_example2(example2_run, tmp_path):
+@pytest.mark.slow
+def test_fbavic_beats_fbic_in_example2(example2_fbavic_result, example2_fbic_result):
     """The paper's Example 2 claim with its printed parameters, as measured here."""
-    fbic = vc.simulate(PAPER / "example2_fbic.yaml")
-    a, b = example2_run.metrics, fbic.metrics
+    a, b = example2_fbavic_result.metrics, example2_fbic_result.metrics
     assert a["force_overshoot_pct"] < b["force_overshoot_pct"]
     assert a["force_rms_error_n"] < b["force_rms_error_n"]
 
@@ -94,17 +89,21 @@ def test_robust_term_options():
     np.testing.assert_allclose(robust_term(s, w, "tanh", 0.01), 2 * np.tanh(s / 0.01))
 
 
-def test_reproduction_doc_agrees_with_this_run(example2_run):
-    """docs/reproduction.md was generated from the code as it is (python -m vicontrol.reproduce)."""
+@pytest.mark.slow
+def test_reproduction_doc_agrees_with_this_run(example2_fbavic_result, example2_fbic_result):
+    """docs/reproduction.md was generated from the code as it is (python -m vicontrol.reproduce):
+    its rows of Example 2 with the paper's parameters, FBAVIC and FBIC."""
     from vicontrol.reproduce import fmt, summarize
 
     from .helpers import ROOT
 
     text = (ROOT / "docs" / "reproduction.md").read_text(encoding="utf-8")
-    row = next(line for line in text.splitlines() if line.startswith("| FBAVIC, paper |"))
-    cells = [c.strip() for c in row.strip("|").split("|")]
-    S = summarize(example2_run)
-    assert cells[1] == S["status"]
-    assert cells[2] == fmt(S["overshoot"])
-    assert cells[6] == fmt(S["rms_f"])
-    assert cells[13] == fmt(S["theta_max"])
+    for label, run in (("FBAVIC, paper", example2_fbavic_result),
+                       ("FBIC, paper", example2_fbic_result)):
+        row = next(line for line in text.splitlines() if line.startswith(f"| {label} |"))
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        S = summarize(run)
+        assert cells[1] == S["status"], label
+        assert cells[2] == fmt(S["overshoot"]), label
+        assert cells[6] == fmt(S["rms_f"]), label
+        assert cells[13] == fmt(S["theta_max"]), label

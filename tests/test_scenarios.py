@@ -7,21 +7,42 @@ import vicontrol as vc
 from vicontrol.config.docs import config_markdown
 from vicontrol.exceptions import ConfigError
 
-from .helpers import PAPER, ROOT, shipped_scenarios, shortened
+from .helpers import FULL_LENGTH_SCENARIOS, PAPER, ROOT, shipped_scenarios, shortened
 
 
-@pytest.mark.parametrize("path", shipped_scenarios(), ids=lambda p: str(p.relative_to(ROOT)))
-def test_shipped_scenario_validates_and_runs_2s(path, tmp_path):
-    sc = vc.load_scenario(path)
+def _rel(path):
+    return str(path.relative_to(ROOT))
+
+
+def _check_validates_and_runs(sc, r, duration):
+    """Scenario ``sc`` builds a plant of 2 joints or more; its run ``r`` completed ``duration``
+    [s]."""
     sim = sc.build()
     assert sim.plant.nv >= 2
-    short = vc.load_scenario(shortened(tmp_path, path, 2.0))
-    r = vc.simulate(short)
     assert r.ok, r.stop_message
-    assert r.t[-1] == pytest.approx(2.0)
+    assert r.t[-1] == pytest.approx(duration)
     m = r.metrics
     assert np.isfinite(m["torque_peak_nm"])
     assert set(m["position_rms_error_m"]) == set(sim.plant.task_axes)
+
+
+def test_every_full_length_scenario_is_shipped():
+    assert set(FULL_LENGTH_SCENARIOS) <= set(shipped_scenarios())
+
+
+@pytest.mark.parametrize("path", [p for p in shipped_scenarios()
+                                  if p not in FULL_LENGTH_SCENARIOS], ids=_rel)
+def test_shipped_scenario_validates_and_runs_2s(path, tmp_path):
+    short = vc.load_scenario(shortened(tmp_path, path, 2.0))
+    _check_validates_and_runs(vc.load_scenario(path), vc.simulate(short), 2.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", FULL_LENGTH_SCENARIOS, ids=_rel)
+def test_shipped_scenario_validates_and_runs_full_length(path, full_run):
+    """The scenarios other tests run at full length: the same checks on that (shared) run."""
+    sc = vc.load_scenario(path)
+    _check_validates_and_runs(sc, full_run(path), sc.config["simulation"]["duration"])
 
 
 def test_paper_parameters_as_printed():
@@ -45,8 +66,9 @@ def test_extends_type_switch_drops_base_keys():
     assert "alpha" not in cfg["generator"]
 
 
-def test_simulate_returns_typed_result_with_metrics(tmp_path):
-    r = vc.simulate(shortened(tmp_path, PAPER / "example2_fbavic.yaml", 1.0))
+@pytest.mark.slow
+def test_simulate_returns_typed_result_with_metrics(example2_fbavic_result):
+    r = example2_fbavic_result  # vc.simulate(PAPER / "example2_fbavic.yaml"), shared
     assert isinstance(r, vc.SimulationResult)
     assert isinstance(r.metrics, dict)
     for key in ("force_desired_n", "force_overshoot_pct", "force_settling_time_s",
