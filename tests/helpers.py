@@ -3,6 +3,7 @@ ports chosen at run time."""
 
 import contextlib
 import socket
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -77,6 +78,8 @@ def refused_port() -> Iterator[int]:
 
 def meshcat_default_ports() -> tuple[int, int]:
     """The (web, zmq) ports a new meshcat server tries first (meshcat's own constants)."""
-    from meshcat.servers import zmqserver
+    with warnings.catch_warnings():  # pyzmq's deprecation of an import meshcat 0.3.2 makes
+        warnings.simplefilter("ignore", DeprecationWarning)
+        from meshcat.servers import zmqserver
 
     return zmqserver.DEFAULT_FILESERVER_PORT, zmqserver.DEFAULT_ZMQ_PORT

@@ -8,7 +8,7 @@ import pytest
 
 from vicontrol.cli import main
 
-from .helpers import PAPER, shortened
+from .helpers import LOCALHOST, PAPER, refused_port, shortened
 
 
 def run_cli(*args):
@@ -26,7 +26,8 @@ def test_help_on_every_command():
 
 
 def test_run_writes_folder_and_metrics(tmp_path, capsys):
-    sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 1.0)
+    # 0.5 s: free space, then the first contact (at 0.375 s), so every metric has a value
+    sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.5)
     out = tmp_path / "run"
     assert main(["run", str(sc), "--out", str(out)]) == 0
     text = capsys.readouterr().out
@@ -75,8 +76,8 @@ def test_validate_ok(tmp_path, capsys):
 
 
 def test_compare_writes_one_table_with_both(tmp_path, capsys):
-    a = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 1.0)
-    b = shortened(tmp_path, PAPER / "example2_fbic.yaml", 1.0)
+    a = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.5)
+    b = shortened(tmp_path, PAPER / "example2_fbic.yaml", 0.5)
     out = tmp_path / "cmp"
     assert main(["compare", str(a), str(b), "--out", str(out)]) == 0
     md = (out / "metrics.md").read_text()
@@ -112,12 +113,14 @@ def test_view_bad_folder_exit_2(tmp_path):
 
 def test_run_with_dead_viewer_still_completes(tmp_path):
     sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.3)
-    code, out, err = run_cli("run", sc, "--out", tmp_path / "r", "--no-plots", "--viz",
-                             "--zmq-url", "tcp://127.0.0.1:1", "--viz-timeout", "0.5")
+    with refused_port() as port:
+        code, out, err = run_cli("run", sc, "--out", tmp_path / "r", "--no-plots", "--viz",
+                                 "--zmq-url", f"tcp://{LOCALHOST}:{port}", "--viz-timeout", "0.5")
     assert code == 0, err
     assert "no viewer" in err and "completed" in out
 
 
+@pytest.mark.slow
 def test_default_run_is_the_papers_example2_with_figures(tmp_path, monkeypatch):
     """`vicontrol run` with no scenario runs configs/paper/example2_fbavic.yaml (20 s)."""
     monkeypatch.chdir(tmp_path)

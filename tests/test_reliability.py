@@ -41,7 +41,7 @@ from vicontrol.generators.base import Reference
 from vicontrol.simulation import SimulationResult, SimulationSettings, Simulator
 from vicontrol.trajectory import Constant, MinimumJerk
 
-from .helpers import PAPER, ROOT, taken_port
+from .helpers import PAPER, ROOT, meshcat_default_ports, taken_port
 
 TWO_LINK = ROOT / "robots" / "two_link_paper.urdf"
 FIXTURES = ROOT / "tests" / "fixtures"
@@ -860,7 +860,8 @@ def test_viewer_lost_mid_run_does_not_stop_it(tmp_path, capfd, monkeypatch):
 
 def test_viewer_with_ports_taken_reports_the_real_url_and_stops_its_server(tmp_path, capfd):
     import psutil
-    holders = [taken_port(7000), taken_port(6000)]
+    web_port, zmq_port = meshcat_default_ports()  # where a new server starts looking
+    holders = [taken_port(web_port), taken_port(zmq_port)]
     try:
         code, out, err = _cli(capfd, "run", _scenario(tmp_path, duration=0.2), "--out",
                               tmp_path / "r", "--no-plots", "--viz", "--viz-timeout", "10")
@@ -870,7 +871,7 @@ def test_viewer_with_ports_taken_reports_the_real_url_and_stops_its_server(tmp_p
                 s.close()
     assert code == 0, err
     urls = re.findall(r"meshcat: (http://\S+)", out)
-    assert len(urls) == 1 and ":7000/" not in urls[0], out
+    assert len(urls) == 1 and f":{web_port}/" not in urls[0], out
     servers = [p for p in psutil.Process().children(recursive=True)
                if p.status() != psutil.STATUS_ZOMBIE
                and "meshcat.servers.zmqserver" in " ".join(p.cmdline() or [])]
