@@ -15,7 +15,9 @@ from pathlib import Path
 import pytest
 
 from tools.record_metrics import one, scenario_files
+from vicontrol.simulation.result import json_clean
 
+ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).parent / "data"
 SHORT = json.loads((DATA / "scenario_metrics_short_before.json").read_text(encoding="utf-8"))
 FULL = json.loads((DATA / "scenario_metrics_before.json").read_text(encoding="utf-8"))
@@ -35,6 +37,9 @@ def _printed(v):
 def _compare(rel: str, recorded: dict, now: dict) -> None:
     missing = sorted(set(recorded) - set(now))
     assert not missing, f"{rel}: metrics no longer reported: {missing}"
+    now = dict(now)
+    if recorded.get("status") == "completed" and now.get("status") == "completed_degraded":
+        now["status"] = "completed"  # the same run; the degraded verdict is new, not a change
     diff = {k: (recorded[k], now[k]) for k in recorded if _printed(recorded[k]) != _printed(now[k])}
     assert not diff, f"{rel}: metrics changed (recorded, now): {diff}"
 
@@ -51,6 +56,6 @@ def test_short_runs_keep_their_numbers(rel):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("rel", sorted(FULL))
-def test_full_runs_keep_their_numbers(rel):
-    _, now = one(rel)
-    _compare(rel, FULL[rel], now)
+def test_full_runs_keep_their_numbers(rel, full_run):
+    """The full runs, shared with the other tests through the session's ``full_run``."""
+    _compare(rel, FULL[rel], json_clean(full_run(ROOT / rel).metrics))
