@@ -698,7 +698,8 @@ def test_vicontrol_run_writes_the_folder_of_a_failed_run(tmp_path, capfd, monkey
     back = SimulationResult.load(out)
     assert back.n_samples == k
     assert (out / "scenario.yaml").is_file() and (out / "inputs" / "case.yaml").is_file()
-    assert (out / "signals.csv").is_file()
+    csv_lines = (out / "signals.csv").read_text().splitlines()
+    assert csv_lines[0].startswith("t,q[0],q[1],") and len(csv_lines) == 1 + k
 
 
 # ============================================================ 17: run folders, atomic
@@ -725,8 +726,8 @@ class _HalfWriter:
 
 
 def _crash_while_writing(monkeypatch, target: str):
-    """Every write of a file named ``target`` by the record's atomic writer crashes half-way."""
-    import vicontrol.simulation.result as result_mod
+    """Every write of a file named ``target`` by the atomic text writer crashes half-way."""
+    import vicontrol.io as io_mod
 
     class OsProxy:
         def __getattr__(self, name):
@@ -737,7 +738,7 @@ def _crash_while_writing(monkeypatch, target: str):
             name = os.path.basename(os.readlink(f"/proc/self/fd/{fd}"))
             return _HalfWriter(fh) if name.startswith(f".{target}.") else fh
 
-    monkeypatch.setattr(result_mod, "os", OsProxy())
+    monkeypatch.setattr(io_mod, "os", OsProxy())
 
 
 def test_existing_folder_is_refused_before_the_run(tmp_path, capfd, monkeypatch):
@@ -847,7 +848,7 @@ def test_viewer_lost_mid_run_does_not_stop_it(tmp_path, capfd, monkeypatch):
     import vicontrol.cli as cli
 
     viewer = _FailingViewer()
-    monkeypatch.setattr(cli, "_open_viewer", lambda args: viewer)
+    monkeypatch.setattr(cli, "_open_viewer", lambda args, sc, sim: viewer)
     out = tmp_path / "r"
     code, stdout, err = _cli(capfd, "run", _scenario(tmp_path, duration=0.3), "--out", out,
                              "--no-plots", "--viz")

@@ -7,7 +7,6 @@ Exit codes: 0 success; 1 a run that did not complete (its record is still writte
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 import time
 from pathlib import Path
@@ -15,36 +14,14 @@ from pathlib import Path
 import numpy as np
 
 from vicontrol.exceptions import VicontrolError
+from vicontrol.io import write_text_atomic
+from vicontrol.naming import slug
 
 #: The shipped default: the paper's Example 2 with FBAVIC.
 DEFAULT_SCENARIO = (Path(__file__).resolve().parents[1] / "configs" / "paper"
                     / "example2_fbavic.yaml")
 
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT = 0, 1, 2
-
-
-def _slug(text: str) -> str:
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("_")[:80] or "run"
-
-
-class _Progress:
-    """A one-line progress bar on stderr (only when stderr is a terminal)."""
-
-    def __init__(self, label: str, enabled: bool | None = None):
-        self.label = label
-        self.enabled = sys.stderr.isatty() if enabled is None else enabled
-        self.t0 = time.perf_counter()
-
-    def __call__(self, frac: float) -> None:
-        if not self.enabled:
-            return
-        n = int(30 * frac)
-        el = time.perf_counter() - self.t0
-        sys.stderr.write(f"\r{self.label} [{'#' * n}{'.' * (30 - n)}] {100 * frac:5.1f}% "
-                         f"{el:5.1f} s")
-        if frac >= 1.0:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
 
 
 class _ViewerGuard:
@@ -66,61 +43,68 @@ class _ViewerGuard:
                   file=sys.stderr)
 
 
-def _short_table(name: str, m: dict) -> str:
-    from vicontrol.runner import metrics_table
+def _check_out_dir(out: Path, overwrite: bool, what: str = "run folder") -> Path:
+    """:func:`~vicontrol.runner.check_out_dir`, its remedies in this command's options."""
+    from vicontrol.runner import OutputFolderError, check_out_dir
 
-    return metrics_table({name: m})
+    try:
+        return check_out_dir(out, overwrite, what)
+    except OutputFolderError as exc:
+        raise exc.reworded("choose another --out", "pass --overwrite") from None
 
 
-def _run_one(path, out: Path | None, plots: bool, overwrite: bool, viewer=None,
-             realtime: bool = False, quiet: bool = False):
-    from vicontrol.config.scenario import load_scenario
-    from vicontrol.runner import check_out_dir, write_run
+def _live_view(viewer, sim, realtime: bool):
+    """The live-view callback of ``viewer`` for the built simulator ``sim``, or None when the
+    viewer fails to start drawing (the run goes on without it)."""
+    from vicontrol.viz import LiveView
 
-    sc = load_scenario(path)
-    sim = sc.build()
-    if out is None:
-        out = Path("runs") / f"{_slug(Path(path).stem)}-{time.strftime('%Y%m%d-%H%M%S')}"
-    check_out_dir(out, overwrite)  # before the run, not after it
-    callback = None
-    if viewer is not None:
-        from vicontrol.viz import LiveView
+    try:
+        viewer.display(sim.q0)
+        viewer.frame_camera()
+        X_d = np.array([sim.trajectory.sample(t)[0]
+                        for t in np.linspace(0.0, sim.settings.duration, 400)])
+        viewer.set_paths(X_d=X_d)
+        return _ViewerGuard(LiveView(viewer, realtime=realtime, environment=sim.environment))
+    except Exception as exc:
+        print(f"no viewer: {type(exc).__name__}: {exc}; the run goes on without it",
+              file=sys.stderr)
+        return None
 
-        try:
-            viewer.display(sim.q0)
-            viewer.frame_camera()
-            X_d = np.array([sim.trajectory.sample(t)[0]
-                            for t in np.linspace(0.0, sim.settings.duration, 400)])
-            viewer.set_paths(X_d=X_d)
-            callback = _ViewerGuard(LiveView(viewer, realtime=realtime,
-                                             environment=sim.environment))
-        except Exception as exc:
-            print(f"no viewer: {type(exc).__name__}: {exc}; the run goes on without it",
-                  file=sys.stderr)
+
+def _run_one(sc, sim, out: Path, plots: bool, viewer=None, realtime: bool = False,
+             quiet: bool = False):
+    """Run the built simulator ``sim`` of scenario ``sc`` and write its folder ``out`` (already
+    checked by :func:`_check_out_dir`)."""
+    from vicontrol.progress import RunProgress
+    from vicontrol.runner import simulate, write_run
+
+    callback = None if viewer is None else _live_view(viewer, sim, realtime)
     t0 = time.perf_counter()
-    result = sim.run(progress=None if quiet else _Progress(sc.name), callback=callback)
+    result = simulate(sc, progress=None if quiet else RunProgress(sc.name), callback=callback,
+                      simulator=sim)
     wall = time.perf_counter() - t0
     if callback is not None and callback.error is not None:
         result.warnings.append(f"viewer lost during the run: {callback.error}")
-    result.meta["scenario_name"] = sc.name
     result.meta["wall_time_s"] = wall
     write_run(result, sc, out, plots=plots, overwrite=True)
-    return sc, result, out, wall
+    return result, wall
 
 
 def cmd_run(args) -> int:
-    viewer = None
-    if args.viz:
-        viewer = _open_viewer(args)
+    from vicontrol.runner import metrics_table, prepare
+
+    path = args.scenario or DEFAULT_SCENARIO
+    sc, sim = prepare(path)  # bad input is exit 2, before any viewer starts
+    out = (Path(args.out) if args.out else
+           Path("runs") / f"{slug(Path(path).stem)}-{time.strftime('%Y%m%d-%H%M%S')}")
+    _check_out_dir(out, args.overwrite)  # before the run, not after it
+    viewer = _open_viewer(args, sc, sim) if args.viz else None
     try:
-        sc, result, out, wall = _run_one(args.scenario or DEFAULT_SCENARIO,
-                                         Path(args.out) if args.out else None,
-                                         not args.no_plots, args.overwrite, viewer,
-                                         args.realtime)
+        result, wall = _run_one(sc, sim, out, not args.no_plots, viewer, args.realtime)
     finally:
         if viewer is not None:
             viewer.close()
-    print(_short_table(sc.name, result.metrics), end="")
+    print(metrics_table({sc.name: result.metrics}), end="")
     sim_t = float(result.t[-1]) if result.n_samples else 0.0
     print(f"{result.status}: {sim_t:.2f} s simulated in {wall:.2f} s "
           f"({sim_t / max(wall, 1e-9):.1f}x real time)")
@@ -132,25 +116,18 @@ def cmd_run(args) -> int:
     return EXIT_OK if result.ok else EXIT_RUN_FAILED
 
 
-def _open_viewer(args):
+def _open_viewer(args, sc, sim):
+    """A Meshcat viewer of the built simulator ``sim`` (its robot, surface and initial
+    state), or None when none can start (the run never depends on the viewer)."""
     try:
         from vicontrol.viz import Viewer, ViewerUnavailable
     except ImportError as exc:  # pragma: no cover - meshcat is a dependency
         print(f"no viewer: {exc} (pip install meshcat)", file=sys.stderr)
         return None
-    from vicontrol.config.scenario import build_robot, load_scenario
-
-    sc = load_scenario(args.scenario or DEFAULT_SCENARIO)
-    robot = build_robot(sc.config["robot"], sc.source)
-    surface = None
-    if sc.config["environment"] is not None:
-        from vicontrol.environment import Surface
-
-        s = sc.config["environment"]["surface"]
-        surface = Surface(s["point"], s["normal"])
-    q0 = sc.build().q0  # bad input is exit 2, before any viewer starts
+    surface = sim.environment.surface if sim.environment is not None else None
     try:
-        viewer = Viewer(robot, surface, zmq_url=args.zmq_url, timeout=args.viz_timeout, q0=q0)
+        viewer = Viewer(sim.plant, surface, zmq_url=args.zmq_url, timeout=args.viz_timeout,
+                        q0=sim.q0)
     except (ViewerUnavailable, VicontrolError, OSError) as exc:
         # no meshcat, no server, no visual geometry: the run never depends on the viewer
         print(f"no viewer: {exc}; the run goes on without it", file=sys.stderr)
@@ -161,19 +138,16 @@ def _open_viewer(args):
 
 def cmd_compare(args) -> int:
     from vicontrol.plots import plot_compare
-    from vicontrol.runner import check_out_dir, metrics_table
-    from vicontrol.simulation.result import write_atomic
+    from vicontrol.runner import metrics_table, prepare
 
     out = Path(args.out) if args.out else Path("runs") / f"compare-{time.strftime('%Y%m%d-%H%M%S')}"
-    check_out_dir(out, args.overwrite, what="folder")
-    # validate every scenario before running any
-    from vicontrol.config.scenario import load_scenario
-
-    for p in args.scenarios:
-        load_scenario(p).build()
+    _check_out_dir(out, args.overwrite, what="folder")
+    # every scenario valid, every run folder writable, before anything runs
+    built = [(*prepare(p), _check_out_dir(out / slug(Path(p).stem), True))
+             for p in args.scenarios]
     results, metrics, status = {}, {}, EXIT_OK
-    for p in args.scenarios:
-        sc, result, run_dir, _ = _run_one(p, out / _slug(Path(p).stem), not args.no_plots, True)
+    for sc, sim, run_dir in built:
+        result, _ = _run_one(sc, sim, run_dir, not args.no_plots)
         name = sc.name
         while name in results:
             name += "'"
@@ -183,8 +157,8 @@ def cmd_compare(args) -> int:
             status = EXIT_RUN_FAILED
             print(f"{name}: {result.status}: {result.stop_message}", file=sys.stderr)
     md, csv_text = metrics_table(metrics), metrics_table(metrics, "csv")
-    write_atomic(out / "metrics.md", md)
-    write_atomic(out / "metrics.csv", csv_text)
+    write_text_atomic(out / "metrics.md", md)
+    write_text_atomic(out / "metrics.csv", csv_text)
     if not args.no_plots:
         plot_compare(results, out / "figures")
     print(md, end="")

@@ -6,13 +6,16 @@ import csv
 import json
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from vicontrol.io import write_npz_atomic, write_text_atomic
 from vicontrol.simulation.metrics import force_metrics, position_metrics, torque_metrics
+
+#: The old name of :func:`vicontrol.io.write_text_atomic`, kept for existing imports.
+write_atomic = write_text_atomic
 
 #: Status of a run: it reached its duration, it was stopped safely, or an error ended it.
 STATUSES = ("completed", "stopped", "error", "interrupted")
@@ -40,20 +43,6 @@ def json_clean(o):
     if isinstance(o, Path):
         return str(o)
     return o
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename (never half-written)."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 @dataclass
@@ -111,30 +100,32 @@ class SimulationResult:
     def save(self, folder: str | os.PathLike, csv_signals: bool = True) -> Path:
         """Write ``signals.npz``, ``signals.csv``, ``metrics.json`` and ``run.json`` to ``folder``.
 
-        Each file is written atomically.
+        Each file is written atomically. A record without any sample (a fault at the first
+        step) gets a ``signals.csv`` with its header line only.
         """
         out = Path(folder)
         out.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=out, prefix=".signals.", suffix=".npz")
-        os.close(fd)
-        np.savez_compressed(tmp, **self.signals)
-        os.replace(tmp, out / "signals.npz")
+        write_npz_atomic(out / "signals.npz", self.signals)
         if csv_signals:
-            write_atomic(out / "signals.csv", self._csv_text())
-        write_atomic(out / "metrics.json",
-                     json.dumps(json_clean(self.metrics), indent=2, default=_json_default) + "\n")
+            write_text_atomic(out / "signals.csv", self._csv_text())
+        write_text_atomic(out / "metrics.json",
+                          json.dumps(json_clean(self.metrics), indent=2, default=_json_default)
+                          + "\n")
         run = {"status": self.status, "stop_reason": self.stop_reason,
                "stop_message": self.stop_message, "warnings": self.warnings,
                "n_samples": self.n_samples, "meta": self.meta}
-        write_atomic(out / "run.json", json.dumps(json_clean(run), indent=2, default=_json_default)
-                     + "\n")
+        write_text_atomic(out / "run.json",
+                          json.dumps(json_clean(run), indent=2, default=_json_default) + "\n")
         return out
 
     def _csv_text(self) -> str:
+        """The signals as CSV: one column per scalar (``q[0]``, ``q[1]``, ...), one row per
+        sample; only the header for an empty record."""
         import io
 
         cols, names = [], []
         for k, a in self.signals.items():
+            a = np.asarray(a)
             width = int(np.prod(a.shape[1:])) if a.ndim > 1 else 1
             a2 = a.reshape(a.shape[0], width)
             for j in range(a2.shape[1]):

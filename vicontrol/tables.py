@@ -1,0 +1,140 @@
+"""Metric tables: the one list of metric columns (key, header with unit, display scale) and
+the Markdown / CSV rendering used by ``vicontrol run``, ``compare``, sweeps and the
+reproduction page."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+__all__ = [
+    "METRIC_COLUMNS",
+    "RUN_TABLE_METRICS",
+    "MetricColumn",
+    "format_metric",
+    "metric_columns",
+    "metric_value",
+    "metrics_table",
+    "render_table",
+]
+
+
+@dataclass(frozen=True)
+class MetricColumn:
+    """One metric as a table column.
+
+    Attributes:
+        key: Its key in ``metrics.json``; a per-axis metric (a mapping axis -> value) is
+            expanded into one column per axis, keyed ``<key>.<axis>``.
+        label: The column header with its unit; ``{axis}`` is replaced by the axis name.
+        scale: Factor from the stored SI value to the displayed one (``1e3``: m to mm).
+        worst: Which value is the worst case over many runs: ``"max"`` (the largest) or
+            ``"absmax"`` (the largest magnitude, sign kept).
+    """
+
+    key: str
+    label: str
+    scale: float = 1.0
+    worst: str = "max"
+
+    def for_axis(self, axis: str) -> MetricColumn:
+        """The column of one axis of a per-axis metric."""
+        return MetricColumn(f"{self.key}.{axis}", self.label.format(axis=axis), self.scale,
+                            self.worst)
+
+
+#: Every metric shown in a table, by its ``metrics.json`` key.
+METRIC_COLUMNS: dict[str, MetricColumn] = {c.key: c for c in (
+    MetricColumn("force_desired_n", "F_d [N]"),
+    MetricColumn("force_overshoot_pct", "overshoot [%]"),
+    MetricColumn("force_settling_time_s", "settling 2% [s]"),
+    MetricColumn("force_settling_time_5pct_s", "settling 5% [s]"),
+    MetricColumn("force_steady_state_error_n", "ss error [N]", worst="absmax"),
+    MetricColumn("force_rms_error_n", "RMS force error [N]"),
+    MetricColumn("force_peak_n", "peak force [N]"),
+    MetricColumn("position_rms_error_m", "RMS e_{axis} [mm]", scale=1e3),
+    MetricColumn("torque_peak_nm", "peak |tau| [N m]"),
+    MetricColumn("saturated_fraction", "saturated [-]"),
+    MetricColumn("torque_total_variation_nm_per_s", "TV(tau) [N m/s]"),
+    MetricColumn("theta_norm_max", "max ||Theta||"),
+)}
+
+#: The per-axis metrics (a mapping axis -> value in ``metrics.json``).
+PER_AXIS = ("position_rms_error_m",)
+
+#: The columns of the table of ``vicontrol run`` and ``compare`` (:func:`metrics_table`).
+RUN_TABLE_METRICS = ("force_desired_n", "force_overshoot_pct", "force_settling_time_s",
+                     "force_steady_state_error_n", "force_rms_error_n", "force_peak_n",
+                     "torque_peak_nm", "saturated_fraction", "torque_total_variation_nm_per_s",
+                     "position_rms_error_m")
+
+
+def metric_columns(keys: Sequence[str], metrics: Iterable[dict | None]) -> list[MetricColumn]:
+    """The columns of ``keys`` (keys of :data:`METRIC_COLUMNS`), each per-axis metric expanded
+    into one column per axis found in ``metrics`` (in order of first appearance)."""
+    metrics = [m or {} for m in metrics]
+    cols: list[MetricColumn] = []
+    for key in keys:
+        col = METRIC_COLUMNS[key]
+        if key not in PER_AXIS:
+            cols.append(col)
+            continue
+        axes: list[str] = []
+        for m in metrics:
+            for a in m.get(key) or {}:
+                if a not in axes:
+                    axes.append(a)
+        cols += [col.for_axis(a) for a in axes]
+    return cols
+
+
+def metric_value(metrics: dict | None, key: str) -> float:
+    """The number at the dotted ``key`` of ``metrics``, or nan (missing, null, not a number)."""
+    v = metrics or {}
+    for part in key.split("."):
+        v = v.get(part) if isinstance(v, dict) else None
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else math.nan
+
+
+def format_metric(value: float | None, scale: float = 1.0, exact: bool = False) -> str:
+    """``value * scale`` to 4 significant digits (``exact``: every digit); ``"nan"`` for None
+    or nan."""
+    if value is None or value != value:
+        return "nan"
+    return repr(value * scale) if exact else f"{value * scale:.4g}"
+
+
+def render_table(header: list[str], rows: list[list[str]], fmt: str = "markdown") -> str:
+    """A table as Markdown (``|`` in cells escaped) or CSV."""
+    if fmt == "csv":
+        import csv
+        import io
+
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(header)
+        w.writerows(rows)
+        return buf.getvalue()
+
+    def cell(x):
+        return str(x).replace("|", "\\|")
+
+    out = ["| " + " | ".join(map(cell, header)) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(map(cell, r)) + " |" for r in rows]
+    return "\n".join(out) + "\n"
+
+
+def metrics_table(rows: dict[str, dict], fmt: str = "markdown") -> str:
+    """A table of the main metrics, one row per run (``markdown`` or ``csv``).
+
+    Args:
+        rows: Run name -> its metrics (``result.metrics`` or ``metrics.json``).
+        fmt: ``"markdown"`` or ``"csv"``.
+    """
+    cols = metric_columns(RUN_TABLE_METRICS, rows.values())
+    header = ["run", "status"] + [c.label for c in cols]
+    lines = [[name, str(m.get("status", ""))]
+             + [format_metric(metric_value(m, c.key), c.scale) for c in cols]
+             for name, m in rows.items()]
+    return render_table(header, lines, fmt)
