@@ -91,7 +91,8 @@ def _run_one(sc, sim, out: Path, plots: bool, viewer=None, realtime: bool = Fals
 
 
 def cmd_run(args) -> int:
-    from vicontrol.runner import metrics_table, prepare
+    from vicontrol.runner import prepare
+    from vicontrol.tables import metrics_table
 
     path = args.scenario or DEFAULT_SCENARIO
     sc, sim = prepare(path)  # bad input is exit 2, before any viewer starts
@@ -138,7 +139,8 @@ def _open_viewer(args, sc, sim):
 
 def cmd_compare(args) -> int:
     from vicontrol.plots import plot_compare
-    from vicontrol.runner import metrics_table, prepare
+    from vicontrol.runner import prepare
+    from vicontrol.tables import metrics_table
 
     out = Path(args.out) if args.out else Path("runs") / f"compare-{time.strftime('%Y%m%d-%H%M%S')}"
     _check_out_dir(out, args.overwrite, what="folder")
@@ -222,6 +224,19 @@ def cmd_config_docs(args) -> int:
     return EXIT_OK
 
 
+def _add_output_options(p: argparse.ArgumentParser, out_help: str,
+                        overwrite: bool = True) -> None:
+    p.add_argument("--out", help=out_help)
+    p.add_argument("--no-plots", action="store_true", help="do not write figures")
+    if overwrite:
+        p.add_argument("--overwrite", action="store_true", help="write into an existing folder")
+
+
+def _add_meshcat_options(p: argparse.ArgumentParser, timeout_help: str) -> None:
+    p.add_argument("--zmq-url", help="connect to a running meshcat-server at this URL")
+    p.add_argument("--viz-timeout", type=float, default=5.0, help=timeout_help)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="vicontrol",
@@ -234,13 +249,9 @@ def build_parser() -> argparse.ArgumentParser:
                        "write the run folder (inputs, signals, metrics.json, figures) and print "
                        "a metrics table.")
     r.add_argument("scenario", nargs="?", help=f"scenario YAML (default {DEFAULT_SCENARIO.name})")
-    r.add_argument("--out", help="run folder (default runs/<scenario>-<time>)")
-    r.add_argument("--no-plots", action="store_true", help="do not write figures")
-    r.add_argument("--overwrite", action="store_true", help="write into an existing folder")
+    _add_output_options(r, "run folder (default runs/<scenario>-<time>)")
     r.add_argument("--viz", action="store_true", help="show the run live in Meshcat")
-    r.add_argument("--zmq-url", help="connect to a running meshcat-server at this URL")
-    r.add_argument("--viz-timeout", type=float, default=5.0,
-                   help="seconds to wait for the viewer before going on without it")
+    _add_meshcat_options(r, "seconds to wait for the viewer before going on without it")
     r.add_argument("--realtime", action="store_true", help="pace the run to wall time (--viz)")
     r.set_defaults(func=cmd_run)
 
@@ -248,9 +259,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Run several scenarios, overlay them in the paper's figure "
                        "layout and write one metrics table (Markdown and CSV).")
     c.add_argument("scenarios", nargs="+", help="scenario YAML files")
-    c.add_argument("--out", help="output folder (default runs/compare-<time>)")
-    c.add_argument("--no-plots", action="store_true", help="do not write figures")
-    c.add_argument("--overwrite", action="store_true", help="write into an existing folder")
+    _add_output_options(c, "output folder (default runs/compare-<time>)")
     c.set_defaults(func=cmd_compare)
 
     v = sub.add_parser("validate", help="check scenarios without simulating",
@@ -265,8 +274,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("run_dir", help="a run folder written by vicontrol run")
     w.add_argument("--html", help="write a self-contained HTML file instead of serving")
     w.add_argument("--speed", type=float, default=1.0, help="playback speed factor")
-    w.add_argument("--zmq-url", help="connect to a running meshcat-server at this URL")
-    w.add_argument("--viz-timeout", type=float, default=5.0, help="viewer start timeout [s]")
+    _add_meshcat_options(w, "viewer start timeout [s]")
     w.add_argument("--no-wait", action="store_true", help="exit after sending the animation")
     w.set_defaults(func=cmd_view)
 
@@ -283,14 +291,13 @@ def build_parser() -> argparse.ArgumentParser:
                    "keys), e.g. generator.alpha=0.0005,0.0009")
     s.add_argument("--monte-carlo", type=int, metavar="N", help="number of Monte Carlo samples")
     s.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
-    s.add_argument("--out", help="sweep folder (default runs/sweep-<scenario>)")
+    _add_output_options(s, "sweep folder (default runs/sweep-<scenario>)", overwrite=False)
     s.add_argument("--engine", choices=("local", "dask"), default="local",
                    help="local process pool (default) or a Dask cluster")
     s.add_argument("--scheduler", metavar="ADDRESS",
                    help="Dask scheduler address (default with --engine dask: a LocalCluster)")
     s.add_argument("--workers", type=int, metavar="N",
                    help="worker processes (default: all cores)")
-    s.add_argument("--no-plots", action="store_true", help="do not write figures")
     s.set_defaults(func=cmd_sweep)
 
     d = sub.add_parser("config-docs", help="print the scenario reference (docs/config.md)",

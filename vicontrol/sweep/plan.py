@@ -1,0 +1,160 @@
+"""The plan of a sweep: its samples (name, overrides, document, fingerprint), each validated
+and built before anything runs, and the finished samples of an earlier call."""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from vicontrol.config.loader import load_document
+from vicontrol.config.scenario import SCENARIO, Scenario
+from vicontrol.config.schema import show, validate
+from vicontrol.exceptions import ConfigError
+from vicontrol.naming import slug
+from vicontrol.sweep.params import apply_overrides, draw_monte_carlo, parse_grid
+
+__all__ = ["DONE", "OVERRIDES", "PLAN", "Sample", "SweepPlan", "check_sample", "finished",
+           "make_plan", "read_json", "sample_slug"]
+
+#: Written last into a sample folder: the sample finished (its fingerprint and status).
+DONE = "done.json"
+#: The sample's index, name and overrides, in its folder.
+OVERRIDES = "overrides.json"
+#: The plan of the whole sweep, in the sweep folder.
+PLAN = "sweep.json"
+
+
+def sample_slug(text: str) -> str:
+    """A sweep's file name part: like a run's, ``=`` kept, at most 60 characters."""
+    return slug(text, limit=60, default="sample", keep="._=-")
+
+
+@dataclass
+class Sample:
+    """One sample: ``index``, folder ``name``, ``overrides`` (dotted key -> value), its
+    scenario document ``doc`` and, once checked, the ``fingerprint`` of its validated
+    document."""
+
+    index: int
+    name: str
+    overrides: dict
+    doc: dict
+    fingerprint: str = ""
+
+
+@dataclass
+class SweepPlan:
+    """What :func:`make_plan` found.
+
+    Attributes:
+        source: The scenario file.
+        files: Every file its document was read from.
+        title: The scenario's name (or file stem).
+        kind: ``"grid"`` or ``"monte_carlo"``.
+        params: The swept key paths.
+        spec: ``{"grid": axes}`` or ``{"monte_carlo": distributions, "n": n, "seed": seed}``.
+        samples: The samples, in index order.
+    """
+
+    source: str
+    files: list[str]
+    title: str
+    kind: str
+    params: list[str]
+    spec: dict
+    samples: list[Sample]
+
+
+def _fingerprint(cfg: dict) -> str:
+    text = json.dumps(cfg, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _leaf_names(keys: Sequence[str]) -> dict[str, str]:
+    leaves = [k.rsplit(".", 1)[-1] for k in keys]
+    return {k: (leaf if leaves.count(leaf) == 1 else k) for k, leaf in zip(keys, leaves,
+                                                                            strict=True)}
+
+
+def make_plan(scenario_path, grid, monte_carlo: int | None, seed: int) -> SweepPlan:
+    """The samples of a grid (``grid``) or Monte Carlo (``monte_carlo`` samples) sweep of a
+    scenario file; each sample's document is merged here, validated by :func:`check_sample`.
+
+    Raises:
+        ConfigError: Both or neither of a grid and a sample count; a bad grid or
+            distribution.
+    """
+    source = str(scenario_path)
+    doc, files = load_document(source, path_keys=("urdf",))
+    base_cfg = validate(doc, SCENARIO, source=source)  # also checks the sweep section
+    base_name = base_cfg.get("name") or Path(source).stem
+    axes = parse_grid(grid)
+    if axes and monte_carlo is not None:
+        raise ConfigError("give a grid or a Monte Carlo sample count, not both", "sweep")
+    if axes:
+        kind, params = "grid", list(axes)
+        names = _leaf_names(params)
+        spec = {"grid": axes}
+        combos = [dict(zip(params, vals, strict=True))
+                  for vals in itertools.product(*axes.values())]
+        labels = ["_".join(f"{names[k]}={v if isinstance(v, str) else show(v, 30)}"
+                           for k, v in o.items()) for o in combos]
+    elif monte_carlo is not None:
+        dists = (base_cfg.get("sweep") or {}).get("monte_carlo") or {}
+        combos = draw_monte_carlo(dists, monte_carlo, seed, source)
+        kind, params = "monte_carlo", list(dists)
+        spec = {"monte_carlo": dists, "n": monte_carlo, "seed": seed}
+        labels = ["mc"] * len(combos)
+    else:
+        raise ConfigError("nothing to sweep: give a grid (--grid KEY=V1,V2,...) or a Monte Carlo "
+                          "sample count (--monte-carlo N)", "sweep")
+    base = {k: v for k, v in doc.items() if k != "sweep"}
+    width = max(4, len(str(len(combos) - 1)))
+    samples = []
+    for i, (ov, label) in enumerate(zip(combos, labels, strict=True)):
+        name = f"{i:0{width}d}-{sample_slug(label)}"
+        sdoc = apply_overrides(base, ov)
+        sdoc["name"] = f"{base_name} [{name}]"
+        samples.append(Sample(i, name, ov, sdoc))
+    return SweepPlan(source, files, base_name, kind, params, spec, samples)
+
+
+def _context(exc: ConfigError, sample: Sample) -> ConfigError:
+    ov = ", ".join(f"{k}={show(v)}" for k, v in sample.overrides.items())
+    return ConfigError(f"{exc.detail} (sweep sample {sample.name}: {ov})", exc.key_path,
+                       exc.source)
+
+
+def check_sample(sample: Sample, source: str, files: list[str], build: bool) -> None:
+    """Validate (and, with ``build``, build) one sample; set its fingerprint.
+
+    Raises:
+        ConfigError: The sample does not validate or build (its message names the sample).
+    """
+    try:
+        cfg = validate(sample.doc, SCENARIO, source=source)
+        if build:
+            Scenario(cfg, source=source, files=list(files)).build()
+    except ConfigError as exc:
+        raise _context(exc, sample) from None
+    sample.fingerprint = _fingerprint(cfg)
+
+
+def read_json(path: Path):
+    """The JSON in ``path``, or None when it is missing or not JSON."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+
+
+def finished(folder: Path) -> dict | None:
+    """The done marker of a finished sample folder, or None."""
+    if not (folder / "metrics.json").is_file():
+        return None
+    done = read_json(folder / DONE)
+    return done if isinstance(done, dict) else None

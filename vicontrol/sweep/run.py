@@ -1,0 +1,125 @@
+"""``run_sweep``: plan a sweep, skip its finished samples, run the others on an engine, then
+write the summary (also after an interruption)."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+from vicontrol.exceptions import ConfigError, VicontrolError
+from vicontrol.io import write_text_atomic
+from vicontrol.progress import SweepProgress
+from vicontrol.simulation.result import json_clean
+from vicontrol.sweep.engines import ENGINES, cores, require_dask, run_dask, run_local
+from vicontrol.sweep.figures import plot_summary
+from vicontrol.sweep.plan import PLAN, check_sample, finished, make_plan, sample_slug
+from vicontrol.sweep.summary import SweepResult, collect_records, summarize, write_summary
+
+__all__ = ["run_sweep"]
+
+
+def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: int = 0,
+              out_dir=None, engine: str = "local", scheduler=None, workers: int | None = None,
+              plots: bool = True, progress: bool = True) -> SweepResult:
+    """Run a grid or Monte Carlo sweep of a scenario file (see the module docs).
+
+    Args:
+        scenario_path: The scenario YAML (its ``extends:`` chain is read as usual).
+        grid: ``KEY=V1,V2,...`` strings, or a mapping key path -> list of values.
+        monte_carlo: Number of Monte Carlo samples drawn from the scenario's
+            ``sweep.monte_carlo`` distributions (instead of ``grid``).
+        seed: Monte Carlo seed, a whole number >= 0.
+        out_dir: Sweep folder (default ``runs/sweep-<scenario file stem>``); rerunning into the
+            same folder skips the samples already finished.
+        engine: ``"local"`` (process pool) or ``"dask"``.
+        scheduler: Dask scheduler address (``tcp://host:8786``) or a ``distributed.Client``;
+            ``None`` with ``engine="dask"`` starts a ``LocalCluster``.
+        workers: Processes (local) or LocalCluster workers; default: all cores.
+        plots: Write each run's figures and the summary figures.
+        progress: Show a progress line on stderr.
+
+    Returns:
+        A :class:`SweepResult`.
+
+    Raises:
+        ConfigError: A bad grid, distribution or seed, or a sample that does not validate or
+            build (raised before any sample runs).
+        VicontrolError: The folder holds other files or a different sweep's finished sample,
+            or dask is missing (for ``engine="dask"``).
+    """
+    if engine not in ENGINES:
+        raise ConfigError(f"got {engine!r}: allowed {', '.join(map(repr, ENGINES))}", "engine")
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise ConfigError(f"got {workers!r}: expected a whole number >= 1", "workers")
+    if engine == "local" and scheduler is not None:
+        raise ConfigError("a scheduler needs the dask engine (--engine dask)", "scheduler")
+    if engine == "dask":
+        require_dask()
+    plan = make_plan(scenario_path, grid, monte_carlo, seed)
+    source, files, samples = plan.source, plan.files, plan.samples
+    stem = sample_slug(Path(source).stem)
+    out = Path(out_dir) if out_dir is not None else Path("runs") / f"sweep-{stem}"
+    if out.exists() and not out.is_dir():
+        raise VicontrolError(f"sweep folder {out} is a file")
+    if out.is_dir() and any(out.iterdir()) and not (out / PLAN).is_file():
+        raise VicontrolError(f"folder {out} exists, is not empty and is not a sweep folder: "
+                             "choose another --out")
+    sdir = out / "samples"
+
+    # validate (and build) every sample first; find the finished ones
+    todo, reused = [], {}
+    for s in samples:
+        done = finished(sdir / s.name)
+        check_sample(s, source, files, build=done is None)
+        if done is not None:
+            if done.get("fingerprint") != s.fingerprint:
+                raise VicontrolError(
+                    f"{sdir / s.name} holds a finished run of another scenario or other "
+                    "overrides (the scenario files or the sweep changed): choose another --out "
+                    "or delete that folder")
+            reused[s.index] = done
+        else:
+            todo.append(s)
+
+    out.mkdir(parents=True, exist_ok=True)
+    plan_doc = {"scenario": os.path.abspath(source), "files": files, "kind": plan.kind,
+                "parameters": plan.params, **plan.spec, "engine": engine,
+                "samples": [{"index": s.index, "name": s.name, "overrides": s.overrides,
+                             "fingerprint": s.fingerprint} for s in samples]}
+    write_text_atomic(out / PLAN, json.dumps(json_clean(plan_doc), indent=2, default=str) + "\n")
+
+    tasks = [{"index": s.index, "name": s.name, "overrides": s.overrides, "doc": s.doc,
+              "source": source, "files": list(files), "folder": str(sdir / s.name),
+              "plots": bool(plots), "fingerprint": s.fingerprint} for s in todo]
+    results: dict[int, dict] = {}
+    bar = SweepProgress(len(tasks), len(samples), progress)
+    if progress:
+        n_workers = min(workers or cores(), max(len(tasks), 1))
+        if engine == "local":
+            where = f"{n_workers} local process{'es' if n_workers > 1 else ''}"
+        elif scheduler is None:
+            where = "a dask LocalCluster"
+        else:
+            where = f"dask ({scheduler if isinstance(scheduler, str) else 'the given client'})"
+        bar.write(f"sweep: {len(samples)} samples in {out}, {len(reused)} already done, "
+                  f"running {len(tasks)} on {where}\n")
+
+    def on_done(rec: dict) -> None:
+        results[rec["index"]] = rec
+        bar(rec)
+
+    try:
+        if tasks:
+            if engine == "local":
+                run_local(tasks, workers, on_done)
+            else:
+                run_dask(tasks, scheduler, workers, on_done)
+    finally:  # an interrupted sweep still gets a summary of what finished
+        records = collect_records(samples, sdir, results, reused)
+        summary = summarize(records)
+        written = write_summary(out, records, plan.params, plan.kind, summary, plan.title)
+        if plots and any(r.metrics for r in records):
+            written += plot_summary(records, plan.kind, plan.params, plan.spec, summary,
+                                    out / "figures")
+    return SweepResult(out, plan.kind, plan.params, records, summary, written)
