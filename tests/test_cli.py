@@ -129,3 +129,49 @@ def test_default_run_is_the_papers_example2_with_figures(tmp_path, monkeypatch):
     assert m["duration_s"] == pytest.approx(20.0)
     for fig in ("force", "position_x", "position_y", "impedance", "fls", "torque"):
         assert (runs[0] / "figures" / f"{fig}.png").stat().st_size > 10_000
+
+
+def test_library_names_no_command_line_flag(tmp_path):
+    """check_out_dir speaks of the library's options; the CLI rewords them (see above)."""
+    from vicontrol.runner import OutputFolderError, check_out_dir
+
+    (tmp_path / "keep.txt").write_text("mine")
+    with pytest.raises(OutputFolderError) as e:
+        check_out_dir(tmp_path)
+    msg = str(e.value)
+    assert str(tmp_path) in msg and "exists and is not empty" in msg
+    assert "choose another folder or pass overwrite=True" in msg and "--" not in msg
+    with pytest.raises(OutputFolderError, match="is a file, not a folder: choose another "
+                       "folder$"):
+        check_out_dir(tmp_path / "keep.txt")
+
+
+def test_one_build_per_run(tmp_path, monkeypatch):
+    """`vicontrol run --viz` builds its scenario once; the viewer gets that build."""
+    import vicontrol.cli as cli
+    from vicontrol.config.scenario import Scenario
+
+    builds, seen = [], []
+    orig = Scenario.build
+
+    def counting_build(self):
+        builds.append(self.name)
+        return orig(self)
+
+    def open_viewer(args, sc, sim):
+        seen.append(sim)
+        return None  # no viewer: the run goes on
+
+    monkeypatch.setattr(Scenario, "build", counting_build)
+    monkeypatch.setattr(cli, "_open_viewer", open_viewer)
+    sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.2)
+    assert main(["run", str(sc), "--out", str(tmp_path / "r"), "--no-plots", "--viz"]) == 0
+    assert len(builds) == 1 and len(seen) == 1
+
+
+def test_reproduce_help_runs_nothing(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "vicontrol.reproduce", "--help"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert "--out DIR" in p.stdout and p.stderr == ""
+    assert list(tmp_path.iterdir()) == []
