@@ -120,7 +120,8 @@ def _plot_grid_nd(records, keys, axes, summary, fdir, written):
         any_line = False
         for j, combo in enumerate(itertools.product(*(axes[k] for k in rest))):
             want = dict(zip(rest, combo, strict=True))
-            y = _scaled(records, c, s, lambda r, want=want: all(r.overrides[k] == want[k] for k in rest))
+            y = _scaled(records, c, s,
+                        lambda r, want=want: all(r.overrides[k] == want[k] for k in rest))
             if np.isfinite(y).any():
                 any_line = True
             ax.plot(x, y, "o-", color=f"C{j % 10}",
