@@ -44,7 +44,7 @@ def _tangential_rms(result) -> float:
 
 
 def _check_contact_run(path, result):
-    assert result.status == "completed", result.stop_message
+    assert result.ok, result.stop_message
     m = result.metrics
     assert m["n_contact_phases"] == 1
     ph = m["phases"][0]
@@ -108,7 +108,7 @@ def test_null_space_posture_does_not_change_the_force_and_moves_the_posture(tmp_
         f = tmp_path / f"{name}.yaml"
         f.write_text(yaml.safe_dump(_panda_doc(ns)), encoding="utf-8")
         runs[name] = vc.simulate(f)
-        assert runs[name].status == "completed", runs[name].stop_message
+        assert runs[name].ok, runs[name].stop_message
     off, on = runs["off"].signals, runs["on"].signals
     phase = off["contact_phase"].astype(bool)
     assert np.array_equal(phase, on["contact_phase"].astype(bool))
@@ -129,7 +129,7 @@ def test_null_space_posture_does_not_change_the_force_and_moves_the_posture(tmp_
 def test_near_singularity_torques_bounded_and_damping_recorded(full_run):
     path = PANDA_STRETCH
     r = full_run(path)
-    assert r.status == "completed", r.stop_message
+    assert r.ok, r.stop_message
     s = r.signals
     sim = vc.load_scenario(path).build()
     assert r.metrics["saturated_fraction"] == 0.0
@@ -229,7 +229,7 @@ def test_null_space_keeps_joints_away_from_their_limits(tmp_path):
             {"stiffness": k_post, "damping": 2.0, "posture": target.tolist(),
              "limit_margin": m, "limit_stiffness": k_lim}, duration=4.0)), encoding="utf-8")
         runs[name] = vc.simulate(f)
-        assert runs[name].status == "completed", runs[name].stop_message
+        assert runs[name].ok, runs[name].stop_message
     q_without = runs["without"]["q"][-1, 6]
     q_with = runs["with"]["q"][-1, 6]
     balance = (k_post * target[6] + k_lim * edge) / (k_post + k_lim)

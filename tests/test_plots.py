@@ -43,7 +43,7 @@ def _run(which):
 def runs():
     out = {"FBAVIC": _run("fbavic"), "FBIC": _run("fbic")}
     for r in out.values():
-        assert r.status == "completed", r.stop_message
+        assert r.ok, r.stop_message
         assert r.signals["contact_phase"].any()
     return out
 

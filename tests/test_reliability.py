@@ -438,7 +438,7 @@ def test_clamped_torques_are_counted_not_stopped():
         return g + (np.array([0.0, 1500.0]) if 0.1 - 1e-9 <= t < 0.15 - 1e-9 else 0.0)
 
     _, r = _torque_run(fn)
-    assert r.status == "completed", r.stop_message
+    assert r.ok, r.stop_message
     sat = r["saturated"]
     assert sat[:, 1].sum() == 50 and not sat[:, 0].any()
     assert np.all(np.abs(r["tau"]) <= 1000.0) and np.abs(r["tau_cmd"]).max() > 1000.0
@@ -626,7 +626,7 @@ def test_stretching_panda_records_manipulability_and_warns():
     sim = Simulator(panda, panda, ImpedanceController(panda), traj, settings=SimulationSettings(
         duration=1.3, manipulability_warning=threshold))
     r = sim.run()
-    assert r.status == "completed", r.stop_message
+    assert r.ok, r.stop_message
     assert np.all(np.isfinite(r["tau_cmd"])) and np.all(np.abs(r["tau"]) <= panda.limits.effort)
     assert r["q"][-1, 3] > -0.7 and r["q"][0, 3] < -2.0  # joint 4 swept towards 0
     w = r["ctrl_manipulability"]

@@ -21,7 +21,18 @@ from vicontrol.naming import slug
 DEFAULT_SCENARIO = (Path(__file__).resolve().parents[1] / "configs" / "paper"
                     / "example2_fbavic.yaml")
 
-EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+#: Exit codes: 0 completed; 1 a run stopped, failed or was interrupted; 2 bad input; 3 every run
+#: reached its end but at least one is completed_degraded (actuators beyond the tolerated
+#: saturation or velocity, see simulation.saturation_tolerance_pct).
+EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT, EXIT_DEGRADED = 0, 1, 2, 3
+
+
+def _exit_code(results) -> int:
+    """The exit code of one or more finished runs (their results or sweep records)."""
+    statuses = [r.status for r in results]
+    if any(s not in ("completed", "completed_degraded") for s in statuses):
+        return EXIT_RUN_FAILED
+    return EXIT_DEGRADED if "completed_degraded" in statuses else EXIT_OK
 
 
 class _ViewerGuard:
@@ -114,7 +125,7 @@ def cmd_run(args) -> int:
     for w in result.warnings:
         print(f"warning: {w}", file=sys.stderr)
     print(f"wrote {out}")
-    return EXIT_OK if result.ok else EXIT_RUN_FAILED
+    return _exit_code([result])
 
 
 def _open_viewer(args, sc, sim):
@@ -147,7 +158,7 @@ def cmd_compare(args) -> int:
     # every scenario valid, every run folder writable, before anything runs
     built = [(*prepare(p), _check_out_dir(out / slug(Path(p).stem), True))
              for p in args.scenarios]
-    results, metrics, status = {}, {}, EXIT_OK
+    results, metrics = {}, {}
     for sc, sim, run_dir in built:
         result, _ = _run_one(sc, sim, run_dir, not args.no_plots)
         name = sc.name
@@ -155,8 +166,7 @@ def cmd_compare(args) -> int:
             name += "'"
         results[name] = result
         metrics[name] = result.metrics
-        if not result.ok:
-            status = EXIT_RUN_FAILED
+        if result.status != "completed":
             print(f"{name}: {result.status}: {result.stop_message}", file=sys.stderr)
     md, csv_text = metrics_table(metrics), metrics_table(metrics, "csv")
     write_text_atomic(out / "metrics.md", md)
@@ -165,7 +175,7 @@ def cmd_compare(args) -> int:
         plot_compare(results, out / "figures")
     print(md, end="")
     print(f"wrote {out}")
-    return status
+    return _exit_code(results.values())
 
 
 def cmd_validate(args) -> int:
@@ -209,7 +219,7 @@ def cmd_sweep(args) -> int:
             print(f"{s.name}: {s.status}" + (f": {s.message}" if s.message else ""),
                   file=sys.stderr)
     print(f"wrote {res.out_dir}")
-    return EXIT_OK if res.ok else EXIT_RUN_FAILED
+    return _exit_code(res.samples)
 
 
 def cmd_config_docs(args) -> int:

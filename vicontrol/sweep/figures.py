@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from vicontrol.config.engine import show
+from vicontrol.simulation.result import reached_end
 from vicontrol.sweep.plan import sample_slug
 from vicontrol.tables import metric_value
 
@@ -34,7 +35,7 @@ def _png(fdir: Path, column: str) -> Path:
 
 def _scaled(records, column: str, stats: dict, keep=lambda r: True) -> list[float]:
     """The displayed value of ``column`` for each record kept (nan when not completed)."""
-    return [metric_value(r.metrics, column) * stats["scale"] if r.status == "completed"
+    return [metric_value(r.metrics, column) * stats["scale"] if reached_end(r.status)
             else math.nan for r in records if keep(r)]
 
 
@@ -140,7 +141,7 @@ def _plot_histograms(records, summary, fdir, written):
     for c in summary["columns"]:
         s = summary["stats"][c]
         v = np.array([metric_value(r.metrics, c) * s["scale"] for r in records
-                      if r.status == "completed"], float)
+                      if reached_end(r.status)], float)
         v = v[np.isfinite(v)]
         if not v.size:
             continue

@@ -12,7 +12,7 @@ import numpy as np
 
 from vicontrol.config.engine import show
 from vicontrol.io import write_text_atomic
-from vicontrol.simulation.result import json_clean
+from vicontrol.simulation.result import json_clean, reached_end
 from vicontrol.sweep.plan import Sample, finished, read_json
 from vicontrol.tables import (
     METRIC_COLUMNS,
@@ -99,8 +99,8 @@ class SweepResult:
 
     @property
     def ok(self) -> bool:
-        """True when every sample completed."""
-        return all(s.status == "completed" for s in self.samples)
+        """True when every sample reached its end (completed, or completed_degraded)."""
+        return all(reached_end(s.status) for s in self.samples)
 
     def table(self, fmt: str = "markdown") -> str:
         """The statistics table (``markdown`` or ``csv``)."""
@@ -111,7 +111,7 @@ def summarize(records: list[SampleRecord]) -> dict:
     """Statistics of the main metrics over the completed samples (see
     :attr:`SweepResult.summary`)."""
     cols = metric_columns(SUMMARY_METRICS, [r.metrics for r in records])
-    done = [r for r in records if r.status == "completed"]
+    done = [r for r in records if reached_end(r.status)]
     stats = {}
     for col in cols:
         vals = np.array([metric_value(r.metrics, col.key) for r in done], float)

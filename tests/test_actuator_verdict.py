@@ -1,0 +1,78 @@
+"""Saturation and velocity limits as metrics and a verdict: closed forms, a degraded run, and the
+shipped scenarios that are not yet within their actuators (a strict expected failure each, so
+fixing one makes its test fail until it is taken off the list)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import vicontrol as vc
+from tests.helpers import EXAMPLE2_FBAVIC, FULL_LENGTH_SCENARIOS
+from vicontrol.simulation.metrics import actuator_metrics
+
+
+def test_actuator_metrics_closed_form():
+    t = np.arange(10) * 1e-3
+    sat = np.zeros((10, 2), bool)
+    sat[2:5, 0] = True       # one episode of 3 samples on joint 0
+    sat[7, 1] = sat[9, 1] = True  # two episodes of 1 sample on joint 1
+    cmd = np.zeros((10, 2))
+    cmd[3] = [-250.0, 40.0]
+    applied = np.clip(cmd, -200.0, 200.0)
+    v = np.zeros((10, 2))
+    v[4:6, 1] = 5.0          # one breach episode on joint 1 (limit 3 rad/s)
+    m = actuator_metrics(t, cmd, applied, sat, v, [10.0, 3.0])
+    assert m["torque_commanded_peak_nm"] == 250.0
+    assert m["torque_applied_peak_nm"] == 200.0
+    assert m["torque_commanded_peak_nm_per_joint"] == [250.0, 40.0]
+    assert m["saturated_time_s"] == pytest.approx(5e-3)  # samples 2, 3, 4, 7, 9
+    assert m["saturated_time_pct"] == pytest.approx(50.0)
+    assert m["saturated_time_pct_per_joint"] == pytest.approx([30.0, 20.0])
+    assert m["saturation_longest_episode_s"] == pytest.approx(3e-3)
+    assert m["saturation_longest_episode_s_per_joint"] == pytest.approx([3e-3, 1e-3])
+    assert m["velocity_limit_breaches"] == 1
+    assert m["velocity_limit_breaches_per_joint"] == [0, 1]
+
+
+def _short_example2(**controller):
+    sc = vc.load_scenario(EXAMPLE2_FBAVIC)
+    doc = dict(sc.config)
+    doc["simulation"] = dict(doc["simulation"], duration=0.6)
+    doc["controller"] = dict(doc["controller"], **controller)
+    return vc.Scenario.from_dict(doc)
+
+
+def test_a_run_saturated_beyond_the_tolerance_ends_degraded_and_names_the_joint():
+    r = vc.simulate(_short_example2(effort_limit=60.0))
+    assert r.status == "completed_degraded" and r.ok and r.degraded
+    assert r.stop_reason == "actuator_limits"
+    assert "joint" in r.stop_message and "%" in r.stop_message
+    assert any(w.startswith("degraded:") for w in r.warnings)
+    assert r.metrics["saturated_time_pct"] > 1.0
+    assert r.metrics["torque_applied_peak_nm"] <= 60.0 + 1e-9
+
+
+def test_unlimited_actuator_applies_what_is_commanded():
+    r = vc.simulate(_short_example2(effort_limit="unlimited"))
+    assert r.meta["effort_limit"] == "unlimited"
+    assert not r["saturated"].any()
+    np.testing.assert_array_equal(r["tau"], r["tau_cmd"])
+    assert r.metrics["torque_commanded_peak_nm"] > 1000.0  # what the 1000 N m clip hid
+
+
+#: Shipped scenarios whose full run is not yet within its actuators, measured: with the URDF's
+#: 1000 N m effort limit, joint 2 of the paper's arm goes above its 20 rad/s velocity limit
+#: (7 episodes) where the paper's path leaves the 2 m reach (t = 8.5-11 s). Each is a strict
+#: xfail, so the test fails once a scenario is mended and must then leave this list.
+KNOWN_DEGRADED = {"paper/example2_fbavic", "paper/example2_fbic"}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", FULL_LENGTH_SCENARIOS, ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_shipped_scenarios_stay_within_their_actuators(path, full_run, request):
+    key = f"{path.parent.name}/{path.stem}"
+    if key in KNOWN_DEGRADED:
+        request.applymarker(pytest.mark.xfail(strict=True, reason="known to saturate"))
+    r = full_run(path)
+    assert r.status == "completed", f"{key}: {r.status}: {r.stop_message}"
