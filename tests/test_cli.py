@@ -79,7 +79,8 @@ def test_compare_writes_one_table_with_both(tmp_path, capsys):
     a = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.5)
     b = shortened(tmp_path, PAPER / "example2_fbic.yaml", 0.5)
     out = tmp_path / "cmp"
-    assert main(["compare", str(a), str(b), "--out", str(out)]) == 0
+    # exit 3: in 0.5 s both runs clip the first-contact torque for more than 1 % of the time
+    assert main(["compare", str(a), str(b), "--out", str(out)]) == 3
     md = (out / "metrics.md").read_text()
     csv = (out / "metrics.csv").read_text().strip().splitlines()
     assert "Example 2: FBAVIC" in md and "Example 2: FBIC" in md

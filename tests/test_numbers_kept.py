@@ -39,7 +39,8 @@ def _compare(rel: str, recorded: dict, now: dict) -> None:
     assert not missing, f"{rel}: metrics no longer reported: {missing}"
     now = dict(now)
     if recorded.get("status") == "completed" and now.get("status") == "completed_degraded":
-        now["status"] = "completed"  # the same run; the degraded verdict is new, not a change
+        # the same run: the degraded verdict (status and its reason) is new, not a change
+        now["status"], now["stop_reason"] = "completed", recorded.get("stop_reason", "")
     diff = {k: (recorded[k], now[k]) for k in recorded if _printed(recorded[k]) != _printed(now[k])}
     assert not diff, f"{rel}: metrics changed (recorded, now): {diff}"
 

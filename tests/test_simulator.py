@@ -174,7 +174,8 @@ def test_joint_limit_policy(paper_true):
     for policy, status in (("stop", "stopped"), ("warn", "completed")):
         r = Simulator(paper_true, paper_true, ctrl, Constant(paper_true.task_position(q0)),
                       q0=q0, v0=np.zeros(2), settings=SimulationSettings(
-                          duration=0.5, joint_limits=policy, divergence_bound=100.0)).run()
+                          duration=0.5, joint_limits=policy, divergence_bound=100.0,
+                          velocity_breaches_tolerated=1000)).run()  # the joint limit alone
         assert r.status == status
         if policy == "stop":
             assert r.stop_reason == "joint_limit" and "joint1" in r.stop_message
