@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -42,8 +41,7 @@ class BuildContext:
         true one plus ``surface_error``; far away in free space (never in contact)."""
         if self.environment is None:
             return 1e9
-        x_e = self.environment.surface_offset(self.plant.rows) + generator_cfg["surface_error"]
-        return x_e if math.isfinite(x_e) else 1e9
+        return self.environment.surface_offset(self.plant.rows) + generator_cfg["surface_error"]
 
     @staticmethod
     def check_size(key: str, value, sizes: tuple[int, ...], per: str, names) -> None:

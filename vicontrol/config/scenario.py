@@ -293,8 +293,6 @@ def build_simulator(cfg: dict, source: str | None = None):
     with _at("desired.motion", source):
         trajectory = TRAJECTORIES[motion["type"]].from_config(motion, context)
     with _at("generator", source):
-        if env is not None:
-            context.force_direction  # noqa: B018  (a normal off the task axes fails here)
         generator = GENERATORS[cfg["generator"]["type"]].from_config(cfg["generator"], context)
     with _at("controller", source):
         controller = TaskSpaceController.from_config(cfg["controller"], context)
