@@ -72,7 +72,7 @@ def _trapz(y: np.ndarray, x: np.ndarray) -> float:
 
 def _phase_force(t, f, f_d, start, stop, ss_window) -> dict:
     tp, fp = t[start:stop], f[start:stop]
-    F_d = float(np.mean(f_d[start:stop]))
+    F_d = float(f_d[stop - 1])  # the phase's target (f_d may ramp up to it)
     err = fp - F_d
     pct_ok = F_d != 0.0
     out = {
@@ -124,7 +124,8 @@ def force_metrics(t, f, f_d, phase_mask, ss_window: float = 1.0) -> dict:
 
     The top-level ``PHASE_FORCE_KEYS`` are those of the FIRST contact phase:
 
-    * ``force_desired_n``: mean of ``f_d`` over the phase, ``F_d`` [N];
+    * ``force_desired_n``: ``F_d``, the desired force at the end of the phase (its target,
+      which a ramped ``f_d`` reaches; for a constant ``f_d`` simply its value) [N];
     * ``force_overshoot_pct``: ``max(0, max f - F_d) / F_d * 100`` over the phase from the first
       sample with ``f > 0`` (nan if ``F_d <= 0`` or the force never becomes positive);
     * ``force_settling_time_s`` / ``force_settling_time_5pct_s``: time from the phase start
