@@ -375,6 +375,16 @@ def test_old_import_paths_are_the_engine_and_the_renderer():
         _ = schema.nope
 
 
+def test_engine_re_exports_the_leaf_fields_and_the_text_helpers():
+    from vicontrol.config import engine, fields, text
+
+    for name in engine.__all__:
+        home = fields if name in fields.__all__ else text if name in text.__all__ else engine
+        assert getattr(engine, name) is getattr(home, name), name
+    assert set(fields.__all__) <= set(engine.__all__)
+    assert {"join_key", "show"} <= set(engine.__all__)
+
+
 def test_config_docs_module_writes_the_page_without_warnings(tmp_path):
     # importing vicontrol (and so vicontrol.config) must not import vicontrol.config.docs: runpy
     # warns when the module it is about to run as __main__ is already imported

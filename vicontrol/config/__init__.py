@@ -1,8 +1,9 @@
 """Scenario configuration: a declarative schema engine and a strict YAML loader.
 
-See :mod:`vicontrol.config.engine` for the field types, :mod:`vicontrol.config.docs` for the
-Markdown reference and :mod:`vicontrol.config.loader` for duplicate-key detection and
-``extends:`` resolution.
+See :mod:`vicontrol.config.engine` for the field types (leaf fields in
+:mod:`vicontrol.config.fields`, message text in :mod:`vicontrol.config.text`),
+:mod:`vicontrol.config.docs` for the Markdown reference and :mod:`vicontrol.config.loader` for
+duplicate-key detection and ``extends:`` resolution.
 """
 
 from vicontrol.config.engine import (

@@ -1,7 +1,9 @@
-"""Old home of the schema engine, kept so that ``from vicontrol.config.engine import ...`` works.
+"""Old home of the schema engine, kept so that ``from vicontrol.config.schema import ...`` works.
 
-The field types and :func:`validate` live in :mod:`vicontrol.config.engine`, the Markdown
-renderer :func:`schema_markdown` in :mod:`vicontrol.config.docs`. New code imports from there.
+The field types and :func:`validate` are re-exported by :mod:`vicontrol.config.engine` (the
+containers live there, the leaf fields in :mod:`vicontrol.config.fields`, :func:`show` in
+:mod:`vicontrol.config.text`); the Markdown renderer :func:`schema_markdown` lives in
+:mod:`vicontrol.config.docs`. New code imports from :mod:`vicontrol.config.engine`.
 """
 
 from vicontrol.config.engine import (
