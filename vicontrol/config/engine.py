@@ -61,6 +61,55 @@ __all__ = [
 ]
 
 
+def _mapping_or_empty(value: object, expected: str, path: str, source: str | None) -> dict:
+    """``value`` if it is a mapping, ``{}`` if it is ``null``.
+
+    Raises:
+        ConfigError: ``expected <expected>, got <type> <value>`` for anything else.
+    """
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise ConfigError(f"expected {expected}, got {describe(value)}", path, source)
+    return value
+
+
+def _checked_fields(fields: dict[str, Field]) -> dict[str, Field]:
+    """A copy of the fields of a :class:`Section`, each key a string and each default valid.
+
+    Raises:
+        TypeError: A key is not a string, a value not a Field, or a default fails its field
+            (a mistake in the schema, not in a scenario file).
+    """
+    for name, f in fields.items():
+        if not isinstance(name, str) or not isinstance(f, Field):
+            raise TypeError(f"Section fields must map str to Field, got {name!r}: {f!r}")
+        if f.default is not MISSING and f.default is not None:
+            try:
+                f.validate(copy.deepcopy(f.default), name, "<schema default>")
+            except ConfigError as e:
+                raise TypeError(f"invalid default for {name!r}: {e}") from None
+    return dict(fields)
+
+
+def _checked_variants(variants: dict[str, Section], discriminator: str,
+                      default_variant: str | None) -> dict[str, Section]:
+    """A copy of the variants of a :class:`OneOf`, each a Section without the discriminator key.
+
+    Raises:
+        TypeError: A variant is not a Section or declares the discriminator, or
+            ``default_variant`` is not a variant (mistakes in the schema).
+    """
+    for name, sec in variants.items():
+        if not isinstance(sec, Section):
+            raise TypeError(f"variant {name!r} must be a Section, got {sec!r}")
+        if discriminator in sec.fields:
+            raise TypeError(f"variant {name!r} must not declare the key {discriminator!r}")
+    if default_variant is not None and default_variant not in variants:
+        raise TypeError(f"default_variant {default_variant!r} is not a variant")
+    return dict(variants)
+
+
 class Section(Field):
     """A mapping with fixed keys.
 
@@ -75,15 +124,7 @@ class Section(Field):
 
     def __init__(self, fields: dict[str, Field], doc: str = "", *, allow_extra: bool = False,
                  **kw):
-        for name, f in fields.items():
-            if not isinstance(name, str) or not isinstance(f, Field):
-                raise TypeError(f"Section fields must map str to Field, got {name!r}: {f!r}")
-            if f.default is not MISSING and f.default is not None:
-                try:
-                    f.validate(copy.deepcopy(f.default), name, "<schema default>")
-                except ConfigError as e:
-                    raise TypeError(f"invalid default for {name!r}: {e}") from None
-        self.fields = dict(fields)
+        self.fields = _checked_fields(fields)
         self.allow_extra = allow_extra
         super().__init__(doc, **kw)
 
@@ -95,11 +136,7 @@ class Section(Field):
 
     def _validate_mapping(self, value, path, source, reserved: tuple[str, ...] = (),
                           context: str = "", elsewhere: Callable[[str], str] | None = None):
-        if value is None:
-            value = {}
-        if not isinstance(value, dict):
-            raise ConfigError(f"expected a mapping (key: value lines), got {describe(value)}",
-                              path, source)
+        value = _mapping_or_empty(value, "a mapping (key: value lines)", path, source)
         for k in value:
             if not isinstance(k, str):
                 hint = f" {BOOL_HINT}; quote the key" if isinstance(k, bool) else ""
@@ -148,11 +185,8 @@ class Mapping(Field):
         return self.value.allowed()
 
     def _validate(self, value, path, source):
-        if value is None:
-            value = {}
-        if not isinstance(value, dict):
-            raise ConfigError(f"expected a mapping of {self.key_doc} to {self.value.type_name()}, "
-                              f"got {describe(value)}", path, source)
+        value = _mapping_or_empty(
+            value, f"a mapping of {self.key_doc} to {self.value.type_name()}", path, source)
         out = {}
         for k, v in value.items():
             if not isinstance(k, str):
@@ -204,16 +238,9 @@ class OneOf(Field):
 
     def __init__(self, variants: dict[str, Section], doc: str = "", *,
                  discriminator: str = "type", default_variant: str | None = None, **kw):
-        for name, sec in variants.items():
-            if not isinstance(sec, Section):
-                raise TypeError(f"variant {name!r} must be a Section, got {sec!r}")
-            if discriminator in sec.fields:
-                raise TypeError(f"variant {name!r} must not declare the key {discriminator!r}")
-        if default_variant is not None and default_variant not in variants:
-            raise TypeError(f"default_variant {default_variant!r} is not a variant")
-        self.variants = dict(variants)
         self.discriminator = discriminator
         self.default_variant = default_variant
+        self.variants = _checked_variants(variants, discriminator, default_variant)
         super().__init__(doc, **kw)
 
     def _type_name(self) -> str:
@@ -224,11 +251,7 @@ class OneOf(Field):
 
     def _validate(self, value, path, source):
         d = self.discriminator
-        if value is None:
-            value = {}
-        if not isinstance(value, dict):
-            raise ConfigError(f"expected a mapping with a {d!r} key, got {describe(value)}",
-                              path, source)
+        value = _mapping_or_empty(value, f"a mapping with a {d!r} key", path, source)
         kind = value.get(d)
         choices = ", ".join(repr(v) for v in self.variants)
         if kind is None:
