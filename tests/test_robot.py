@@ -168,6 +168,50 @@ def test_inverse_kinematics(paper_true):
     assert paper_true.source in str(e) and "workspace" in str(e)
 
 
+def test_check_state_names_the_argument_the_sizes_and_the_joints(paper_true):
+    from vicontrol.exceptions import ParameterError
+
+    q, v = paper_true.check_state([0.1, 0.2])
+    assert q.dtype == float and v.tolist() == [0.0, 0.0]
+    joints = ", ".join(paper_true.joint_names)
+    with pytest.raises(ParameterError) as err:
+        paper_true.check_state([0.1, 0.2, 0.3])
+    e = err.value
+    assert isinstance(e, ValueError)  # old callers catch ValueError
+    assert e.name == "q" and e.value == [0.1, 0.2, 0.3]
+    assert str(e) == (f"q = [0.1, 0.2, 0.3] is invalid: expected 2 entries, one per joint "
+                      f"({joints}); got 3 entries")
+    with pytest.raises(ParameterError, match=r"^v = \[\[0.0, 0.0\]\] is invalid: expected 2 "
+                       r"entries, one per joint \(.*\); got an array of shape \(1, 2\)$"):
+        paper_true.check_state([0.1, 0.2], [[0.0, 0.0]])
+    with pytest.raises(ParameterError, match="got 1 entry$"):
+        paper_true.check_state([0.1, 0.2], [0.0])
+
+
+def test_task_frame_and_axes_errors(paper_true):
+    from vicontrol.exceptions import FrameNotFound, RobotLoadError
+
+    model = paper_true.model
+    with pytest.raises(FrameNotFound, match="task frame"):
+        vc.RobotModel(model, "no_such_frame", ("x", "y"))
+    for axes, text in [((), "empty"), (("rx",), "orientation"), (("w",), "unknown task axis"),
+                       (("x", "x"), "repeated"), (("x", "y", "z"), "3 task axes for 2 joints")]:
+        with pytest.raises(RobotLoadError, match=text):
+            vc.RobotModel(model, paper_true.task_frame, axes)
+
+
+def test_old_import_paths_of_the_robot_model():
+    import vicontrol.robot as robot
+    from vicontrol.robot import joint_limits, model, state, task_frame
+
+    assert model.JointLimits is joint_limits.JointLimits is robot.JointLimits
+    assert model.RobotState is state.RobotState is robot.RobotState
+    assert model.TRANSLATION_AXES is task_frame.TRANSLATION_AXES
+    assert model.ROTATION_AXES is task_frame.ROTATION_AXES
+    for name in model.__all__:
+        assert hasattr(model, name), name
+
+
 def test_random_perturbation_seeded(paper_true):
     a = vc.random_perturbation(paper_true, seed=7)
     b = vc.random_perturbation(paper_true, seed=7)

@@ -9,22 +9,24 @@ world axes). :meth:`RobotModel.compute` gives ``M, C, G, J, Jdot v`` at one stat
 (:mod:`vicontrol.robot.task_dynamics`); :meth:`RobotModel.inverse_kinematics` a ``q`` for a
 task position (:mod:`vicontrol.robot.ik`).
 
-The names that lived here before the split (``TaskDynamics``, ``DEFAULT_MAX_DAMPING``,
-``DEFAULT_SINGULAR_THRESHOLD``, ``parse_urdf_xml``, ``example_robot_names``) are re-exported.
+The task frame and axes are checked by :mod:`vicontrol.robot.task_frame`, ``q, v`` by
+:mod:`vicontrol.robot.state` and the limits read by :mod:`vicontrol.robot.joint_limits`. The
+names that lived here before the splits (``TaskDynamics``, ``DEFAULT_MAX_DAMPING``,
+``DEFAULT_SINGULAR_THRESHOLD``, ``parse_urdf_xml``, ``example_robot_names``, ``JointLimits``,
+``RobotState``, ``TRANSLATION_AXES``, ``ROTATION_AXES``) are re-exported.
 """
 
 from __future__ import annotations
 
 import copy
 import os
-from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
-from vicontrol.exceptions import FrameNotFound, RobotLoadError, suggest
+from vicontrol.exceptions import RobotLoadError
 from vicontrol.robot.ik import solve_task_position, wrap_revolute_angles
+from vicontrol.robot.joint_limits import JointLimits
 from vicontrol.robot.loading import (
     URDF_FILE,
     LoadedRobot,
@@ -36,11 +38,19 @@ from vicontrol.robot.loading import (
     parse_urdf_xml,
     resolve_robot_source,
 )
+from vicontrol.robot.state import RobotState, joint_vector
 from vicontrol.robot.task_dynamics import (
     DEFAULT_MAX_DAMPING,
     DEFAULT_SINGULAR_THRESHOLD,
     TaskDynamics,
     task_space_dynamics,
+)
+from vicontrol.robot.task_frame import (
+    ROTATION_AXES,
+    TRANSLATION_AXES,
+    row_selector,
+    task_axis_rows,
+    task_frame_id,
 )
 
 __all__ = [
@@ -55,61 +65,6 @@ __all__ = [
     "example_robot_names",
     "parse_urdf_xml",
 ]
-
-#: Task axes that can be chosen. Translational axes of the task frame's origin, in world axes.
-TRANSLATION_AXES = ("x", "y", "z")
-#: Angular axes (rows of the angular Jacobian, world axes). Reserved: see ``task_axes``.
-ROTATION_AXES = ("rx", "ry", "rz")
-_AXIS_ROW = {"x": 0, "y": 1, "z": 2, "rx": 3, "ry": 4, "rz": 5}
-
-
-@dataclass(frozen=True)
-class JointLimits:
-    """Joint limits read from the URDF, one entry per velocity coordinate.
-
-    Attributes:
-        lower: Lower position limits [rad or m] (``-inf`` for continuous joints).
-        upper: Upper position limits [rad or m].
-        velocity: Velocity limits [rad/s or m/s].
-        effort: Effort limits [N m or N].
-    """
-
-    lower: np.ndarray
-    upper: np.ndarray
-    velocity: np.ndarray
-    effort: np.ndarray
-
-
-class RobotState(NamedTuple):
-    """Everything a controller needs at one state ``(q, v)``, computed by one call.
-
-    Attributes:
-        q: Joint positions [rad].
-        v: Joint velocities [rad/s].
-        M: Joint-space inertia matrix, symmetric [kg m^2].
-        C: Coriolis matrix with ``C v`` the Coriolis and centrifugal torques [N m s].
-        Cv: Coriolis and centrifugal torques ``C(q, v) v`` [N m].
-        G: Gravity torques [N m].
-        J: Task Jacobian (task rows, ``LOCAL_WORLD_ALIGNED``) [m/rad].
-        Jdot: Time derivative of ``J`` [m/(rad s)].
-        Jdot_v: ``Jdot v``, the task acceleration at zero joint acceleration [m/s^2].
-        X: Task position [m].
-        Xdot: Task velocity ``J v`` [m/s].
-        Minv: Inverse of ``M`` [1/(kg m^2)].
-    """
-
-    q: np.ndarray
-    v: np.ndarray
-    M: np.ndarray
-    C: np.ndarray
-    Cv: np.ndarray
-    G: np.ndarray
-    J: np.ndarray
-    Jdot: np.ndarray
-    Jdot_v: np.ndarray
-    X: np.ndarray
-    Xdot: np.ndarray
-    Minv: np.ndarray
 
 
 class RobotModel:
@@ -158,46 +113,13 @@ class RobotModel:
         if gravity is not None:
             apply_gravity(self.model, gravity)
         self.data = self.model.createData()
-        names = [f.name for f in self.model.frames]
-        if not self.model.existFrame(task_frame):
-            raise FrameNotFound(task_frame, names, what="task frame")
+        self.frame_id = task_frame_id(self.model, task_frame)
         self.task_frame = task_frame
-        self.frame_id = _frame_id(self.model, task_frame)
-        axes = tuple(task_axes)
-        if not axes:
-            raise RobotLoadError("task_axes is empty: choose at least one of x, y, z")
-        for a in axes:
-            if a in ROTATION_AXES:
-                raise RobotLoadError(
-                    f"task axis {a!r}: orientation task axes are not supported in this version; "
-                    f"allowed: {', '.join(TRANSLATION_AXES)}"
-                )
-            if a not in TRANSLATION_AXES:
-                raise RobotLoadError(
-                    f"unknown task axis {a!r}{suggest(a, TRANSLATION_AXES)}; allowed: "
-                    f"{', '.join(TRANSLATION_AXES)}"
-                )
-        if len(set(axes)) != len(axes):
-            raise RobotLoadError(f"task_axes has a repeated axis: {list(axes)}")
-        if len(axes) > self.model.nv:
-            raise RobotLoadError(
-                f"{len(axes)} task axes for {self.model.nv} joints: the task cannot have more "
-                "axes than the arm has joints"
-            )
-        self.task_axes = axes
-        self.rows = np.array([_AXIS_ROW[a] for a in axes])
-        # a slice when the rows are contiguous (faster than fancy indexing in the loop)
-        r0 = int(self.rows[0])
-        contiguous = np.array_equal(self.rows, np.arange(r0, r0 + len(self.rows)))
-        self._row_sel = slice(r0, r0 + len(self.rows)) if contiguous else self.rows
+        self.task_axes, self.rows = task_axis_rows(task_axes, self.model.nv)
+        self._row_sel = row_selector(self.rows)
         self._il = np.tril_indices(self.model.nv, -1)
         self.q0 = pin.neutral(self.model) if q0 is None else np.asarray(q0, float).copy()
-        self.limits = JointLimits(
-            lower=np.array(self.model.lowerPositionLimit, dtype=float),
-            upper=np.array(self.model.upperPositionLimit, dtype=float),
-            velocity=np.array(self.model.velocityLimit, dtype=float),
-            effort=np.array(self.model.effortLimit, dtype=float),
-        )
+        self.limits = JointLimits.of_model(self.model)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -221,29 +143,19 @@ class RobotModel:
         )
 
     @classmethod
-    def from_urdf_string(
-        cls,
-        xml: str,
-        task_frame: str,
-        task_axes=("x", "y", "z"),
-        gravity=None,
-        *,
-        package_dirs=(),
-        source: str = "<urdf string>",
-        locked_joints: dict[str, float] | None = None,
-        q0=None,
-        base_dir: str | os.PathLike | None = None,
-    ) -> RobotModel:
-        """Build from URDF text (see the class for the arguments; ``base_dir`` is the URDF's
-        folder, searched first for relative mesh names).
+    def from_urdf_string(cls, xml: str, task_frame: str, task_axes=("x", "y", "z"),
+                         gravity=None, **load_kwargs) -> RobotModel:
+        """Build from URDF text (see the class for the arguments). ``load_kwargs`` are the
+        keywords of :func:`~vicontrol.robot.loading.load_urdf_string`: ``package_dirs``,
+        ``source``, ``locked_joints``, ``q0`` and ``base_dir`` (the URDF's folder, searched
+        first for relative mesh names).
 
         The joints are checked first (:func:`~vicontrol.robot.urdf_checks.check_urdf`): bad
         limits or axes raise :class:`RobotLoadError` naming the joint; a mesh that cannot be
         found adds a warning to ``warnings``. What urdfdom prints on a failure becomes the
         message instead of going to stderr (:func:`~vicontrol.robot.loading.load_urdf_string`).
         """
-        loaded = load_urdf_string(xml, package_dirs=package_dirs, source=source,
-                                  locked_joints=locked_joints, q0=q0, base_dir=base_dir)
+        loaded = load_urdf_string(xml, **load_kwargs)
         return cls.from_loaded(loaded, task_frame, task_axes, gravity)
 
     @classmethod
@@ -333,15 +245,16 @@ class RobotModel:
         return float(sum(self.model.inertias[i].mass for i in range(1, self.model.njoints)))
 
     def check_state(self, q, v=None) -> tuple[np.ndarray, np.ndarray]:
-        """Return ``q, v`` as float arrays of the right size, else raise ``ValueError``."""
-        q = np.asarray(q, dtype=float)
-        if q.shape != (self.nq,):
-            raise ValueError(f"q must have {self.nq} entries, got shape {q.shape}")
-        if v is None:
-            v = np.zeros(self.nv)
-        v = np.asarray(v, dtype=float)
-        if v.shape != (self.nv,):
-            raise ValueError(f"v must have {self.nv} entries, got shape {v.shape}")
+        """``q`` [rad] and ``v`` [rad/s] as float arrays with one entry per joint (``v``
+        defaults to zeros).
+
+        Raises:
+            ParameterError: (a ``ValueError``) ``q`` or ``v`` has the wrong size; the message
+                names the argument, the size found, the size expected and the joints.
+        """
+        names = self.joint_names
+        q = joint_vector("q", q, names)
+        v = np.zeros(self.nv) if v is None else joint_vector("v", v, names)
         return q, v
 
     # ------------------------------------------------------------------ joint space
@@ -477,21 +390,9 @@ class RobotModel:
         q = solve_task_position(self.task_position, self.task_jacobian, X_target,
                                 self.q0 if q_init is None else q_init, tol=tol,
                                 max_iter=max_iter, damping=damping, robot=self.source)
-        return self._wrap_revolute(q)
-
-    def _wrap_revolute(self, q: np.ndarray) -> np.ndarray:
-        """Bring revolute angles into (-pi, pi] where that stays inside the limits."""
         return wrap_revolute_angles(self.model, self.limits.lower, self.limits.upper, q)
 
     def __repr__(self) -> str:
         return (f"RobotModel({self.source!r}, nv={self.nv}, task_frame={self.task_frame!r}, "
                 f"task_axes={self.task_axes})")
-
-
-def _frame_id(model: pin.Model, name: str) -> int:
-    """Id of the frame ``name``. A link and the fixed joint into it can share a name (they sit
-    at the same placement): the link's (BODY) frame is taken then."""
-    ids = [i for i, f in enumerate(model.frames) if f.name == name]
-    bodies = [i for i in ids if model.frames[i].type == pin.FrameType.BODY]
-    return (bodies or ids)[0]
 
