@@ -73,6 +73,6 @@ KNOWN_DEGRADED = {"paper/example2_fbavic", "paper/example2_fbic"}
 def test_shipped_scenarios_stay_within_their_actuators(path, full_run, request):
     key = f"{path.parent.name}/{path.stem}"
     if key in KNOWN_DEGRADED:
-        request.applymarker(pytest.mark.xfail(strict=True, reason="known to exceed its actuator (velocity limit)"))
+        request.applymarker(pytest.mark.xfail(strict=True, reason="exceeds its velocity limit"))
     r = full_run(path)
     assert r.status == "completed", f"{key}: {r.status}: {r.stop_message}"

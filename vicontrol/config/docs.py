@@ -99,13 +99,18 @@ def config_markdown() -> str:
     return first + "\n\n" + INTRO + rest.lstrip("\n")
 
 
-def main() -> int:
-    """Write :func:`config_markdown` to the path given as first argument (``docs/config.md``).
+def main(argv=None) -> int:
+    """Write :func:`config_markdown` to ``OUT`` (default ``docs/config.md``).
 
     Returns:
         The exit code, 0.
     """
-    out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("docs/config.md")
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m vicontrol.config.docs",
+                                 description="Write the scenario reference (Markdown).")
+    ap.add_argument("out", nargs="?", default="docs/config.md", help="output file")
+    out = Path(ap.parse_args(argv).out)
     out.write_text(config_markdown(), encoding="utf-8")
     print(f"wrote {out}")
     return 0
