@@ -30,8 +30,8 @@ print(f"{result.status}: overshoot {m['force_overshoot_pct']:.2f} %, "
       f"RMS force error {m['force_rms_error_n']:.3f} N")
 
 fig, ax = plt.subplots(figsize=(8, 3.5))
-ax.plot(result.t, result["f"], label="f (actual)")
-ax.plot(result.t, result["f_d"], "k--", label="f_d (desired)")
+ax.plot(result.t, result["force_normal"], label="f (actual)")
+ax.plot(result.t, result["force_normal_desired"], "k--", label="f_d (desired)")
 ax.set_xlabel("time [s]")
 ax.set_ylabel("normal force [N]")
 ax.legend()

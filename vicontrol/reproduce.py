@@ -59,10 +59,10 @@ def oscillation_count(r) -> int:
     if idx.size == 0:
         return 0
     stop = idx[0] + np.argmax(~phase[idx[0]:]) if (~phase[idx[0]:]).any() else len(phase)
-    e = (r["f"] - r["f_d"])[idx[0]:stop]
-    first = np.argmax(r["f"][idx[0]:stop] > 0)
+    e = (r["force_normal"] - r["force_normal_desired"])[idx[0]:stop]
+    first = np.argmax(r["force_normal"][idx[0]:stop] > 0)
     e = e[first:]
-    band = 0.02 * float(np.max(r["f_d"][idx[0]:stop]))
+    band = 0.02 * float(np.max(r["force_normal_desired"][idx[0]:stop]))
     s = np.sign(np.where(np.abs(e) < band, 0.0, e))
     s = s[s != 0]
     return int(np.sum(s[1:] != s[:-1]))

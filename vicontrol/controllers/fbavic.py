@@ -74,6 +74,7 @@ class FBAVIC(TaskLaw):
     """
 
     info_keys = ("theta_norm",)
+    summary_signals = {"theta_norm": "Frobenius norm of the FLS weights ||Theta||_F [-]"}
 
     def __init__(self, model, k_s=500.0, lambda_free=2.0, lambda_contact=0.1,
                  lambda_contact_motion=None, w0=2.0, robust="sign", robust_width=0.01,

@@ -45,6 +45,9 @@ class TaskLaw(ABC):
 
     #: Names of the scalar ``info`` entries the law records.
     info_keys: tuple[str, ...] = ()
+    #: Recorded ``info`` entries that are bounded weights, summarised in the metrics as
+    #: ``<name>_max`` and ``<name>_final``: name to what it holds.
+    summary_signals: dict[str, str] = {}
 
     def __init__(self, model: RobotModel):
         self.model = model

@@ -8,6 +8,7 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -24,6 +25,99 @@ write_atomic = write_text_atomic
 
 #: Status of a run: it reached its duration, it was stopped safely, or an error ended it.
 STATUSES = ("completed", "completed_degraded", "stopped", "error", "interrupted")
+
+
+class Signal(NamedTuple):
+    """One recorded signal: its shape per sample, type, unit and meaning.
+
+    Attributes:
+        shape: ``""`` (a scalar per sample), ``"nv"`` (one value per joint) or ``"m"`` (one
+            value per task axis).
+        unit: SI unit, ``"-"`` for flags.
+        meaning: What the signal holds, one sentence.
+        dtype: ``float`` or ``bool``.
+    """
+
+    shape: str
+    unit: str
+    meaning: str
+    dtype: type = float
+
+
+#: Every signal a run records, in recording order: the one home of their names and units.
+#: ``force_*`` is the force the robot exerts on the environment; ``*_task`` is in task
+#: coordinates, ``*_normal`` its component along the force direction; ``*_measured`` is what
+#: the force sensor gave the controller (the plain name is the true value).
+SIGNALS: dict[str, Signal] = {
+    "t": Signal("", "s", "time of the controller step"),
+    "q": Signal("nv", "rad", "joint positions of the true plant"),
+    "v": Signal("nv", "rad/s", "joint velocities of the true plant"),
+    "tau_applied": Signal("nv", "N m", "joint torque applied to the plant, after the limits"),
+    "tau_commanded": Signal("nv", "N m", "joint torque the controller asked for, before the "
+                            "limits"),
+    "X": Signal("m", "m", "task position (nominal kinematics at the measured joints)"),
+    "Xdot": Signal("m", "m/s", "task velocity (nominal kinematics at the measured joints)"),
+    "X_d": Signal("m", "m", "desired task position of the trajectory"),
+    "Xdot_d": Signal("m", "m/s", "desired task velocity of the trajectory"),
+    "X_r": Signal("m", "m", "reference task position of the generator"),
+    "Xdot_r": Signal("m", "m/s", "reference task velocity of the generator"),
+    "Xddot_r": Signal("m", "m/s^2", "reference task acceleration of the generator"),
+    "force_task": Signal("m", "N", "true contact force on the environment, task axes"),
+    "force_task_measured": Signal("m", "N", "measured contact force, task axes"),
+    "force_normal": Signal("", "N", "true contact force along the force direction"),
+    "force_normal_measured": Signal("", "N", "measured contact force along the force "
+                                    "direction"),
+    "force_normal_desired": Signal("", "N", "desired normal force of the generator"),
+    "depth": Signal("", "m", "penetration into the environment (0 when apart)"),
+    "saturated": Signal("nv", "-", "true where a torque limit clipped the joint", bool),
+    "in_contact": Signal("", "-", "true where the robot touches the environment "
+                         "(depth > 0)", bool),
+    "contact_phase": Signal("", "-", "true in the generator's contact phase", bool),
+}
+
+#: Families of signals named by a prefix and a key of the component's ``info``.
+SIGNAL_PREFIXES: dict[str, str] = {
+    "gen_": "the reference generator's recorded values (its ``info_keys``: impedance "
+            "parameters, ...)",
+    "ctrl_": "the controller's recorded values (its law's ``info_keys``, then "
+             "``manipulability`` and ``damping``)",
+}
+
+#: The names of signals before their rename: old name to new name (old run folders load).
+RENAMED: dict[str, str] = {
+    "tau": "tau_applied", "tau_cmd": "tau_commanded", "F": "force_task",
+    "F_meas": "force_task_measured", "f": "force_normal", "f_meas": "force_normal_measured",
+    "f_d": "force_normal_desired", "contact": "in_contact",
+}
+
+_SHAPES = {"": "(N,)", "nv": "(N, nv)", "m": "(N, m)"}
+
+
+def signals_markdown() -> str:
+    """The page ``docs/signals.md``: one table row per recorded signal, from :data:`SIGNALS`."""
+    lines = ["# Recorded signals", "",
+             "Every run records these signals at the controller rate (`signals.npz`, "
+             "`signals.csv`; `result[name]` in Python). `N` is the number of samples, `nv` the "
+             "number of joints, `m` the number of task axes. This page is generated from "
+             "`SIGNALS` in `vicontrol/simulation/result.py` by `vicontrol signals-docs -o "
+             "docs/signals.md`; a test fails when it is out of date.", "",
+             "| name | shape | unit | meaning |", "| --- | --- | --- | --- |"]
+    lines += [f"| `{name}` | {_SHAPES[sig.shape]} | {sig.unit} | {sig.meaning} |"
+              for name, sig in SIGNALS.items()]
+    lines += [f"| `{prefix}<key>` | (N,) or (N, m) | per key | {meaning.replace('``', '`')} |"
+              for prefix, meaning in SIGNAL_PREFIXES.items()]
+    lines += ["", "Renamed signals (folders written before the rename load under the new "
+              "names):", "", "| old name | new name |", "| --- | --- |"]
+    lines += [f"| `{old}` | `{new}` |" for old, new in RENAMED.items()]
+    return "\n".join(lines) + "\n"
+
+
+def _unknown_signal(name: str, available) -> KeyError:
+    """The error for a signal name not in a record: the new name of an old one, or the list."""
+    if name in RENAMED:
+        return KeyError(f"signal {name!r} was renamed {RENAMED[name]!r}")
+    listed = ", ".join(f"{k} [{SIGNALS[k].unit}]" if k in SIGNALS else k for k in available)
+    return KeyError(f"no signal {name!r}; available: {listed}")
 
 
 def reached_end(status: str) -> bool:
@@ -60,13 +154,10 @@ class SimulationResult:
     """One run.
 
     Attributes:
-        signals: Name to array, first dimension the controller step. The main ones: ``t`` [s],
-            ``q`` [rad], ``v`` [rad/s], ``tau`` (applied) and ``tau_cmd`` [N m], ``saturated``,
-            ``X``, ``Xdot``, ``X_d``, ``Xdot_d``, ``X_r``, ``Xdot_r``, ``Xddot_r`` (task axes),
-            ``F`` and ``F_meas`` (force on the environment, task axes) [N], ``f``, ``f_meas``
-            (normal components) and ``f_d`` [N], ``depth`` [m], ``contact`` (true contact) and
-            ``contact_phase`` (the generator's contact phase), ``gen_*`` and ``ctrl_*``.
-        meta: Task axes, joint names, force direction, settings.
+        signals: Name to array, first dimension the controller step: every name of
+            :data:`SIGNALS` (units and meanings there, and in ``docs/signals.md``), then the
+            ``gen_*`` and ``ctrl_*`` values.
+        meta: Task axes, joint names, force direction, settings, ``summary_signals``.
         status: One of :data:`STATUSES`.
         stop_reason: Short machine-readable reason (``"non_finite_torque"``, ...), or ``""``.
         stop_message: A sentence for people, or ``""``.
@@ -82,7 +173,16 @@ class SimulationResult:
     _metrics: dict | None = field(default=None, repr=False)
 
     def __getitem__(self, name: str) -> np.ndarray:
-        return self.signals[name]
+        """The signal ``name``.
+
+        Raises:
+            KeyError: For a name not recorded: it gives the new name of a renamed signal
+                (``'f' was renamed 'force_normal'``), else the names available with units.
+        """
+        try:
+            return self.signals[name]
+        except KeyError:
+            raise _unknown_signal(name, self.signals) from None
 
     @property
     def t(self) -> np.ndarray:
@@ -157,10 +257,11 @@ class SimulationResult:
 
     @classmethod
     def load(cls, folder: str | os.PathLike) -> SimulationResult:
-        """Read a folder written by :meth:`save`."""
+        """Read a folder written by :meth:`save`; signals saved under a name of :data:`RENAMED`
+        (folders written before the rename) are read under their new name."""
         folder = Path(folder)
         with np.load(folder / "signals.npz") as z:
-            signals = {k: z[k] for k in z.files}
+            signals = {RENAMED.get(k, k): z[k] for k in z.files}
         run = json.loads((folder / "run.json").read_text(encoding="utf-8"))
         return cls(signals=signals, meta=run.get("meta", {}), status=run["status"],
                    stop_reason=run.get("stop_reason", ""),
@@ -174,7 +275,9 @@ def compute_metrics(result: SimulationResult) -> dict:
     Position errors ``X - X_d`` are taken on every axis in free space and on the motion axes
     only in contact phases (along the force direction the task is the force, and ``X_d`` lies
     inside the environment). ``tracking`` gives ``X - X_r`` (how well the inner loop follows
-    the reference) on every axis.
+    the reference) on every axis. Each entry ``metric: signal`` of ``meta["summary_signals"]``
+    (bounded weights a law declares, e.g. ``theta_norm: ctrl_theta_norm``) adds
+    ``<metric>_max`` (over the run) and ``<metric>_final`` (last sample).
     """
     s, meta = result.signals, result.meta
     t = s["t"]
@@ -184,8 +287,8 @@ def compute_metrics(result: SimulationResult) -> dict:
     if t.size < 2:
         return out
     phase = s["contact_phase"].astype(bool)
-    f_d = s["f_d"]
-    fm = force_metrics(t, s["f"], f_d if phase.any() else np.zeros_like(f_d), phase)
+    f_d = s["force_normal_desired"]
+    fm = force_metrics(t, s["force_normal"], f_d if phase.any() else np.zeros_like(f_d), phase)
     if phase.any():
         fm["force_desired_n"] = float(np.max(f_d[phase]))
     out.update(fm)
@@ -203,12 +306,12 @@ def compute_metrics(result: SimulationResult) -> dict:
         pos[a]["role"] = "force" if abs(d[j]) > 1e-9 else "motion"
     out["position"] = pos
     out["position_rms_error_m"] = {a: pos[a]["rms_error_m"] for a in axes}
-    out.update(torque_metrics(t, s["tau"], s["saturated"]))
+    out.update(torque_metrics(t, s["tau_applied"], s["saturated"]))
     velocity_limit = meta.get("velocity_limit", np.inf)
-    out.update(actuator_metrics(t, s["tau_cmd"], s["tau"], s["saturated"], s["v"],
-                                np.inf if velocity_limit is None else velocity_limit))
-    if "ctrl_theta_norm" in s:
-        th = s["ctrl_theta_norm"]
-        out["theta_norm_max"] = float(np.nanmax(th))
-        out["theta_norm_final"] = float(th[-1])
+    out.update(actuator_metrics(t, s["tau_commanded"], s["tau_applied"], s["saturated"],
+                                s["v"], np.inf if velocity_limit is None else velocity_limit))
+    for metric, signal in meta.get("summary_signals", {}).items():
+        if signal in s:
+            out[f"{metric}_max"] = float(np.nanmax(s[signal]))
+            out[f"{metric}_final"] = float(s[signal][-1])
     return out

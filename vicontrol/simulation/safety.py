@@ -105,8 +105,8 @@ def degradation(settings, model, signals: dict) -> str:
     t = signals["t"]
     if t.size == 0:
         return ""
-    m = actuator_metrics(t, signals["tau_cmd"], signals["tau"], signals["saturated"],
-                         signals["v"], model.limits.velocity)
+    m = actuator_metrics(t, signals["tau_commanded"], signals["tau_applied"],
+                         signals["saturated"], signals["v"], model.limits.velocity)
     reasons = []
     if m["saturated_time_pct"] > settings.saturation_tolerance_pct:
         j = int(np.argmax(m["saturated_time_pct_per_joint"]))

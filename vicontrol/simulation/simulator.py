@@ -27,20 +27,10 @@ from vicontrol.robot.model import RobotModel
 from vicontrol.sensing import ForceSensor
 from vicontrol.simulation.plant import Plant
 from vicontrol.simulation.recorder import Recorder
-from vicontrol.simulation.result import SimulationResult
+from vicontrol.simulation.result import SIGNALS, SimulationResult
 from vicontrol.simulation.safety import SafetyChecks, degradation
 from vicontrol.simulation.settings import SimulationSettings
 from vicontrol.trajectory.paths import Trajectory
-
-#: The signals every run records: name, shape (per joint, per task axis or scalar), type.
-_SIGNALS = (
-    ("t", "", float), ("q", "nv", float), ("v", "nv", float), ("tau", "nv", float),
-    ("tau_cmd", "nv", float), ("X", "m", float), ("Xdot", "m", float), ("X_d", "m", float),
-    ("Xdot_d", "m", float), ("X_r", "m", float), ("Xdot_r", "m", float),
-    ("Xddot_r", "m", float), ("F", "m", float), ("F_meas", "m", float), ("f", "", float),
-    ("f_meas", "", float), ("f_d", "", float), ("depth", "", float),
-    ("saturated", "nv", bool), ("contact", "", bool), ("contact_phase", "", bool),
-)
 
 
 class Simulator:
@@ -142,8 +132,8 @@ class Simulator:
         safety = SafetyChecks(st, plant, warnings)
         recorder = Recorder(n_steps)
         nv, m = plant.nv, plant.n_task
-        for name, shape, dtype in _SIGNALS:
-            recorder.declare(name, {"nv": (nv,), "m": (m,), "": ()}[shape], dtype)
+        for name, signal in SIGNALS.items():
+            recorder.declare(name, {"nv": (nv,), "m": (m,), "": ()}[signal.shape], signal.dtype)
         q, v = self.q0.copy(), self.v0.copy()
         self.controller.reset()
         self.sensor.reset()
@@ -180,11 +170,12 @@ class Simulator:
                 safety.torque_commanded(k, t, out.tau_cmd)
                 # --- record
                 recorder.put_step(
-                    k, t=t, q=q, v=v, tau=out.tau, tau_cmd=out.tau_cmd, X=state.X,
+                    k, t=t, q=q, v=v, tau_applied=out.tau, tau_commanded=out.tau_cmd, X=state.X,
                     Xdot=state.Xdot, X_d=X_d, Xdot_d=Xdot_d, X_r=ref.X, Xdot_r=ref.Xdot,
-                    Xddot_r=ref.Xddot, F=force_world[rows], F_meas=force_task_measured,
-                    f=force_normal, f_meas=force_normal_measured, f_d=ref.f_d, depth=depth,
-                    saturated=out.saturated, contact=depth > 0.0,
+                    Xddot_r=ref.Xddot, force_task=force_world[rows],
+                    force_task_measured=force_task_measured, force_normal=force_normal,
+                    force_normal_measured=force_normal_measured, force_normal_desired=ref.f_d,
+                    depth=depth, saturated=out.saturated, in_contact=depth > 0.0,
                     contact_phase=bool(ref.in_contact))
                 recorder.put_info(k, "gen_", ref.info)
                 recorder.put_info(k, "ctrl_", out.info)
@@ -223,6 +214,8 @@ class Simulator:
             "task_frame": plant.task_frame,
             "velocity_limit": plant.limits.velocity.tolist(),
             "effort_limit": self._effort_limit(),
+            "summary_signals": {name: f"ctrl_{name}" for name in getattr(
+                getattr(self.controller, "law", None), "summary_signals", {})},
         }
         meta.update(self.meta)
         return SimulationResult(signals=signals, meta=meta, status=status,

@@ -40,12 +40,12 @@ def _scaled(records, column: str, stats: dict, keep=lambda r: True) -> list[floa
 
 
 def _finish(fig, ax, title: str, label: str, path: Path, written: list[Path]) -> None:
-    from vicontrol.plots import _save
+    from vicontrol.plots.style import save
 
     ax.set_ylabel(label)
     ax.set_title(title)
     ax.grid(True, alpha=0.4)
-    _save(fig, path, written)
+    save(fig, path, written)
 
 
 def _numeric(values: list) -> bool:
@@ -80,7 +80,7 @@ def _plot_grid_1d(records, key, axes, summary, fdir, written):
 
 
 def _plot_grid_2d(records, keys, axes, summary, fdir, written):
-    from vicontrol.plots import _save
+    from vicontrol.plots.style import save
 
     ka, kb = keys
     na, nb = len(axes[ka]), len(axes[kb])
@@ -108,7 +108,7 @@ def _plot_grid_2d(records, keys, axes, summary, fdir, written):
                         color="k" if np.isfinite(z[i, j]) and z[i, j] > mid else "w")
         fig.colorbar(im, ax=ax, label=s["label"])
         ax.set_title(s["label"])
-        _save(fig, _png(fdir, c), written)
+        save(fig, _png(fdir, c), written)
 
 
 def _plot_grid_nd(records, keys, axes, summary, fdir, written):
@@ -172,12 +172,12 @@ def plot_summary(records, kind: str, params: list[str], spec: dict, summary: dic
     """
     import matplotlib
 
-    from vicontrol.plots import _RC
+    from vicontrol.plots.style import RC
 
     fdir = Path(out_dir)
     fdir.mkdir(parents=True, exist_ok=True)
     written: list[Path] = []
-    with matplotlib.rc_context(_RC):
+    with matplotlib.rc_context(RC):
         if kind == "monte_carlo":
             _plot_histograms(records, summary, fdir, written)
         elif len(params) == 1:

@@ -60,8 +60,10 @@ class Viewer(Scene):
         if t.size == 0:
             raise ParameterError("result", "a run with no samples", "at least one sample")
         q = np.asarray(s["q"], float)
-        F = np.asarray(s["F"], float) if "F" in s else np.zeros((t.size, len(self.robot.rows)))
-        contact = np.asarray(s["contact"], bool) if "contact" in s else np.zeros(t.size, bool)
+        F = (np.asarray(s["force_task"], float) if "force_task" in s
+             else np.zeros((t.size, len(self.robot.rows))))
+        contact = (np.asarray(s["in_contact"], bool) if "in_contact" in s
+                   else np.zeros(t.size, bool))
         fps = int(fps)
         n_frames = int(math.floor((t[-1] - t[0]) / speed * fps + 1e-9)) + 1
         times = t[0] + np.arange(n_frames) * speed / fps
