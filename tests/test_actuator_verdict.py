@@ -57,7 +57,7 @@ def test_unlimited_actuator_applies_what_is_commanded():
     r = vc.simulate(_short_example2(effort_limit="unlimited"))
     assert r.meta["effort_limit"] == "unlimited"
     assert not r["saturated"].any()
-    np.testing.assert_array_equal(r["tau"], r["tau_cmd"])
+    np.testing.assert_array_equal(r["tau_applied"], r["tau_commanded"])
     assert r.metrics["torque_commanded_peak_nm"] > 1000.0  # what the 1000 N m clip hid
 
 

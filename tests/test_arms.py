@@ -112,7 +112,7 @@ def test_null_space_posture_does_not_change_the_force_and_moves_the_posture(tmp_
     off, on = runs["off"].signals, runs["on"].signals
     phase = off["contact_phase"].astype(bool)
     assert np.array_equal(phase, on["contact_phase"].astype(bool))
-    df = on["f"][phase] - off["f"][phase]
+    df = on["force_normal"][phase] - off["force_normal"][phase]
     assert float(np.sqrt(np.mean(df**2))) < NULL_SPACE_FORCE_TOL_N
     # the task itself is unchanged (sub-millimetre)
     assert np.max(np.abs(on["X"] - off["X"])) < 1e-3
@@ -135,7 +135,7 @@ def test_near_singularity_torques_bounded_and_damping_recorded(full_run):
     assert r.metrics["saturated_fraction"] == 0.0
     # bounded: beyond the (true) gravity load, no joint needs more than 15 N m on the way
     G = np.array([sim.plant.gravity_vector(q) for q in s["q"]])
-    assert np.max(np.abs(s["tau"] - G)) < 15.0
+    assert np.max(np.abs(s["tau_applied"] - G)) < 15.0
     w, damp = s["ctrl_manipulability"], s["ctrl_damping"]
     assert w[0] > 0.15 and np.min(w) < 0.1  # it went close to the stretched pose
     assert damp[0] == 0.0 and np.max(damp) > 0.0  # damped only near the singularity

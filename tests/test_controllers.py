@@ -53,11 +53,11 @@ def test_torque_never_exceeds_effort_limit_and_saturation_is_recorded(tmp_path):
     sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 1.0,
                    controller={"effort_limit": 60.0})
     r = vc.simulate(sc)
-    assert np.all(np.abs(r["tau"]) <= 60.0 + 1e-12)
+    assert np.all(np.abs(r["tau_applied"]) <= 60.0 + 1e-12)
     assert r.metrics["saturated_fraction"] > 0
     sat = r["saturated"]
-    assert np.all(np.abs(r["tau"][sat]) == pytest.approx(60.0))
-    assert np.all(np.abs(r["tau_cmd"][sat]) > 60.0)
+    assert np.all(np.abs(r["tau_applied"][sat]) == pytest.approx(60.0))
+    assert np.all(np.abs(r["tau_commanded"][sat]) > 60.0)
 
 
 def test_contact_error_sign_is_stable(tmp_path):
@@ -65,7 +65,7 @@ def test_contact_error_sign_is_stable(tmp_path):
     the force is too high; vicontrol's sign (F_d - F_e) settles at F_d."""
     sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 3.0, disturbance={"type": "none"})
     r = vc.simulate(sc)
-    f, phase = r["f"], r["contact_phase"]
+    f, phase = r["force_normal"], r["contact_phase"]
     last = phase & (r.t > 2.0)
     assert np.max(np.abs(f[last] - 50.0)) < 0.5
 

@@ -441,7 +441,8 @@ def test_clamped_torques_are_counted_not_stopped():
     assert r.ok, r.stop_message
     sat = r["saturated"]
     assert sat[:, 1].sum() == 50 and not sat[:, 0].any()
-    assert np.all(np.abs(r["tau"]) <= 1000.0) and np.abs(r["tau_cmd"]).max() > 1000.0
+    assert np.all(np.abs(r["tau_applied"]) <= 1000.0)
+    assert np.abs(r["tau_commanded"]).max() > 1000.0
     assert r.metrics["saturated_fraction"] == pytest.approx(50 / r.n_samples)
 
 
@@ -539,10 +540,11 @@ def test_safe_stop_names_reason_and_keeps_the_record(tmp_path, case, name, run, 
     if n_kept is not None:
         assert r.n_samples == n_kept
     assert r.n_samples > 0
-    for key in ("q", "v", "tau", "X"):  # L: every kept sample is a real one
+    for key in ("q", "v", "tau_applied", "X"):  # L: every kept sample is a real one
         assert np.all(np.isfinite(r[key])), key
     if reason == "contact_force_limit":
-        assert r["f"][-1] > 5.0 and _has_number(r.stop_message, r["f"][-1], 1e-3)
+        f = r["force_normal"][-1]
+        assert f > 5.0 and _has_number(r.stop_message, f, 1e-3)
     if reason == "penetration_limit":
         depth = r["depth"][-1]
         assert depth > 0.01
@@ -563,7 +565,7 @@ def test_strict_torque_limit_message_has_the_commanded_value():
     # the commanded torque: 1500 N m plus gravity (a few N m), above the 1000 N m limit
     assert any(1490.0 < x < 1520.0 for x in _numbers(msg)), msg
     if r.n_samples > 300:  # when the stopping step is recorded, its tau_cmd is the one named
-        assert _has_number(msg, float(r["tau_cmd"][300, 1]), 1e-3), msg
+        assert _has_number(msg, float(r["tau_commanded"][300, 1]), 1e-3), msg
 
 
 @pytest.mark.parametrize("key, value, reason", [
@@ -627,7 +629,8 @@ def test_stretching_panda_records_manipulability_and_warns():
         duration=1.3, manipulability_warning=threshold))
     r = sim.run()
     assert r.ok, r.stop_message
-    assert np.all(np.isfinite(r["tau_cmd"])) and np.all(np.abs(r["tau"]) <= panda.limits.effort)
+    assert np.all(np.isfinite(r["tau_commanded"]))
+    assert np.all(np.abs(r["tau_applied"]) <= panda.limits.effort)
     assert r["q"][-1, 3] > -0.7 and r["q"][0, 3] < -2.0  # joint 4 swept towards 0
     w = r["ctrl_manipulability"]
     assert w[0] > 0.1 and w.min() < threshold
@@ -675,7 +678,7 @@ def test_fault_in_the_loop_keeps_every_sample_before_it(tmp_path, case, name, ex
     r.save(tmp_path / "run")
     back = SimulationResult.load(tmp_path / "run")
     assert back.status == status and back.n_samples == 250
-    np.testing.assert_array_equal(back["tau"], r["tau"])
+    np.testing.assert_array_equal(back["tau_applied"], r["tau_applied"])
 
 
 def _inject(monkeypatch, exc_type, k):

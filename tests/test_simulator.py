@@ -99,7 +99,7 @@ def test_static_push_settles_at_model_force(paper_true, model):
                   environment=env, q0=q0, v0=np.zeros(2),
                   settings=SimulationSettings(duration=6.0)).run()
     assert r.ok
-    assert r["f"][-1] == pytest.approx(10.0, rel=1e-4)
+    assert r["force_normal"][-1] == pytest.approx(10.0, rel=1e-4)
     if isinstance(model, Duffing):
         assert r["depth"][-1] == pytest.approx(model.depth_for_force(10.0), rel=1e-4)
     elif isinstance(model, LinearSpringDamper):
@@ -107,7 +107,7 @@ def test_static_push_settles_at_model_force(paper_true, model):
     else:
         assert r["depth"][-1] == pytest.approx((10.0 / 2e4) ** (1 / 1.5), rel=1e-4)
     # measured force in task coordinates points into the wall (+x)
-    assert r["F"][-1, 0] == pytest.approx(10.0, rel=1e-4)
+    assert r["force_task"][-1, 0] == pytest.approx(10.0, rel=1e-4)
 
 
 def test_torque_held_between_controller_steps(paper_true):
@@ -207,11 +207,11 @@ def test_pd_in_contact_each_environment_saved(paper_true, tmp_path):
         r = Simulator(paper_true, paper_true, FnController(fn), Constant(target),
                       environment=Environment(WALL, model), q0=q0, v0=np.zeros(2),
                       settings=SimulationSettings(duration=3.0)).run()
-        assert r.ok and r["contact"][-1]
+        assert r.ok and r["in_contact"][-1]
         # static balance: 400 (1.03 - x) = f(x - 1)
         x = r["X"][-1, 0]
-        assert 400.0 * (1.03 - x) == pytest.approx(r["f"][-1], rel=1e-3)
+        assert 400.0 * (1.03 - x) == pytest.approx(r["force_normal"][-1], rel=1e-3)
         r.save(tmp_path / model.name)
         back = SimulationResult.load(tmp_path / model.name)
         assert back.metrics["n_samples"] == r.n_samples
-        np.testing.assert_allclose(back["f"], r["f"])
+        np.testing.assert_allclose(back["force_normal"], r["force_normal"])

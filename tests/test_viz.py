@@ -64,7 +64,7 @@ def example2():
     sim = Simulator(plant, nominal, FBAVIC(nominal), paper_sinusoid(), gen, env, 50.0,
                     PaperDisturbance(), settings=SimulationSettings(duration=1.0))
     result = sim.run()
-    assert result.ok and result["contact"].any()
+    assert result.ok and result["in_contact"].any()
     return plant, surface, sim, result
 
 
@@ -252,10 +252,10 @@ def test_live_two_link(browser, example2):
     plant, surface, sim, r = example2
     with Viewer(plant, surface, q0=sim.q0, timeout=10.0) as viewer:
         viewer.set_paths(r["X_d"], r["X_r"])
-        i = int(np.argmax(r["f"]))
+        i = int(np.argmax(r["force_normal"]))
         F = np.zeros(3)
-        F[plant.rows] = r["F"][i]
-        viewer.display(r["q"][i], F, bool(r["contact"][i]))
+        F[plant.rows] = r["force_task"][i]
+        viewer.display(r["q"][i], F, bool(r["in_contact"][i]))
         doc = DOC_IMAGE if _env_flag("VICONTROL_WRITE_DOC_IMAGES") else None
         contact_visible, free_visible = _check_live(browser, viewer, doc)
         assert contact_visible and not free_visible  # red arrow at the peak force
@@ -335,7 +335,7 @@ def test_replay_html_offline(browser, example2, tmp_path):
         # the marker follows the recorded task position
         np.testing.assert_allclose(s0["p"][:2], r["X"][0], atol=1e-4)
         np.testing.assert_allclose(s1["p"][:2], r["X"][-1], atol=1e-2)
-        assert s0["contact"] is False and s1["contact"] is bool(r["contact"][-1])
+        assert s0["contact"] is False and s1["contact"] is bool(r["in_contact"][-1])
         (ax, ay), (bx, by) = s0["px"], s1["px"]
         box = (max(0, int(min(ax, bx)) - 40), max(0, int(min(ay, by)) - 40),
                int(max(ax, bx)) + 40, int(max(ay, by)) + 40)
@@ -487,7 +487,7 @@ def test_liveview_in_simulation(example2):
         live = LiveView(viewer, rate_hz=30, environment=sim.environment)
         viewed = sim.run(callback=live)
     assert 30 <= live.n_draws <= 31 and live.n_calls > live.n_draws
-    for key in ("q", "F", "contact"):
+    for key in ("q", "force_task", "in_contact"):
         np.testing.assert_array_equal(viewed[key], plain[key])
 
 

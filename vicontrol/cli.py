@@ -222,16 +222,26 @@ def cmd_sweep(args) -> int:
     return _exit_code(res.samples)
 
 
-def cmd_config_docs(args) -> int:
-    from vicontrol.config.docs import config_markdown
-
-    text = config_markdown()
-    if args.output:
-        Path(args.output).write_text(text, encoding="utf-8")
-        print(f"wrote {args.output}")
+def _print_or_write(text: str, output: str | None) -> int:
+    """Write ``text`` to the file ``output``, or print it when there is none."""
+    if output:
+        Path(output).write_text(text, encoding="utf-8")
+        print(f"wrote {output}")
     else:
         print(text, end="")
     return EXIT_OK
+
+
+def cmd_config_docs(args) -> int:
+    from vicontrol.config.docs import config_markdown
+
+    return _print_or_write(config_markdown(), args.output)
+
+
+def cmd_signals_docs(args) -> int:
+    from vicontrol.simulation.result import signals_markdown
+
+    return _print_or_write(signals_markdown(), args.output)
 
 
 def _add_output_options(p: argparse.ArgumentParser, out_help: str,
@@ -315,6 +325,12 @@ def build_parser() -> argparse.ArgumentParser:
                        "key, generated from the schema.")
     d.add_argument("--output", "-o", help="file to write")
     d.set_defaults(func=cmd_config_docs)
+
+    g = sub.add_parser("signals-docs", help="print the recorded signals (docs/signals.md)",
+                       description="Print (or write) the Markdown table of every signal a run "
+                       "records: name, shape, unit, meaning.")
+    g.add_argument("--output", "-o", help="file to write")
+    g.set_defaults(func=cmd_signals_docs)
     return p
 
 

@@ -62,7 +62,8 @@ SIGNALS: dict[str, Signal] = {
     "X_r": Signal("m", "m", "reference task position of the generator"),
     "Xdot_r": Signal("m", "m/s", "reference task velocity of the generator"),
     "Xddot_r": Signal("m", "m/s^2", "reference task acceleration of the generator"),
-    "force_task": Signal("m", "N", "true contact force on the environment, task axes"),
+    "force_task": Signal("m", "N", "true contact force the robot exerts on the "
+                          "environment, task axes"),
     "force_task_measured": Signal("m", "N", "measured contact force, task axes"),
     "force_normal": Signal("", "N", "true contact force along the force direction"),
     "force_normal_measured": Signal("", "N", "measured contact force along the force "
@@ -77,10 +78,10 @@ SIGNALS: dict[str, Signal] = {
 
 #: Families of signals named by a prefix and a key of the component's ``info``.
 SIGNAL_PREFIXES: dict[str, str] = {
-    "gen_": "the reference generator's recorded values (its ``info_keys``: impedance "
-            "parameters, ...)",
-    "ctrl_": "the controller's recorded values (its law's ``info_keys``, then "
-             "``manipulability`` and ``damping``)",
+    "gen_": "every entry of the reference generator's ``info`` at each step (the impedance "
+            "parameters in use, ...)",
+    "ctrl_": "every entry of the controller's ``info`` at each step (the law's values, then "
+             "``manipulability`` and ``damping`` of the task-space inverse)",
 }
 
 #: The names of signals before their rename: old name to new name (old run folders load).
