@@ -4,9 +4,11 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from vicontrol.cli import main
+from vicontrol.simulation.result import RENAMED, signals_markdown
 
 from .helpers import LOCALHOST, PAPER, refused_port, shortened
 
@@ -19,7 +21,8 @@ def run_cli(*args):
 
 
 def test_help_on_every_command():
-    for cmd in ([], ["run"], ["compare"], ["validate"], ["view"], ["config-docs"]):
+    for cmd in ([], ["run"], ["compare"], ["validate"], ["view"], ["config-docs"],
+                ["signals-docs"]):
         with pytest.raises(SystemExit) as e:
             main([*cmd, "--help"])
         assert e.value.code == 0
@@ -95,10 +98,22 @@ def test_config_docs_command(tmp_path):
     assert "`generator.alpha`" in out.read_text()
 
 
-def test_view_writes_offline_html(tmp_path):
+def test_signals_docs_command(tmp_path):
+    out = tmp_path / "signals.md"
+    assert main(["signals-docs", "-o", str(out)]) == 0
+    assert out.read_text(encoding="utf-8") == signals_markdown()
+
+
+@pytest.mark.parametrize("names", ["current", "before_rename"])
+def test_view_writes_offline_html(tmp_path, names):
     sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.5)
     run = tmp_path / "run"
     assert main(["run", str(sc), "--out", str(run), "--no-plots"]) == 0
+    if names == "before_rename":  # a folder written when the signals had their old names
+        with np.load(run / "signals.npz") as z:
+            signals = {k: z[k] for k in z.files}
+        old = {new: old for old, new in RENAMED.items()}
+        np.savez(run / "signals.npz", **{old.get(k, k): v for k, v in signals.items()})
     html = tmp_path / "replay.html"
     code, out, err = run_cli("view", run, "--html", html)
     assert code == 0, err
