@@ -20,6 +20,21 @@ against the directory of the file they are written in, before merging, so a base
 can name its own URDF. A value counts as a path when it contains a ``/``, has a file suffix
 (``arm.urdf``) or names an existing file; a bare name such as ``panda`` (an example-robot-data
 robot), an absolute path and a URI (``package://...``) are left as they are.
+
+Hostile or broken input never hangs and never escapes as a traceback; each of these is a
+:class:`ConfigError` naming the file and the limit:
+
+* a file over :data:`MAX_FILE_BYTES` is refused before it is read (and never read whole);
+* bytes that are not UTF-8 and control characters YAML does not allow are reported with their
+  line and column;
+* nesting deeper than :data:`MAX_NESTING` is refused while composing, before Python's recursion
+  limit is reached;
+* a document may have at most :data:`MAX_NODES` nodes (lists, mappings and values), counted
+  while composing with every alias (``*name``) expanded: a few hundred bytes of nested aliases
+  ("billion laughs") are refused before anything is expanded, and so is an alias inside its own
+  anchor (a recursive document). PyYAML composes about 20 000 nodes a second, so the limit also
+  bounds the time a file can take;
+* a value PyYAML's constructors cannot build (``2001-02-30``, ``!!int ""``) names its position.
 """
 
 from __future__ import annotations
@@ -31,15 +46,106 @@ from pathlib import Path
 
 import yaml
 
-from vicontrol.exceptions import ConfigError
+from vicontrol.exceptions import ConfigError, VicontrolError
 
-__all__ = ["deep_merge", "load_document", "load_yaml"]
+__all__ = ["MAX_FILE_BYTES", "MAX_NESTING", "MAX_NODES", "deep_merge", "load_document",
+           "load_yaml"]
 
 _MERGE_TAG = "tag:yaml.org,2002:merge"
 
+#: Largest scenario file read [bytes] (1 MiB; the shipped scenarios are under 5 KiB).
+MAX_FILE_BYTES = 1 << 20
+#: Deepest nesting of lists and mappings in one file (a scenario needs about 6).
+MAX_NESTING = 100
+#: Most nodes (lists, mappings, values) in one document, aliases expanded; the shipped scenarios
+#: have under 300.
+MAX_NODES = 50_000
+
+
+def _clip(text: str, n: int = 60) -> str:
+    return text if len(text) <= n else text[:n] + "..."
+
+
+def _where(mark) -> str:
+    """``"line 3, column 7"`` of a PyYAML mark (both 1-based), or ``"unknown position"``."""
+    return f"line {mark.line + 1}, column {mark.column + 1}" if mark else "unknown position"
+
 
 class StrictLoader(yaml.SafeLoader):
-    """SafeLoader that raises :class:`ConfigError` on a key repeated in a mapping."""
+    """SafeLoader with the limits of the module docs and no silently repeated keys.
+
+    Raises :class:`ConfigError` on a key repeated in a mapping, nesting deeper than
+    :data:`MAX_NESTING`, more than :data:`MAX_NODES` nodes (aliases expanded), an alias of the
+    node it is in; a constructor's own failure becomes a ``ConstructorError`` at the
+    value's position.
+    """
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+        self._n_nodes = 0  # nodes composed so far, aliases expanded
+        self._alias_nodes = 0  # of which added by aliases
+        self._sizes: dict[int, int] = {}  # id of a finished node -> its size, aliases expanded
+
+    def _refuse(self, message: str, mark) -> ConfigError:
+        return ConfigError(f"{message} at {_where(mark)}", source=self.name)
+
+    def fetch_flow_collection_start(self, TokenClass):
+        # The scanner keeps one possible key per open flow level and checks them all for each
+        # token: refuse deep flow nesting here, before that becomes quadratic.
+        if self.flow_level >= MAX_NESTING:
+            raise self._refuse(self._too_deep, self.get_mark())
+        super().fetch_flow_collection_start(TokenClass)
+
+    _too_deep = (f"lists and mappings nested more than {MAX_NESTING} deep; allowed: at most "
+                 f"{MAX_NESTING} levels")
+
+    def compose_node(self, parent, index):
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent):
+            node = super().compose_node(parent, index)
+            size = self._sizes.get(id(node))
+            if size is None:
+                raise self._refuse(f"alias *{event.anchor} refers to the node it is in (a "
+                                   "recursive document); allowed: aliases of finished nodes",
+                                   event.start_mark)
+            self._alias_nodes += size
+            self._count(size, event.start_mark)
+            return node
+        if self._depth >= MAX_NESTING:
+            raise self._refuse(self._too_deep, event.start_mark)
+        self._depth += 1
+        start = self._n_nodes
+        try:
+            node = super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+        self._count(1, event.start_mark)
+        self._sizes[id(node)] = self._n_nodes - start
+        return node
+
+    def _count(self, n: int, mark) -> None:
+        self._n_nodes += n
+        if self._n_nodes > MAX_NODES:
+            aliases = (f", {self._alias_nodes} of them through aliases: nested aliases (a "
+                       "\"billion laughs\" document) are refused before they are expanded"
+                       if self._alias_nodes else "")
+            raise self._refuse(f"the document has more than {MAX_NODES} nodes{aliases}; "
+                               f"allowed: at most {MAX_NODES} lists, mappings and values, "
+                               "aliases counted expanded; passed", mark)
+
+    def construct_object(self, node, deep=False):
+        try:
+            return super().construct_object(node, deep=deep)
+        except (yaml.YAMLError, VicontrolError):
+            raise
+        except (ArithmeticError, LookupError, TypeError, ValueError) as exc:
+            # PyYAML's constructors fail with bare errors: 2001-02-30, !!int "", !!float x
+            what = (f"value {_clip(repr(node.value))}" if isinstance(node, yaml.ScalarNode)
+                    else "node")
+            raise yaml.constructor.ConstructorError(
+                None, None, f"cannot read the {node.tag} {what}: {exc}", node.start_mark
+            ) from None
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):
@@ -61,34 +167,72 @@ class StrictLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+def _read_text(p: Path, src: str) -> str:
+    """The file's text, refused when over :data:`MAX_FILE_BYTES` or not UTF-8."""
+    limit = f"allowed: at most {MAX_FILE_BYTES} bytes ({MAX_FILE_BYTES / 2**20:g} MiB)"
+    try:
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ConfigError(f"the file has {size} bytes; {limit}", source=src)
+        with p.open("rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)  # never more, even if the file grew meanwhile
+    except OSError as e:
+        raise ConfigError(f"cannot read the file: {e.strerror or e}", source=src) from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ConfigError(f"the file has more than {MAX_FILE_BYTES} bytes; {limit}", source=src)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        line_start = data.rfind(b"\n", 0, e.start) + 1
+        column = len(data[line_start:e.start].decode("utf-8", "replace")) + 1
+        raise ConfigError(f"byte 0x{data[e.start]:02x} at line {line}, column {column} is not "
+                          f"UTF-8 ({e.reason}); allowed: UTF-8 text", source=src) from None
+
+
+def _reader_error(e: yaml.reader.ReaderError, text: str, src: str) -> ConfigError:
+    """A character PyYAML's reader refuses (a control character), at its line and column."""
+    pos = e.position if isinstance(e.position, int) and 0 <= e.position <= len(text) else 0
+    line = text.count("\n", 0, pos) + 1
+    column = pos - (text.rfind("\n", 0, pos) + 1) + 1
+    char = e.character if isinstance(e.character, int) else ord(text[pos]) if pos < len(text) \
+        else 0
+    return ConfigError(
+        f"control character U+{char:04X} at line {line}, column {column} is not allowed in "
+        "YAML; allowed: printable characters, tab and line breaks (write a control character "
+        'as an escape in double quotes, such as "\\t")', source=src)
+
+
 def load_yaml(path: str | os.PathLike) -> dict:
     """Read one YAML file whose top level is a mapping, strictly (see module docs).
 
     Raises:
-        ConfigError: Missing or unreadable file, syntax error, duplicate key, or a top level that
-            is not a mapping.
+        ConfigError: Missing, unreadable, too large or non-UTF-8 file, a control character,
+            syntax error, duplicate key, nesting or aliases beyond the limits, or a top level
+            that is not a mapping.
     """
     p = Path(path)
     src = str(p)
     if not p.is_file():
         what = "is a directory, not a file" if p.is_dir() else "not found"
         raise ConfigError(f"scenario file {what}: {src}")
+    text = _read_text(p, src)
     try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise ConfigError(f"cannot read the file: {e}", source=src) from None
-    loader = StrictLoader(text)
+        loader = StrictLoader(text)
+    except yaml.reader.ReaderError as e:  # the reader checks the whole text first
+        raise _reader_error(e, text, src) from None
     loader.name = src
     try:
         data = loader.get_single_data()
+    except yaml.reader.ReaderError as e:
+        raise _reader_error(e, text, src) from None
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "unknown position"
         problem = e.problem or e.context or "invalid YAML"
         ctx = ""
         if e.context and e.problem and e.context_mark is not None:
             ctx = f" ({e.context} at line {e.context_mark.line + 1})"
-        raise ConfigError(f"YAML error at {where}: {problem}{ctx}", source=src) from None
+        raise ConfigError(f"YAML error at {_where(mark)}: {problem}{ctx}", source=src) from None
     except yaml.YAMLError as e:
         raise ConfigError(f"YAML error: {e}", source=src) from None
     finally:
