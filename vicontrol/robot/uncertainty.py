@@ -19,6 +19,7 @@ import numpy as np
 from vicontrol.exceptions import FrameNotFound, InvalidInertia, ParameterError
 from vicontrol.robot.loading import parse_urdf_xml
 from vicontrol.robot.model import RobotModel
+from vicontrol.robot.urdf_checks import inertia_matrix, inertial_problem
 
 
 @dataclass(frozen=True)
@@ -118,7 +119,8 @@ def perturb_inertials(
 
     Raises:
         FrameNotFound: a link name is not in the URDF (the message lists the links).
-        InvalidInertia: a perturbed mass is not positive or an inertia not positive definite.
+        InvalidInertia: a perturbed mass is not positive or an inertia not positive definite or
+            not physically possible (:func:`~vicontrol.robot.urdf_checks.inertial_problem`).
     """
     xml = _require_xml(robot)
     root = parse_urdf_xml(xml, robot.source)
@@ -162,9 +164,12 @@ def perturb_inertials(
                 raise InvalidInertia(f"links.{name}.inertia_scale", pert.inertia_scale,
                                      "a positive factor")
             vals = {k: v * float(pert.inertia_scale) for k, v in vals.items()}
-        I3 = np.array([[vals["ixx"], vals["ixy"], vals["ixz"]],
-                       [vals["ixy"], vals["iyy"], vals["iyz"]],
-                       [vals["ixz"], vals["iyz"], vals["izz"]]])
+        I3 = inertia_matrix(vals)
+        problem = inertial_problem(mass, I3)
+        if problem is not None:
+            raise InvalidInertia(f"links.{name}.inertia", I3.tolist(),
+                                 f"a physically possible inertial, not {problem[0]}; allowed: "
+                                 f"{problem[1]}")
         if np.linalg.eigvalsh(I3)[0] <= 0.0:
             raise InvalidInertia(f"links.{name}.inertia", I3.tolist(),
                                  "a positive-definite rotational inertia")
