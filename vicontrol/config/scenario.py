@@ -10,6 +10,7 @@ by ``python -m vicontrol.config.docs``.
 
 from __future__ import annotations
 
+import collections.abc
 import copy
 import os
 from contextlib import contextmanager
@@ -203,9 +204,20 @@ class Scenario:
     @classmethod
     def from_dict(cls, doc: dict, base_dir: str | os.PathLike | None = None,
                   source: str | None = None) -> Scenario:
-        """Validate a document built in code. Relative ``robot.urdf`` paths use ``base_dir``."""
-        doc = copy.deepcopy(doc)
-        urdf = (doc.get("robot") or {}).get("urdf")
+        """Validate a document built in code. Relative ``robot.urdf`` paths use ``base_dir``.
+
+        Raises:
+            ConfigError: ``doc`` is not a mapping (a file is read by :func:`load_scenario`), or
+                any validation error (a section that is not a mapping names the section).
+        """
+        if not isinstance(doc, collections.abc.Mapping):
+            raise ConfigError(f"Scenario.from_dict takes the scenario document as a mapping "
+                              f"(robot:, desired:, ...), got {type(doc).__name__} "
+                              f"{_clipped(doc)}; to read a file use load_scenario(path)",
+                              source=source)
+        doc = copy.deepcopy(dict(doc))
+        robot = doc.get("robot")
+        urdf = robot.get("urdf") if isinstance(robot, dict) else None  # else validate reports
         if isinstance(urdf, str) and base_dir is not None and not os.path.isabs(urdf) \
                 and resolve_robot_source(urdf).kind == URDF_FILE:
             doc["robot"]["urdf"] = str((Path(base_dir) / urdf).resolve())
@@ -226,9 +238,25 @@ class Scenario:
         return build_simulator(self.config, self.source)
 
 
+def _clipped(value: object, n: int = 60) -> str:
+    text = repr(value)
+    return text if len(text) <= n else text[:n] + "..."
+
+
 def load_scenario(path: str | os.PathLike) -> Scenario:
-    """Load and validate a scenario file (with its ``extends:`` chain)."""
-    path = str(path)
+    """Load and validate a scenario file (with its ``extends:`` chain).
+
+    Raises:
+        ConfigError: ``path`` is not a path (a document built in code is validated by
+            :meth:`Scenario.from_dict`), or any loading or validation error.
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise ConfigError(f"load_scenario takes the path of a scenario file (a str or "
+                          f"os.PathLike), got {type(path).__name__} {_clipped(path)}; for a "
+                          "document built in code use Scenario.from_dict(doc)")
+    path = os.fspath(path)
+    if not isinstance(path, str):
+        path = os.fsdecode(path)
     doc, files = load_document(path, path_keys=("urdf",))
     cfg = validate(doc, SCENARIO, source=path)
     return Scenario(cfg, source=path, files=files)

@@ -20,7 +20,7 @@ class SimulationSettings:
         duration: Simulated time [s] (> 0).
         dt: Integration step [s] (> 0).
         control_period: Controller and generator period ``lambda`` [s], a whole multiple of
-            ``dt``.
+            ``dt`` and at most ``duration``.
         integrator: ``"rk4"`` or ``"euler"`` (semi-implicit Euler).
         joint_limits: What a joint outside its URDF position limits does: ``"stop"`` the run,
             ``"warn"`` once per joint, or ``"ignore"``.
@@ -57,6 +57,11 @@ class SimulationSettings:
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ParameterError(name, v, "a positive number of seconds" if name != \
                                      "divergence_bound" else "a positive distance [m]")
+        if self.control_period > self.duration:
+            raise ParameterError(
+                "control_period", self.control_period,
+                f"at most duration = {self.duration:g} s (with a longer period the run would "
+                "end before its first control step and simulate nothing)")
         ratio = self.control_period / self.dt
         if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio) or round(ratio) < 1:
             raise ParameterError(
