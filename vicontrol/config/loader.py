@@ -88,7 +88,7 @@ class StrictLoader(yaml.SafeLoader):
         self._sizes: dict[int, int] = {}  # id of a finished node -> its size, aliases expanded
 
     def _refuse(self, message: str, mark) -> ConfigError:
-        return ConfigError(f"{message} at {_where(mark)}", source=self.name)
+        return ConfigError(f"YAML error at {_where(mark)}: {message}", source=self.name)
 
     def fetch_flow_collection_start(self, TokenClass):
         # The scanner keeps one possible key per open flow level and checks them all for each
@@ -132,15 +132,16 @@ class StrictLoader(yaml.SafeLoader):
                        if self._alias_nodes else "")
             raise self._refuse(f"the document has more than {MAX_NODES} nodes{aliases}; "
                                f"allowed: at most {MAX_NODES} lists, mappings and values, "
-                               "aliases counted expanded; passed", mark)
+                               "aliases counted expanded", mark)
 
     def construct_object(self, node, deep=False):
         try:
             return super().construct_object(node, deep=deep)
         except (yaml.YAMLError, VicontrolError):
             raise
-        except (ArithmeticError, LookupError, TypeError, ValueError) as exc:
-            # PyYAML's constructors fail with bare errors: 2001-02-30, !!int "", !!float x
+        except Exception as exc:  # noqa: BLE001 - bad input, whatever the constructor raised
+            # PyYAML's constructors fail with bare errors: 2001-02-30 (ValueError), !!int ""
+            # (IndexError), !!timestamp "" (AttributeError)
             what = (f"value {_clip(repr(node.value))}" if isinstance(node, yaml.ScalarNode)
                     else "node")
             raise yaml.constructor.ConstructorError(
