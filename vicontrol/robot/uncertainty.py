@@ -167,9 +167,11 @@ def perturb_inertials(
         I3 = inertia_matrix(vals)
         problem = inertial_problem(mass, I3)
         if problem is not None:
-            raise InvalidInertia(f"links.{name}.inertia", I3.tolist(),
-                                 f"a physically possible inertial, not {problem[0]}; allowed: "
-                                 f"{problem[1]}")
+            attribute, found, allowed = problem
+            raise InvalidInertia(f"links.{name}.{attribute}",
+                                 mass if attribute == "mass" else I3.tolist(),
+                                 f"a physically possible body, not one with {found}; allowed: "
+                                 f"{allowed}")
         if np.linalg.eigvalsh(I3)[0] <= 0.0:
             raise InvalidInertia(f"links.{name}.inertia", I3.tolist(),
                                  "a positive-definite rotational inertia")

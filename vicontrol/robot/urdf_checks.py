@@ -120,7 +120,7 @@ def inertia_matrix(values: dict[str, float]) -> np.ndarray:
                      [g["ixz"], g["iyz"], g["izz"]]])
 
 
-def inertial_problem(mass: float, inertia) -> tuple[str, str] | None:
+def inertial_problem(mass: float, inertia) -> tuple[str, str, str] | None:
     """What makes a rigid body physically impossible, or ``None`` (see module docs).
 
     Args:
@@ -128,24 +128,25 @@ def inertial_problem(mass: float, inertia) -> tuple[str, str] | None:
         inertia: The symmetric 3x3 rotational inertia about the centre of mass [kg m^2].
 
     Returns:
-        ``(what was found, what is allowed)``, or ``None`` for a possible body.
+        ``(the wrong attribute, mass or inertia; what was found; what is allowed)``, or
+        ``None`` for a possible body.
     """
     if not (math.isfinite(mass) and mass >= 0.0):
-        return f"mass = {mass:g}", "a finite mass >= 0 [kg]"
+        return "mass", f"mass = {mass:g}", "a finite mass >= 0 [kg]"
     inertia = np.asarray(inertia, dtype=float)
     if not np.all(np.isfinite(inertia)):
-        return "a rotational inertia that is not finite", "finite moments [kg m^2]"
+        return "inertia", "a rotational inertia that is not finite", "finite moments [kg m^2]"
     moments = np.linalg.eigvalsh(inertia)  # ascending
     shown = ", ".join(f"{m:.6g}" for m in moments)
     largest = float(np.abs(moments).max())
     if moments[0] < -_EIG_RTOL * largest:
-        return (f"a rotational inertia that is not positive definite: principal moments {shown}",
-                "principal moments >= 0 [kg m^2] (all zero for a point mass)")
+        return ("inertia", f"a rotational inertia that is not positive definite: principal "
+                f"moments {shown}", "principal moments >= 0 [kg m^2] (all zero for a point mass)")
     if moments[0] + moments[1] < moments[2] - TRIANGLE_RTOL * largest:
-        return (f"a rotational inertia that violates the triangle inequality: principal moments "
-                f"{shown}, and {moments[0]:.6g} + {moments[1]:.6g} < {moments[2]:.6g}",
-                "I1 + I2 >= I3 for the principal moments (Ixx + Iyy >= Izz and the other two "
-                "for a diagonal inertia), which every rigid body satisfies")
+        return ("inertia", f"a rotational inertia that violates the triangle inequality: "
+                f"principal moments {shown}, and {moments[0]:.6g} + {moments[1]:.6g} < "
+                f"{moments[2]:.6g}", "I1 + I2 >= I3 for the principal moments (Ixx + Iyy >= Izz "
+                "and the other two for a diagonal inertia), which every rigid body satisfies")
     return None
 
 
@@ -164,7 +165,7 @@ def _check_inertial(link: ET.Element, source: str) -> None:
         raise RobotLoadError(f"bad URDF link in {source}: {label}: <inertial> {exc}") from None
     problem = inertial_problem(mass, inertia_matrix(values))
     if problem is not None:
-        found, allowed = problem
+        _, found, allowed = problem
         raise RobotLoadError(f"bad URDF link in {source}: {label}: <inertial> has {found}; "
                              f"allowed: {allowed}")
 
