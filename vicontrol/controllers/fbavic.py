@@ -10,6 +10,10 @@
     Theta' = Gamma (xi s^T - eta Theta),                                (41)
     tau = J^T F.
 
+Theta is updated after the torque limits (:meth:`FBAVIC.after_limits`), so the wrench of a
+step uses Theta before that step's update (as the printed law integrated by explicit Euler),
+and the adaptive law's ``anti_windup`` can hold it while the torque saturates.
+
 ``Psi`` (Eq. 34) holds known nominal terms and the unknown ``Y_x``. With
 ``model_feedforward=True`` (default) the nominal part
 ``Psi_0 = M_0x (X_r'' + Lambda e*') + C_0x (X_r' + Lambda e*) + G_0x`` is computed from the
@@ -108,6 +112,7 @@ class FBAVIC(TaskLaw):
         self.theta = np.zeros((self.fls.n_rules, self.model.n_task))
         self._fls_inputs = np.empty((self.model.n_task, 3))
         self._force_error_prev = None
+        self._step = None  # (xi, s) of the last wrench, for the update after the limits
 
     def task_wrench(self, t, state, task_dynamics, reference, force_task_measured,
                     force_normal_measured, period) -> TaskWrench:
@@ -154,10 +159,20 @@ class FBAVIC(TaskLaw):
             td = task_dynamics
             wrench = (wrench + td.M_x @ (reference.Xddot + lambda_e_dot)
                       + td.C_x @ (reference.Xdot + lambda_e) + td.G_x)
-        self.adaptive.step_inplace(theta, xi, s, period)
+        self._step = (xi, s)
+        return TaskWrench(wrench, {"s": s, "fls_output": fls_output})
+
+    def after_limits(self, saturated, period) -> dict:
+        """Eq. (41) with this step's ``xi`` and ``s``, with the adaptive law's anti-windup
+        (``Theta`` held while any joint saturates, by default); records ``|Theta|`` after the
+        update."""
+        theta = self.theta
+        if self._step is not None:
+            xi, s = self._step
+            self._step = None
+            self.adaptive.update(theta, xi, s, period, bool(saturated.any()))
         flat = theta.ravel()
-        info = {"s": s, "fls_output": fls_output, "theta_norm": math.sqrt(float(flat @ flat))}
-        return TaskWrench(wrench, info)
+        return {"theta_norm": math.sqrt(float(flat @ flat))}
 
     @classmethod
     def from_config(cls, cfg: dict, context) -> FBAVIC:

@@ -4,7 +4,8 @@ A task law sees only the *nominal* model (the controller's ``M0, C0, G0``), the 
 the generator's reference and the measured contact force, and returns the wrench it wants on
 the task axes. It knows nothing of joint torques, limits or the null space: the
 :class:`~vicontrol.controllers.task_space.TaskSpaceController` maps the wrench through ``J^T``,
-adds the null-space posture and applies the limits.
+adds the null-space posture, applies the limits and then tells the law where they clipped
+(:meth:`TaskLaw.after_limits`, for anti-windup).
 
 Conventions: ``E_s = X_r - X`` (Eq. 30); ``force_task_measured`` is the measured force the robot
 exerts on the environment in task coordinates, ``force_normal_measured`` its component along the
@@ -67,6 +68,23 @@ class TaskLaw(ABC):
             force_normal_measured: Its component along the force direction [N].
             period: Controller period ``lambda`` [s].
         """
+
+    def after_limits(self, saturated: np.ndarray, period: float) -> dict:
+        """Called once per step after the torque limits, with where they clipped the torque.
+
+        The place for a law's state that must not wind up while the actuator saturates (the
+        adaptive law of FBAVIC): :meth:`task_wrench` computes this step's wrench with the state
+        before the update, this method updates it.
+
+        Args:
+            saturated: True where a joint's torque was clipped (effort or rate limit), shape
+                ``(nv,)``.
+            period: Controller period ``lambda`` [s].
+
+        Returns:
+            Values to record as ``ctrl_<name>``, added to the step's ``info`` (none by default).
+        """
+        return {}
 
 
 def robust_term(s: np.ndarray, gain: np.ndarray, kind: str, width: float) -> np.ndarray:

@@ -2,6 +2,7 @@
 
     tau_cmd = J^T F_law + N^T (G_0 + tau_posture)     (the second term for redundant arms only)
     tau     = limit_n(... limit_1(tau_cmd))
+    law.after_limits(tau != tau_cmd)                 (the law's anti-windup, e.g. FBAVIC's Theta)
 
 for example ``TaskSpaceController(FBAVIC(model, k_s=500), posture=NullSpacePosture(k=10),
 limits=[RateLimit(500, model.nv), EffortLimit.from_model(model)])``. The nominal task-space
@@ -130,9 +131,11 @@ class TaskSpaceController:
             tau = limit.apply(tau, period)
         for limit in self.limits:
             limit.applied(tau)
+        saturated = tau != tau_cmd
+        info.update(self.law.after_limits(saturated, period))
         info["manipulability"] = task_dynamics.manipulability
         info["damping"] = task_dynamics.damping
-        return ControlOutput(tau=tau, tau_cmd=tau_cmd, saturated=tau != tau_cmd, info=info)
+        return ControlOutput(tau=tau, tau_cmd=tau_cmd, saturated=saturated, info=info)
 
     def _null_space_torque(self, state: RobotState, task_dynamics) -> np.ndarray:
         """``N^T (G_0 + tau_posture)``, ``N^T = I - J^T J_bar^T`` (nominal model)."""

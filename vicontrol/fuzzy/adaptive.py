@@ -7,6 +7,16 @@ fuzzy rules, ``m`` outputs (task axes). Either one basis ``xi`` (shape ``(p,)``)
 outputs, or each output column ``j`` has its own basis ``xi[j]`` (shape ``(m, p)``), as when
 each task axis feeds its own inputs ``(x1, x2, Lambda e*)`` to the FLS.
 
+Anti-windup: the law is told, after the torque limits, whether any joint was clipped
+(:meth:`AdaptiveLaw.update`). While the actuator saturates, ``s`` does not fall however large
+the wrench asked for, so the gradient term ``xi s^T`` would keep growing ``Theta`` (windup) and
+the learnt wrench would overshoot once the limit releases. ``anti_windup`` chooses what to do
+on a saturated step:
+
+- ``conditional`` (default): conditional integration, ``Theta`` is held (no update at all);
+- ``leakage``: only the leakage term, ``Theta' = -Gamma eta Theta`` (``Theta`` decays);
+- ``none``: Eq. (41) as printed, saturated or not.
+
 Units: ``xi`` is dimensionless; if ``Theta`` is in ``[U]`` (the unit of the approximated
 function, e.g. N) and ``s`` in ``[S]``, then ``Gamma`` is in ``[U / (S s)]`` and ``eta`` in
 ``[S / U]``, so that ``Gamma * eta`` is a rate [1/s]: with ``s = 0`` every entry decays as
@@ -19,13 +29,15 @@ import math
 
 import numpy as np
 
-from vicontrol.config.engine import Float, Section
+from vicontrol.config.engine import Float, Section, Str
 from vicontrol.exceptions import ParameterError
 
 #: The paper's adaptation gain (Step 3).
 PAPER_GAMMA = 100.0
 #: The leakage used when none is given in a scenario (the paper gives none).
 DEFAULT_ETA = 0.01
+#: What the law does on a step where the torque saturates (see the module docstring).
+ANTI_WINDUP = ("conditional", "leakage", "none")
 
 _SCHEMA = Section({
     "gamma": Float("Gamma of Eq. (41)", default=PAPER_GAMMA, min=0.0, min_inclusive=False),
@@ -33,6 +45,9 @@ _SCHEMA = Section({
                  default=DEFAULT_ETA, min=0.0),
     "theta_bound": Float("bound on ||Theta||_F (projection); null: none", default=None,
                          min=0.0, min_inclusive=False),
+    "anti_windup": Str("on a step where the torque limits clip any joint: conditional (Theta "
+                       "held), leakage (only the -eta Theta term) or none (Eq. 41 as printed)",
+                       default="conditional", choices=("conditional", "leakage", "none")),
 }, "adaptive law Eq. (41)", default={})
 
 
@@ -45,16 +60,19 @@ class AdaptiveLaw:
             paper; ``0`` is the pure gradient law, which can drift).
         theta_bound: Optional bound ``E_Theta > 0`` on the Frobenius norm of ``Theta`` [U];
             after every step a ``Theta`` outside the ball is scaled back onto it.
+        anti_windup: What :meth:`update` does on a saturated step: ``"conditional"`` (hold
+            ``Theta``), ``"leakage"`` (only ``-Gamma eta Theta``) or ``"none"`` (Eq. 41).
 
     Raises:
-        ParameterError: ``gamma <= 0``, ``eta < 0``, ``theta_bound <= 0`` or non-finite values.
+        ParameterError: ``gamma <= 0``, ``eta < 0``, ``theta_bound <= 0``, non-finite values or
+            an unknown ``anti_windup``.
     """
 
     #: The ``adaptive`` section of a fuzzy controller.
     SCHEMA = _SCHEMA
 
     def __init__(self, gamma: float = PAPER_GAMMA, eta: float = 0.0,
-                 theta_bound: float | None = None) -> None:
+                 theta_bound: float | None = None, anti_windup: str = "conditional") -> None:
         gamma = _as_float("gamma", gamma)
         eta = _as_float("eta", eta)
         if not gamma > 0.0:
@@ -65,18 +83,21 @@ class AdaptiveLaw:
             theta_bound = _as_float("theta_bound", theta_bound)
             if not theta_bound > 0.0:
                 raise ParameterError("theta_bound", theta_bound, "None or a finite number > 0")
+        if anti_windup not in ANTI_WINDUP:
+            raise ParameterError("anti_windup", anti_windup, " or ".join(map(repr, ANTI_WINDUP)))
         self.gamma = gamma
         self.eta = eta
         self.theta_bound = theta_bound
+        self.anti_windup = anti_windup
 
     @classmethod
     def from_config(cls, cfg: dict) -> AdaptiveLaw:
         """From a validated ``adaptive`` section."""
-        return cls(cfg["gamma"], cfg["eta"], cfg["theta_bound"])
+        return cls(cfg["gamma"], cfg["eta"], cfg["theta_bound"], cfg["anti_windup"])
 
     def __repr__(self) -> str:
         return (f"AdaptiveLaw(gamma={self.gamma!r}, eta={self.eta!r}, "
-                f"theta_bound={self.theta_bound!r})")
+                f"theta_bound={self.theta_bound!r}, anti_windup={self.anti_windup!r})")
 
     @property
     def decay_rate(self) -> float:
@@ -151,6 +172,24 @@ class AdaptiveLaw:
             norm = math.sqrt(float(flat @ flat))
             if norm > self.theta_bound:
                 theta *= self.theta_bound / norm
+
+    def update(self, theta: np.ndarray, xi: np.ndarray, s: np.ndarray, dt: float,
+               saturated: bool) -> None:
+        """One control step of the law with anti-windup: :meth:`step_inplace`, unless the
+        torque saturated on this step (then as ``anti_windup`` says).
+
+        Args:
+            theta: Parameters, ``(p, m)``, updated in place [U].
+            xi: Basis of this step, ``(m, p)`` or ``(p,)`` [-].
+            s: Composite error of this step, ``(m,)`` [S].
+            dt: Step length [s].
+            saturated: Whether the torque limits clipped any joint on this step.
+        """
+        if saturated and self.anti_windup != "none":
+            if self.anti_windup == "conditional":
+                return
+            s = np.zeros_like(s)  # leakage only
+        self.step_inplace(theta, xi, s, dt)
 
     def project(self, theta) -> np.ndarray:
         """Scale ``theta`` onto the ball ``||Theta||_F <= theta_bound`` (a new array)."""
