@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import vicontrol as vc
+from vicontrol.fuzzy import AdaptiveLaw
 
 from .helpers import PAPER, shortened
 
@@ -107,3 +108,82 @@ def test_reproduction_doc_agrees_with_this_run(example2_fbavic_result, example2_
         assert cells[2] == fmt(S["overshoot"]), label
         assert cells[6] == fmt(S["rms_f"]), label
         assert cells[13] == fmt(S["theta_max"]), label
+
+
+# ------------------------------------------------------------------ anti-windup (Eq. 41)
+def _first_episode(saturated, gap=50):
+    """(first, last) step of the first saturation episode: saturated steps with gaps of at
+    most ``gap`` steps between them."""
+    idx = np.flatnonzero(saturated.any(axis=1))
+    assert idx.size, "the run never saturates"
+    breaks = np.flatnonzero(np.diff(idx) > gap)
+    return idx[0], idx[breaks[0]] if breaks.size else idx[-1]
+
+
+def _example2(tmp_path, duration, **controller):
+    return vc.simulate(shortened(tmp_path, PAPER / "example2_fbavic.yaml", duration,
+                                 controller=controller))
+
+
+def test_anti_windup_recovers_from_a_long_saturation_without_force_overshoot(tmp_path):
+    """Example 2 at 60 N m saturates from the first impact (0.38 s) to about 2.6 s. Holding
+    Theta meanwhile (conditional, the default) lets the force settle after the episode with no
+    more overshoot than the unsaturated run plus 0.5 N; without anti-windup Theta winds up
+    (measured: |Theta| +270 against +0.12) and the force overshoots by about 1.9 N."""
+    margin = 0.5  # [N]
+    free = _example2(tmp_path, 3.2, effort_limit="unlimited")
+    assert not free["saturated"].any()
+    contact = free["contact"]
+    overshoot_free = float(np.max(free["f"][contact] - free["f_d"][contact]))
+    runs = {kind: _example2(tmp_path, 3.2, effort_limit=60.0, adaptive={"anti_windup": kind})
+            for kind in ("conditional", "none")}
+    growth, overshoot = {}, {}
+    for kind, r in runs.items():
+        first, last = _first_episode(r["saturated"])
+        assert r.t[last] - r.t[first] > 1.5, kind  # a long episode
+        after = slice(last + 1, None)
+        assert r.t[last + 1] < 3.0 and r["contact"][after].all(), kind
+        th = r["ctrl_theta_norm"]
+        growth[kind] = th[last] - th[first]
+        overshoot[kind] = float(np.max(r["f"][after] - r["f_d"][after]))
+        assert abs(r["f"][-1] - 50.0) < 0.5, kind  # settled again
+    assert overshoot["conditional"] <= overshoot_free + margin
+    assert growth["none"] > 100.0 * growth["conditional"]
+    assert overshoot["none"] > overshoot["conditional"]
+
+
+def test_anti_windup_changes_nothing_without_saturation(tmp_path):
+    """No joint ever clipped: the option changes no recorded number (the update after the
+    limits uses this step's xi and s, as the update inside the law did)."""
+    a, b = (_example2(tmp_path, 1.0, effort_limit="unlimited", adaptive={"anti_windup": kind})
+            for kind in ("conditional", "none"))
+    assert set(a.signals) == set(b.signals)
+    for name, x in a.signals.items():
+        assert np.array_equal(x, b.signals[name], equal_nan=x.dtype.kind == "f"), name
+
+
+@pytest.mark.parametrize("kind, expected", [("conditional", "held"), ("leakage", "decays"),
+                                            ("none", "grows")])
+def test_adaptive_law_update_on_a_saturated_step(kind, expected):
+    law = AdaptiveLaw(gamma=10.0, eta=0.1, anti_windup=kind)
+    theta0 = np.ones((4, 2))
+    xi, s = np.full((2, 4), 0.25), np.array([3.0, -3.0])
+    theta = theta0.copy()
+    law.update(theta, xi, s, 0.01, saturated=True)
+    if expected == "held":
+        np.testing.assert_array_equal(theta, theta0)
+    elif expected == "decays":
+        np.testing.assert_allclose(theta, theta0 * (1 - 10.0 * 0.1 * 0.01))
+    else:
+        np.testing.assert_allclose(theta, law.step(theta0, xi, s, 0.01))
+    unsaturated = theta0.copy()
+    law.update(unsaturated, xi, s, 0.01, saturated=False)
+    np.testing.assert_array_equal(unsaturated, law.step(theta0, xi, s, 0.01))
+
+
+def test_anti_windup_is_a_checked_scenario_key(tmp_path):
+    with pytest.raises(vc.ConfigError, match=r"controller\.adaptive\.anti_windup"):
+        vc.load_scenario(shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.1,
+                                   controller={"adaptive": {"anti_windup": "clamp"}}))
+    with pytest.raises(vc.ParameterError, match="anti_windup"):
+        AdaptiveLaw(anti_windup="clamp")
