@@ -272,6 +272,7 @@ def build_simulator(cfg: dict, source: str | None = None):
     registries (``GENERATORS``, ``CONTROLLERS``, ``CONTACT_MODELS``, ``DISTURBANCES``,
     ``TRAJECTORIES``).
     """
+    from vicontrol.checks import before_running
     from vicontrol.controllers import TaskSpaceController
     from vicontrol.disturbance import DISTURBANCES
     from vicontrol.environment import Environment
@@ -307,9 +308,12 @@ def build_simulator(cfg: dict, source: str | None = None):
     with _at("initial", source):
         context.check_size("q", init["q"], (plant.nq,), "joint", plant.joint_names)
         context.check_size("v", init["v"], (plant.nv,), "joint", plant.joint_names)
-        return Simulator(plant, nominal, controller, trajectory, generator, env,
-                         cfg["desired"]["force"], dist, sensor, settings,
-                         q0=init["q"], v0=init["v"], meta=_meta(cfg, env))
+        sim = Simulator(plant, nominal, controller, trajectory, generator, env,
+                        cfg["desired"]["force"], dist, sensor, settings,
+                        q0=init["q"], v0=init["v"], meta=_meta(cfg, env))
+    with _at("controller", source):  # the checks before running (vicontrol.checks)
+        generator.warnings.extend(before_running(sim))
+    return sim
 
 
 def _meta(cfg, env):

@@ -9,7 +9,7 @@ controller's (limits, posture, singularity).
 from vicontrol.config.engine import Float, OneOf, Section, Vector
 from vicontrol.controllers.fbavic import FBAVIC, FBIC, paper_fls
 from vicontrol.controllers.impedance import ImpedanceController
-from vicontrol.controllers.law import TaskLaw, TaskWrench
+from vicontrol.controllers.law import TaskGains, TaskLaw, TaskWrench
 from vicontrol.controllers.limits import UNLIMITED, EffortLimit, RateLimit, TorqueLimit
 from vicontrol.controllers.posture import DEFAULT_POSTURE, NullSpacePosture
 from vicontrol.controllers.task_space import (
@@ -88,6 +88,7 @@ __all__ = [
     "NullSpacePosture",
     "RateLimit",
     "Singularity",
+    "TaskGains",
     "TaskLaw",
     "TaskSpaceController",
     "TaskWrench",

@@ -37,6 +37,7 @@ from vicontrol.config.defaults import constructor_defaults
 from vicontrol.config.engine import Bool, Float, Str, Vector
 from vicontrol.controllers.law import (
     ROBUST_KINDS,
+    TaskGains,
     TaskLaw,
     TaskWrench,
     finite_positive,
@@ -173,6 +174,12 @@ class FBAVIC(TaskLaw):
             self.adaptive.update(theta, xi, s, period, bool(saturated.any()))
         flat = theta.ravel()
         return {"theta_norm": math.sqrt(float(flat @ flat))}
+
+    def task_gains(self, task_dynamics) -> TaskGains:
+        """In free space ``F = k_s (E_s' + Lambda E_s) + ...``: damping ``k_s``, stiffness
+        ``k_s lambda_free``."""
+        return TaskGains(self.k_s * self.lambda_free, self.k_s.copy(),
+                         "damping = k_s, stiffness = k_s lambda_free")
 
     @classmethod
     def from_config(cls, cfg: dict, context) -> FBAVIC:

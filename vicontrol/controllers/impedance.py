@@ -12,7 +12,7 @@ import numpy as np
 
 from vicontrol.config.defaults import constructor_defaults
 from vicontrol.config.engine import Bool, Float, Vector
-from vicontrol.controllers.law import TaskLaw, TaskWrench, positive_vector
+from vicontrol.controllers.law import TaskGains, TaskLaw, TaskWrench, positive_vector
 from vicontrol.exceptions import ParameterError
 
 
@@ -39,10 +39,23 @@ class ImpedanceController(TaskLaw):
         self.zeta = positive_vector("damping_ratio", zeta, m)
         self.force_feedforward = bool(force_feedforward)
 
+    def _damping(self, task_dynamics) -> np.ndarray:
+        """``D``, given or ``2 zeta sqrt(K diag(M_0x))`` [N s/m]."""
+        if self.D is not None:
+            return self.D
+        return 2 * self.zeta * np.sqrt(self.K * np.diag(task_dynamics.M_x))
+
+    def task_gains(self, task_dynamics) -> TaskGains:
+        """Stiffness ``K``, damping ``D`` (given, or from ``zeta`` and ``M_0x``)."""
+        keys = ("damping = damping" if self.D is not None
+                else "damping = 2 damping_ratio sqrt(stiffness M_x)")
+        return TaskGains(self.K.copy(), np.array(self._damping(task_dynamics)),
+                         f"stiffness = stiffness, {keys}")
+
     def task_wrench(self, t, state, task_dynamics, reference, force_task_measured,
                     force_normal_measured, period) -> TaskWrench:
         td = task_dynamics
-        D = self.D if self.D is not None else 2 * self.zeta * np.sqrt(self.K * np.diag(td.M_x))
+        D = self._damping(td)
         wrench = (td.M_x @ reference.Xddot + td.C_x @ reference.Xdot + td.G_x
                   + self.K * (reference.X - state.X) + D * (reference.Xdot - state.Xdot))
         if self.force_feedforward:

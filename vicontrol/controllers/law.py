@@ -37,6 +37,21 @@ class TaskWrench(NamedTuple):
     info: dict
 
 
+class TaskGains(NamedTuple):
+    """The feedback of a law on each task axis, seen as a spring and a damper on the task
+    inertia (what the checks before a run compare with the controller period).
+
+    Attributes:
+        stiffness: Stiffness per task axis [N/m].
+        damping: Damping per task axis [N s/m].
+        keys: How the two follow from the law's scenario keys (for messages).
+    """
+
+    stiffness: np.ndarray
+    damping: np.ndarray
+    keys: str
+
+
 class TaskLaw(ABC):
     """Base of every task law.
 
@@ -68,6 +83,11 @@ class TaskLaw(ABC):
             force_normal_measured: Its component along the force direction [N].
             period: Controller period ``lambda`` [s].
         """
+
+    def task_gains(self, task_dynamics: TaskDynamics) -> TaskGains | None:
+        """The law's free-space feedback per task axis at ``task_dynamics`` (``None``: the law
+        has no such feedback, nothing to check)."""
+        return None
 
     def after_limits(self, saturated: np.ndarray, period: float) -> dict:
         """Called once per step after the torque limits, with where they clipped the torque.

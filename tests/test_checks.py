@@ -1,0 +1,97 @@
+"""The checks before a run (vicontrol.checks): gains against the controller period, the
+null-space posture against the joint limits, and what `vicontrol validate` prints."""
+
+import numpy as np
+import pytest
+
+import vicontrol as vc
+from vicontrol.checks import sampled_gain_warnings
+from vicontrol.cli import main
+
+from .helpers import ARMS, PAPER, shortened
+
+PANDA_IMPEDANCE = ARMS / "panda" / "impedance.yaml"
+UNITS = ("N/m", "N s/m", "kg")
+
+
+def _warnings(tmp_path, scenario, **overrides):
+    sim = vc.load_scenario(shortened(tmp_path, scenario, 0.1, **overrides)).build()
+    return sim.generator.warnings
+
+
+def test_the_bounds_are_those_of_the_sampled_system():
+    """Seeded random springs and dampers on 1 kg at T = 1 ms: a gain warns exactly when the
+    sampled system (held torque) has an eigenvalue outside the unit circle."""
+    m, T = 1.0, 1e-3
+    rng = np.random.default_rng(3)
+    seen = set()
+    for _ in range(400):
+        b = rng.uniform(0.0, 3.0) * m / T
+        k = rng.choice([0.0, rng.uniform(0.0, 3.0) * b / T])
+        warns = sampled_gain_warnings("axis", k, b, m, T, UNITS, "test")
+        A = np.array([[1 - k * T**2 / (2 * m), T * (1 - b * T / (2 * m))],
+                      [-k * T / m, 1 - b * T / m]])
+        radius = max(abs(np.linalg.eigvals(A)))
+        if k == 0.0:  # the position is then a pure integrator: the damping mode decides
+            radius = abs(1 - b * T / m)
+        if abs(radius - 1.0) < 1e-9:
+            continue
+        assert (radius > 1.0) == bool(warns), (k, b, radius, warns)
+        seen.add(bool(warns))
+    assert seen == {True, False}
+
+
+def test_a_task_damping_beyond_the_period_bound_warns(tmp_path):
+    """Paper arm: M_x,xx = 0.75 kg (nominal, initial posture), T = 1 ms: k_s T / M_x = 2.66
+    at k_s = 2000 N s/m; the paper's 500 gives 0.67."""
+    assert not _warnings(tmp_path, PAPER / "example2_fbavic.yaml")
+    warns = _warnings(tmp_path, PAPER / "example2_fbavic.yaml", controller={"k_s": 2000.0})
+    assert len(warns) == 1, warns
+    assert warns[0].startswith("task axis x: damping 2000 N s/m (controller: damping = k_s")
+    assert "b T / m = 2.66" in warns[0] and "a stable damping is 752" in warns[0]
+
+
+def test_a_task_stiffness_beyond_the_period_bound_warns(tmp_path):
+    """Impedance on the Panda: K T = 20 N s/m against 2 D = 10 N s/m on every axis."""
+    assert not _warnings(tmp_path, PANDA_IMPEDANCE)
+    warns = _warnings(tmp_path, PANDA_IMPEDANCE,
+                      controller={"stiffness": 2.0e4, "damping": 5.0, "damping_ratio": None})
+    assert [w.split(":")[0] for w in warns] == ["task axis x", "task axis y", "task axis z"]
+    assert all("k T < 2 b" in w and "a stable stiffness is 5000 N/m" in w for w in warns)
+
+
+def test_a_null_space_damping_beyond_the_period_bound_warns(tmp_path):
+    """The Panda's wrist joint 7 has M_77 = 6.5e-3 kg m^2: 50 N m s/rad is 7.7 times the
+    bound at 1 ms, the other joints are heavy enough."""
+    warns = _warnings(tmp_path, PANDA_IMPEDANCE,
+                      controller={"null_space": {"stiffness": 10.0, "damping": 50.0}})
+    assert len(warns) == 1, warns
+    assert warns[0].startswith("joint panda_joint7: damping 50 N m s/rad")
+    assert "(controller.null_space: stiffness = stiffness, damping = damping)" in warns[0]
+    assert "b T / m = 7.71" in warns[0] and "a stable damping is 6.487 N m s/rad" in warns[0]
+
+
+def test_a_null_space_spring_without_damper_warns_on_every_joint(tmp_path):
+    warns = _warnings(tmp_path, PANDA_IMPEDANCE,
+                      controller={"null_space": {"stiffness": 10.0, "damping": 0.0}})
+    assert len(warns) == 7 and all("k T < 2 b" in w for w in warns)
+    assert warns[0].startswith("joint panda_joint1: stiffness 10 N m/rad")
+
+
+def test_a_posture_outside_the_joint_limits_is_an_error_with_its_key_path(tmp_path):
+    """panda_joint4 is limited to [-3.07, -0.07] rad."""
+    ready = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
+    assert not _warnings(tmp_path, PANDA_IMPEDANCE, controller={"null_space": {"posture": ready}})
+    outside = ready[:3] + [0.5] + ready[4:]
+    with pytest.raises(vc.ConfigError) as err:
+        _warnings(tmp_path, PANDA_IMPEDANCE, controller={"null_space": {"posture": outside}})
+    assert err.value.key_path == "controller.null_space.posture[3]"
+    assert "panda_joint4" in str(err.value) and "0.5" in str(err.value)
+
+
+def test_vicontrol_validate_prints_the_warnings(tmp_path, capsys):
+    sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.1, controller={"k_s": 2000.0})
+    assert main(["validate", str(sc)]) == 0
+    out, err = capsys.readouterr()
+    assert out.startswith("ok: ")
+    assert f"warning: {sc}: task axis x: damping 2000 N s/m" in err

@@ -1,0 +1,144 @@
+"""Checks of a built scenario before it runs (``vicontrol validate`` and ``vicontrol run``).
+
+Each check takes the built :class:`~vicontrol.simulation.Simulator` and returns warnings (one
+sentence each, naming the joint or task axis, the value and a value that would pass), or
+raises :class:`~vicontrol.exceptions.ParameterError` with the key path when the scenario cannot
+be run as written. :func:`before_running` runs them all; the scenario builder appends its
+warnings to the ones ``vicontrol validate`` and ``vicontrol run`` print.
+
+The gain checks: the controller holds its torque over one period ``T``, so a spring ``k`` and
+a damper ``b`` acting on one inertia ``m`` form the sampled system
+
+    x[n+1] = x[n] + T v[n] + T^2/(2m) u[n],   v[n+1] = v[n] + T/m u[n],
+    u[n] = -k x[n] - b v[n].
+
+With ``a = b T / m`` and ``c = k T^2 / m`` its characteristic polynomial is
+``z^2 - (2 - a - c/2) z + (1 - a + c/2)``; by Jury's test it is stable if and only if
+
+    b T / m < 2   (the damping mode, the same bound as explicit Euler on m v' = -b v), and
+    k T < 2 b     (the spring mode; a spring without damper is unstable at any T).
+
+Each mode is taken on its own, on one joint (its diagonal inertia ``M_jj``) or one task axis
+(``M_x,ii``) of the *nominal* model (what the controller knows) at the initial posture, without
+the coupling between them: a warning says a gain is beyond the bound of that one mode, not that
+the run will diverge (nor does passing prove stability). Measured on the paper's arm at 1 ms:
+the nominal ``M_x,xx = 0.75 kg`` puts the bound on ``k_s`` at 1504 N s/m; the true arm, heavier
+(smallest eigenvalue of its ``M_x`` 1.0 kg), still tracks at 2000 and diverges at 3000. A suggested value is half the bound (for the damping, ``b = m / T``: the damping
+mode settles in one period).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from vicontrol.exceptions import ParameterError
+
+
+def sampled_gain_warnings(name: str, stiffness: float, damping: float, inertia: float,
+                          period: float, units: tuple[str, str, str], keys: str) -> list[str]:
+    """The two bounds of the module docstring for one spring-damper on one inertia.
+
+    Args:
+        name: What the gains act on ("joint panda_joint1", "task axis x").
+        stiffness: ``k`` [N/m or N m/rad].
+        damping: ``b`` [N s/m or N m s/rad].
+        inertia: ``m`` [kg or kg m^2].
+        period: Controller period ``T`` [s].
+        units: Units of ``(stiffness, damping, inertia)``, for the messages.
+        keys: Where the gains come from in the scenario.
+
+    Returns:
+        One warning per bound that fails (none, one or two).
+    """
+    k_unit, b_unit, m_unit = units
+    out = []
+    a = damping * period / inertia
+    if a >= 2.0:
+        out.append(
+            f"{name}: damping {damping:.4g} {b_unit} ({keys}) on the inertia {inertia:.4g} "
+            f"{m_unit} at the initial posture gives b T / m = {a:.3g} at the controller period "
+            f"T = {period:g} s, unstable (needs < 2): a stable damping is "
+            f"{inertia / period:.4g} {b_unit} (b T / m = 1)")
+    if stiffness > 0 and stiffness * period >= 2.0 * damping:
+        out.append(
+            f"{name}: stiffness {stiffness:.4g} {k_unit} ({keys}) with the damping "
+            f"{damping:.4g} {b_unit} gives k T = {stiffness * period:.4g} {b_unit} at the "
+            f"controller period T = {period:g} s, unstable (needs k T < 2 b): a stable "
+            f"stiffness is {damping / period:.4g} {k_unit}")
+    return out
+
+
+def _initial_state(sim):
+    """The controller's nominal terms at the simulator's initial state."""
+    return sim.nominal.compute(sim.q0, sim.v0)
+
+
+def check_null_space_gains(sim) -> list[str]:
+    """The null-space posture's stiffness and damping against each joint's inertia ``M_jj`` of
+    the nominal model at the initial posture (redundant arms only)."""
+    controller = sim.controller
+    posture = getattr(controller, "posture", None)
+    if posture is None:
+        return []
+    inertia = np.diag(sim.nominal.mass_matrix(sim.q0))
+    period = sim.settings.control_period
+    out = []
+    for j, name in enumerate(sim.nominal.joint_names):
+        out += sampled_gain_warnings(
+            f"joint {name}", posture.stiffness, posture.damping, float(inertia[j]), period,
+            ("N m/rad", "N m s/rad", "kg m^2"),
+            "controller.null_space: stiffness = stiffness, damping = damping")
+    return out
+
+
+def check_task_gains(sim) -> list[str]:
+    """The task law's free-space stiffness and damping (:meth:`TaskLaw.task_gains`) against
+    the nominal task inertia ``M_x,ii`` of each task axis at the initial posture."""
+    controller = sim.controller
+    law = getattr(controller, "law", None)
+    if law is None:
+        return []
+    singularity = controller.singularity
+    task_dynamics = sim.nominal.task_dynamics(_initial_state(sim), singularity.threshold,
+                                              singularity.max_damping)
+    gains = law.task_gains(task_dynamics)
+    if gains is None:
+        return []
+    inertia = np.diag(task_dynamics.M_x)
+    period = sim.settings.control_period
+    out = []
+    for i, axis in enumerate(sim.nominal.task_axes):
+        out += sampled_gain_warnings(
+            f"task axis {axis}", float(gains.stiffness[i]), float(gains.damping[i]),
+            float(inertia[i]), period, ("N/m", "N s/m", "kg"), f"controller: {gains.keys}")
+    return out
+
+
+def check_posture_inside_limits(sim) -> list[str]:
+    """A configured null-space posture must lie inside the joint limits, as ``initial.q``.
+
+    Raises:
+        ParameterError: Key path ``null_space.posture[j]`` (the scenario builder adds
+            ``controller.``), for the first joint outside its limits.
+    """
+    posture = getattr(sim.controller, "posture", None)
+    if posture is None or posture.posture is None:
+        return []
+    model = sim.nominal
+    target = np.asarray(posture.posture, float)
+    lo, hi = model.limits.lower, model.limits.upper
+    for j in np.flatnonzero((target < lo) | (target > hi)):
+        raise ParameterError(
+            f"posture[{j}]", float(target[j]),
+            f"a position of joint {model.joint_names[j]} inside its URDF limits "
+            f"{lo[j]:g} <= q <= {hi[j]:g} rad", key_path=f"null_space.posture[{j}]")
+    return []
+
+
+#: Every check, in the order they run.
+CHECKS = (check_posture_inside_limits, check_null_space_gains, check_task_gains)
+
+
+def before_running(sim) -> list[str]:
+    """Run every check of :data:`CHECKS` on the built simulator; their warnings, in order."""
+    return [warning for check in CHECKS for warning in check(sim)]
