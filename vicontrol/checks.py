@@ -23,8 +23,9 @@ Each mode is taken on its own, on one joint (its diagonal inertia ``M_jj``) or o
 the coupling between them: a warning says a gain is beyond the bound of that one mode, not that
 the run will diverge (nor does passing prove stability). Measured on the paper's arm at 1 ms:
 the nominal ``M_x,xx = 0.75 kg`` puts the bound on ``k_s`` at 1504 N s/m; the true arm, heavier
-(smallest eigenvalue of its ``M_x`` 1.0 kg), still tracks at 2000 and diverges at 3000. A suggested value is half the bound (for the damping, ``b = m / T``: the damping
-mode settles in one period).
+(smallest eigenvalue of its ``M_x`` 1.0 kg), still tracks at 2000 and diverges at 3000.
+A suggested value is half the bound (for the damping, ``b = m / T``: the damping mode settles
+in one period).
 """
 
 from __future__ import annotations
