@@ -115,7 +115,9 @@ def main() -> int:
     if has_fls:
         fuzzy = b["basis_batch_unchecked"] + b["step_inplace"]
         parts["fuzzy system (basis + adaptive law)"] = fuzzy
-        parts["control law without the fuzzy system"] = b["task_wrench"] - fuzzy
+        # the adaptive law runs after the limits (FBAVIC.after_limits), not in task_wrench
+        parts["control law without the fuzzy system"] = (b["task_wrench"]
+                                                         - b["basis_batch_unchecked"])
     else:
         parts["control law"] = b["task_wrench"]
     rest = total - sum(parts.values())
