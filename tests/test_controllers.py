@@ -32,8 +32,8 @@ def test_fbavic_with_uncertainty_theta_bounded_force_converges(example2_fbavic_r
     r = example2_fbavic_result
     assert r.ok
     th = r["ctrl_theta_norm"]
-    # sigma modification keeps ||Theta|| bounded: it peaks (about 32) while the path is out of
-    # reach (t = 8-11 s, large s) and decays again
+    # sigma modification keeps ||Theta|| bounded: it peaks (about 28; 32 without anti-windup)
+    # while the path is out of reach (t = 8-11 s, large s) and decays again
     assert np.all(np.isfinite(th)) and th.max() < 50.0
     assert th[-1] < 0.1 * th.max()
     m = r.metrics
