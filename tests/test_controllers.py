@@ -133,8 +133,8 @@ def test_anti_windup_recovers_from_a_long_saturation_without_force_overshoot(tmp
     margin = 0.5  # [N]
     free = _example2(tmp_path, 3.2, effort_limit="unlimited")
     assert not free["saturated"].any()
-    contact = free["contact"]
-    overshoot_free = float(np.max(free["f"][contact] - free["f_d"][contact]))
+    contact = free["in_contact"]
+    overshoot_free = float(np.max(free["force_normal"][contact] - free["force_normal_desired"][contact]))
     runs = {kind: _example2(tmp_path, 3.2, effort_limit=60.0, adaptive={"anti_windup": kind})
             for kind in ("conditional", "none")}
     growth, overshoot = {}, {}
@@ -142,11 +142,11 @@ def test_anti_windup_recovers_from_a_long_saturation_without_force_overshoot(tmp
         first, last = _first_episode(r["saturated"])
         assert r.t[last] - r.t[first] > 1.5, kind  # a long episode
         after = slice(last + 1, None)
-        assert r.t[last + 1] < 3.0 and r["contact"][after].all(), kind
+        assert r.t[last + 1] < 3.0 and r["in_contact"][after].all(), kind
         th = r["ctrl_theta_norm"]
         growth[kind] = th[last] - th[first]
-        overshoot[kind] = float(np.max(r["f"][after] - r["f_d"][after]))
-        assert abs(r["f"][-1] - 50.0) < 0.5, kind  # settled again
+        overshoot[kind] = float(np.max(r["force_normal"][after] - r["force_normal_desired"][after]))
+        assert abs(r["force_normal"][-1] - 50.0) < 0.5, kind  # settled again
     assert overshoot["conditional"] <= overshoot_free + margin
     assert growth["none"] > 100.0 * growth["conditional"]
     assert overshoot["none"] > overshoot["conditional"]
