@@ -134,7 +134,8 @@ def test_anti_windup_recovers_from_a_long_saturation_without_force_overshoot(tmp
     free = _example2(tmp_path, 3.2, effort_limit="unlimited")
     assert not free["saturated"].any()
     contact = free["in_contact"]
-    overshoot_free = float(np.max(free["force_normal"][contact] - free["force_normal_desired"][contact]))
+    overshoot_free = float(np.max(free["force_normal"][contact]
+                                  - free["force_normal_desired"][contact]))
     runs = {kind: _example2(tmp_path, 3.2, effort_limit=60.0, adaptive={"anti_windup": kind})
             for kind in ("conditional", "none")}
     growth, overshoot = {}, {}
