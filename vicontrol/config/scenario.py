@@ -33,6 +33,7 @@ from vicontrol.config.engine import (
     validate,
 )
 from vicontrol.config.loader import load_document
+from vicontrol.config.overrides import apply_overrides, check_key
 from vicontrol.exceptions import ConfigError, ParameterError, VicontrolError
 from vicontrol.robot.loading import URDF_FILE, resolve_robot_source
 from vicontrol.simulation import settings
@@ -195,11 +196,34 @@ class Scenario:
         config: The validated document (defaults filled in).
         source: The file it came from (``None`` when built in code).
         files: Every file read (bases first).
+        document: The document as written (``extends:`` resolved, no defaults filled in), what
+            :meth:`with_overrides` changes; ``None`` means ``config``.
     """
 
     config: dict
     source: str | None = None
     files: list[str] = field(default_factory=list)
+    document: dict | None = None
+
+    def with_overrides(self, overrides: dict) -> Scenario:
+        """A new validated scenario with each dotted key set, for example
+        ``scenario.with_overrides({"controller.k_s": 40.0, "simulation.duration": 2.0})`` (the
+        keys of ``vicontrol sweep --grid``). This scenario is not changed.
+
+        Raises:
+            ConfigError: A key that is not a dotted key path, or any validation error of the
+                result (an unknown key names its path and suggests the closest one).
+        """
+        if not isinstance(overrides, collections.abc.Mapping):
+            raise ConfigError(f"with_overrides takes a mapping of dotted keys to values, got "
+                              f"{type(overrides).__name__} {_clipped(overrides)}",
+                              source=self.source)
+        for key in overrides:
+            check_key(key, "with_overrides")
+        doc = apply_overrides(self.document if self.document is not None else self.config,
+                              dict(overrides))
+        return Scenario(validate(doc, SCENARIO, source=self.source), source=self.source,
+                        files=list(self.files), document=doc)
 
     @classmethod
     def from_dict(cls, doc: dict, base_dir: str | os.PathLike | None = None,
@@ -221,7 +245,8 @@ class Scenario:
         if isinstance(urdf, str) and base_dir is not None and not os.path.isabs(urdf) \
                 and resolve_robot_source(urdf).kind == URDF_FILE:
             doc["robot"]["urdf"] = str((Path(base_dir) / urdf).resolve())
-        return cls(validate(doc, SCENARIO, source=source), source=source, files=[])
+        return cls(validate(doc, SCENARIO, source=source), source=source, files=[],
+                   document=doc)
 
     @property
     def name(self) -> str:
@@ -259,7 +284,7 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
         path = os.fsdecode(path)
     doc, files = load_document(path, path_keys=("urdf",))
     cfg = validate(doc, SCENARIO, source=path)
-    return Scenario(cfg, source=path, files=files)
+    return Scenario(cfg, source=path, files=files, document=doc)
 
 
 # ---------------------------------------------------------------------------------- builder

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import re
 import zlib
 from collections.abc import Iterable
 
@@ -11,25 +10,12 @@ import numpy as np
 import yaml
 
 from vicontrol.config.engine import show
-from vicontrol.config.loader import deep_merge
+from vicontrol.config.overrides import apply_overrides
+from vicontrol.config.overrides import check_key as _check_key
 from vicontrol.config.scenario import DISTRIBUTION
 from vicontrol.exceptions import ConfigError
 
 __all__ = ["apply_overrides", "draw_monte_carlo", "parse_grid"]
-
-_KEY = re.compile(r"[A-Za-z_][\w-]*(\.[\w-]+)*")
-
-def _check_key(key: object, where: str = "grid") -> str:
-    """``key`` if it is a dotted scenario key path (``generator.alpha``).
-
-    Raises:
-        ConfigError: Another string or not a string, at ``where``.
-    """
-    if not isinstance(key, str) or not _KEY.fullmatch(key):
-        raise ConfigError(f"bad key path {key!r}: expected a dotted scenario key such as "
-                          "generator.alpha", where)
-    return key
-
 
 def _split_values(text: str) -> list[str]:
     """Split on commas outside brackets and quotes (``[1,0,0],[1.01,0,0]`` is two values)."""
@@ -161,15 +147,3 @@ def draw_monte_carlo(distributions: dict, n: int, seed: int = 0,
             for i in range(n)]
 
 
-def _nest(key: str, value) -> dict:
-    out = value
-    for part in reversed(key.split(".")):
-        out = {part: out}
-    return out
-
-
-def apply_overrides(doc: dict, overrides: dict) -> dict:
-    """``doc`` with each dotted key of ``overrides`` set (deep-merged, ``doc`` is not changed)."""
-    for key, value in overrides.items():
-        doc = deep_merge(doc, _nest(key, value))
-    return doc
