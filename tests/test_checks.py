@@ -16,7 +16,7 @@ UNITS = ("N/m", "N s/m", "kg")
 
 def _warnings(tmp_path, scenario, **overrides):
     sim = vc.load_scenario(shortened(tmp_path, scenario, 0.1, **overrides)).build()
-    return sim.generator.warnings
+    return sim.build_warnings
 
 
 def test_the_bounds_are_those_of_the_sampled_system():
@@ -95,3 +95,27 @@ def test_vicontrol_validate_prints_the_warnings(tmp_path, capsys):
     out, err = capsys.readouterr()
     assert out.startswith("ok: ")
     assert f"warning: {sc}: task axis x: damping 2000 N s/m" in err
+
+
+def test_initial_q_in_degrees_is_refused_with_a_hint():
+    sc = vc.load_scenario(PAPER / "example2_fbavic.yaml")
+    with pytest.raises(vc.ConfigError) as exc:
+        sc.with_overrides({"initial.q": [30.0, 60.0]}).build()
+    msg = str(exc.value)
+    assert "initial.q[0]" in msg and "looks like degrees" in msg and "0.5236 rad" in msg
+
+
+def test_initial_q_in_radians_outside_limits_gets_no_degrees_hint():
+    from vicontrol.checks import degrees_hint
+
+    arm = vc.paper_robot()
+    assert degrees_hint(arm, 0, 6.0) == "" and degrees_hint(arm, 0, -3.0) == ""
+    assert "degrees" in degrees_hint(arm, 1, 90.0)
+
+
+def test_a_non_unit_surface_normal_is_normalised_with_a_warning():
+    sc = vc.load_scenario(PAPER / "example2_fbavic.yaml")
+    sim = sc.with_overrides({"environment.surface.normal": [-2.0, 0.0, 0.0]}).build()
+    assert any("has length 2" in w and "normalised" in w for w in sim.build_warnings)
+    np.testing.assert_array_equal(sim.environment.surface.normal, [-1.0, 0.0, 0.0])
+    assert not any("normalised" in w for w in sc.build().build_warnings)

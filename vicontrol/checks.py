@@ -132,8 +132,35 @@ def check_posture_inside_limits(sim) -> list[str]:
         raise ParameterError(
             f"posture[{j}]", float(target[j]),
             f"a position of joint {model.joint_names[j]} inside its URDF limits "
-            f"{lo[j]:g} <= q <= {hi[j]:g} rad", key_path=f"null_space.posture[{j}]")
+            f"{lo[j]:g} <= q <= {hi[j]:g} rad{degrees_hint(model, j, float(target[j]))}",
+            key_path=f"null_space.posture[{j}]")
     return []
+
+
+def degrees_hint(model, j: int, value: float) -> str:
+    """`` (this looks like degrees: ...)`` when ``value`` on revolute joint ``j`` exceeds
+    ``2 pi`` in magnitude while its limits lie inside ``+-2 pi``; else ``""``."""
+    lo, hi = model.limits.lower[j], model.limits.upper[j]
+    turn = 2 * np.pi + 1e-3  # URDFs round 2 pi (6.2832)
+    inside = np.isfinite(lo) and np.isfinite(hi) and -turn <= lo and hi <= turn
+    if abs(value) > 2 * np.pi and inside:
+        return (f" (this looks like degrees: the unit is rad, {value:g} deg = "
+                f"{np.radians(value):.4g} rad)")
+    return ""
+
+
+def surface_normal_warnings(cfg: dict) -> list[str]:
+    """A plane's normal given with a length other than one is normalised: say so."""
+    surface = (cfg.get("environment") or {}).get("surface") or {}
+    normal = surface.get("normal")
+    if normal is None:
+        return []
+    length = float(np.linalg.norm(normal))
+    if abs(length - 1.0) <= 1e-6:
+        return []
+    unit = np.asarray(normal, float) / length
+    return [f"environment.surface.normal {list(normal)} has length {length:.6g}; it is used "
+            f"normalised, {np.round(unit, 6).tolist()}"]
 
 
 #: Every check, in the order they run.

@@ -184,7 +184,7 @@ def cmd_validate(args) -> int:
     for p in args.scenarios:
         sc = load_scenario(p)
         sim = sc.build()
-        warns = list(sim.plant.warnings) + list(getattr(sim.generator, "warnings", []))
+        warns = sim.build_warnings
         print(f"ok: {p} ({sc.name}; {sim.plant.nv} joints, task axes "
               f"{', '.join(sim.plant.task_axes)}, {sc.config['generator']['type']} + "
               f"{sc.config['controller']['type']})")

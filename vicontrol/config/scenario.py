@@ -325,7 +325,7 @@ def build_simulator(cfg: dict, source: str | None = None):
     registries (``GENERATORS``, ``CONTROLLERS``, ``CONTACT_MODELS``, ``DISTURBANCES``,
     ``TRAJECTORIES``).
     """
-    from vicontrol.checks import before_running
+    from vicontrol.checks import before_running, surface_normal_warnings
     from vicontrol.controllers import TaskSpaceController
     from vicontrol.disturbance import DISTURBANCES
     from vicontrol.environment import Environment
@@ -363,7 +363,7 @@ def build_simulator(cfg: dict, source: str | None = None):
                         cfg["desired"]["force"], dist, sensor, settings,
                         q0=init["q"], v0=init["v"], meta=_meta(cfg, env))
     with _at("controller", source):  # the checks before running (vicontrol.checks)
-        generator.warnings.extend(before_running(sim))
+        sim.warnings.extend(before_running(sim) + surface_normal_warnings(cfg))
     return sim
 
 

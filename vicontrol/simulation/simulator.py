@@ -16,6 +16,7 @@ from dataclasses import asdict
 
 import numpy as np
 
+from vicontrol.checks import degrees_hint
 from vicontrol.controllers.law import TaskLaw
 from vicontrol.controllers.limits import UNLIMITED, EffortLimit
 from vicontrol.controllers.task_space import TaskSpaceController
@@ -72,6 +73,8 @@ class Simulator:
         self.sensor = sensor or ForceSensor()
         self.settings = settings or SimulationSettings()
         self.meta = dict(meta or {})
+        #: Warnings of the checks before running (the scenario builder adds them).
+        self.warnings: list[str] = []
         if plant.nv != nominal.nv or plant.task_axes != nominal.task_axes:
             raise ParameterError("nominal", nominal, "a model with the plant's joints and axes")
         if trajectory.dim != plant.n_task:
@@ -82,6 +85,14 @@ class Simulator:
                                 if environment is not None else np.zeros(plant.n_task))
         self.true_plant = Plant(plant, environment, self.disturbance, self.settings.dt,
                                 self.settings.integrator)
+
+    @property
+    def build_warnings(self) -> list[str]:
+        """The warnings known before running: the generator's, the plant's and those of the
+        checks (:mod:`vicontrol.checks`) added to :attr:`warnings`."""
+        out = list(getattr(self.generator, "warnings", []))
+        out += [w for w in [*getattr(self.plant, "warnings", []), *self.warnings] if w not in out]
+        return out
 
     def _initial_state(self, q0, v0):
         """``q0`` (default: IK to ``X_d(0)``) inside the joint limits, and ``v0``."""
@@ -98,7 +109,8 @@ class Simulator:
             raise ParameterError(
                 f"q[{j}]", float(q0[j]),
                 f"a position of joint {plant.joint_names[j]} inside its URDF limits "
-                f"{lo[j]:g} <= q <= {hi[j]:g} rad", key_path=f"q[{j}]")
+                f"{lo[j]:g} <= q <= {hi[j]:g} rad{degrees_hint(plant, j, float(q0[j]))}",
+                key_path=f"q[{j}]")
         return q0, v0
 
     def _effort_limit(self):
@@ -127,8 +139,7 @@ class Simulator:
         plant, nominal, true_plant = self.plant, self.nominal, self.true_plant
         normal = self.environment.surface.normal if self.environment is not None else None
         rows = plant._row_sel
-        warnings: list[str] = list(getattr(self.generator, "warnings", []))
-        warnings += [w for w in getattr(plant, "warnings", []) if w not in warnings]
+        warnings = self.build_warnings
         safety = SafetyChecks(st, plant, warnings)
         recorder = Recorder(n_steps)
         nv, m = plant.nv, plant.n_task
