@@ -5,6 +5,7 @@ import pytest
 
 from vicontrol.environment import Duffing, LinearSpringDamper
 from vicontrol.exceptions import StabilityError
+from vicontrol.generators.base import NormalMotion
 from vicontrol.generators import (
     AVITG,
     PBAVITG,
@@ -88,10 +89,9 @@ def test_pbavitg_switching_is_continuous():
     """Entering and leaving contact does not make X_r or X_r' jump.
 
     Leaving: the changes of X_r and X_r' over the switching period are those of the integrated
-    velocity and acceleration. Entering: the force-space state starts from the reference
-    position and velocity it takes over (f_r = f(D), f_r' = g(D) x_r'), so mapped back it gives
-    the same X_r and X_r'. (Just inside the soft Duffing wall g = a1 is small and the reference
-    acceleration f_r'' / g is large: X_r' then changes quickly, by integration.)
+    velocity and acceleration. Entering: the contact law takes over the reference depth,
+    velocity and acceleration, and Phi starts where Eq. (21) holds with them (bumpless), so with
+    Phi held the first contact step continues the reference acceleration it took over.
     """
     gen = PBAVITG([1.0], X_E, LAM, Duffing.from_paper(2.0), contact=TUNED, alpha=0.02)
 
@@ -111,13 +111,15 @@ def test_pbavitg_switching_is_continuous():
     for i in exits:
         amax = max(abs(out[i, 5]), abs(out[i + 1, 5]))
         assert abs(out[i + 1, 4] - out[i, 4]) <= LAM * amax * 1.01 + 1e-9
-    # the entry map: from (x_r, x_r') to force space and back
-    model = Duffing.from_paper(2.0)
-    for x_r, xd_r in [(0.9996, 0.6), (1.003, -0.2), (1.02, 0.05)]:
-        gen._enter_contact(x_r, xd_r, 5.0, 0.0)
-        D = model.depth_for_force(gen._f)
-        assert X_E + D == pytest.approx(x_r, abs=1e-12)
-        assert gen._fd / gen._g(D) == pytest.approx(xd_r, rel=1e-12)
+    # the entry map: the reference taken over is continued, acceleration included
+    desired = NormalMotion(1.1, 0.0, 0.0)
+    for x_r, xd_r, xdd_r in [(0.9996, 0.6, -0.3), (1.003, -0.2, 2.0), (1.02, 0.05, 0.0)]:
+        gen._enter_contact(NormalMotion(x_r, xd_r, xdd_r), 5.0, 0.0)
+        assert X_E + gen._D == pytest.approx(x_r, abs=1e-12)
+        assert gen._Dd == pytest.approx(xd_r, rel=1e-12)
+        step = gen._contact_step(0.0, desired, 5.0, 0.0, hold_integrator=True)
+        assert step.xddot_r == pytest.approx(xdd_r, abs=1e-9)
+        assert step.xdot_r == pytest.approx(xd_r + LAM * xdd_r, abs=1e-12)
 
 
 def test_avitg_force_error_shrinks_on_linear_spring():

@@ -12,6 +12,9 @@ Only the product ``Delta b_d e' = b_d Phi`` enters, so nothing divides by ``e'``
 ``lambda m_d s^3 + lambda b_d s^2 + lambda k_e (1 - sigma) s + sigma k_e = 0``, which is the
 paper's Eq. (26) with ``alpha -> sigma``, hence the same Routh bound
 ``0 < sigma < lambda b_d / (lambda b_d + m_d)``.
+
+Entry takes over the reference position and velocity (``e = x_e - x_r``, ``e' = -x_r'``) and
+starts ``Phi`` at 0; ``Phi`` holds while the actuator saturates (conditional integration).
 """
 
 from __future__ import annotations
@@ -54,16 +57,17 @@ class AVITG(ReferenceGenerator):
         check_integral_gain("sigma", self.sigma, contact, self.period, allow_unstable,
                             self.warnings)
 
-    def _enter_contact(self, x_r, xd_r, f_d, f_meas):
-        self._e = self.x_e - x_r
-        self._ed = -xd_r
+    def _enter_contact(self, reference, f_d, f_meas):
+        self._e = self.x_e - reference.x
+        self._ed = -reference.xdot
         self._phi = 0.0
         self._df_prev = f_meas - f_d
 
-    def _contact_step(self, t, desired, force_desired, force_measured):
+    def _contact_step(self, t, desired, force_desired, force_measured, hold_integrator):
         imp = self.contact
         df = force_measured - force_desired
-        self._phi -= self.sigma * self._df_prev / imp.b_d
+        if not hold_integrator:
+            self._phi -= self.sigma * self._df_prev / imp.b_d
         self._df_prev = df
         edd = (df - imp.b_d * self._ed - imp.b_d * self._phi) / imp.m_d
         self._ed += self.period * edd

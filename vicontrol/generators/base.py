@@ -12,8 +12,21 @@ the environment) and its orthogonal complement. Motion along the complement alwa
 free-space impedance filter, which, started on ``X_d``, keeps ``X_r = X_d``. Along ``d`` a
 generator runs its own contact law during a contact phase, which starts when the desired
 position crosses the generator's model of the surface (``d . X_d >= x_e``, the paper's
-"``x >= x_e``") and ends when it comes back. Each law starts from the reference position and
-velocity it takes over, so ``X_r`` and ``X_r'`` never jump.
+"``x >= x_e``") and ends when it comes back. Each law starts from the reference position,
+velocity and acceleration it takes over, so ``X_r`` and ``X_r'`` never jump.
+
+Every law is integrated with the same semi-implicit Euler scheme (velocity first, then position
+with the new velocity): along ``d`` the reference of step ``k`` satisfies exactly
+
+    x_r'(k) = x_r'(k-1) + lambda x_r''(k),   x_r(k) = x_r(k-1) + lambda x_r'(k),
+
+so the acceleration handed to the controller is the backward difference of the velocity it gets.
+(Laws written in the error ``e = x_d - x_r`` satisfy it to ``O(lambda |d^3 x_d / dt^3|)``,
+because the desired motion is sampled, not integrated.)
+
+Anti-windup: :meth:`ReferenceGenerator.step` takes ``actuator_saturated``, whether the previous
+controller step saturated a joint. While it is true an integrating generator holds its
+integrator (conditional integration).
 """
 
 from __future__ import annotations
@@ -194,8 +207,9 @@ class ReferenceGenerator(ABC):
         self._Ed_t = np.zeros(d.shape[0])
         self._e_n = 0.0
         self._ed_n = 0.0
-        # last reference position and velocity, desired position and velocity, along d
-        self._last = (0.0, 0.0, 0.0, 0.0)
+        # last reference and desired motion along d
+        self._last_ref = NormalMotion(0.0, 0.0, 0.0)
+        self._last_desired = NormalMotion(0.0, 0.0, 0.0)
 
     # -------------------------------------------------------------- public
     def reset(self, X_r, Xdot_r, X_d, Xdot_d) -> None:
@@ -207,21 +221,23 @@ class ReferenceGenerator(ABC):
         self._e_n = float(self.d @ E)
         self._ed_n = float(self.d @ Ed)
         self._in_contact = False
-        self._last = (
-            float(self.d @ np.asarray(X_r, float)),
-            float(self.d @ np.asarray(Xdot_r, float)),
-            float(self.d @ np.asarray(X_d, float)),
-            float(self.d @ np.asarray(Xdot_d, float)),
-        )
+        self._last_ref = NormalMotion(float(self.d @ np.asarray(X_r, float)),
+                                      float(self.d @ np.asarray(Xdot_r, float)), 0.0)
+        self._last_desired = NormalMotion(float(self.d @ np.asarray(X_d, float)),
+                                          float(self.d @ np.asarray(Xdot_d, float)), 0.0)
 
-    def step(self, t: float, X_d, Xdot_d, Xddot_d, f_d: float, f_meas: float) -> Reference:
+    def step(self, t: float, X_d, Xdot_d, Xddot_d, f_d: float, f_meas: float,
+             actuator_saturated: bool = False) -> Reference:
         """Advance by one period and return the reference.
 
         Args:
             t: Time [s].
-            X_d, Xdot_d, Xddot_d: Desired task position, velocity, acceleration.
+            X_d, Xdot_d, Xddot_d: Desired task position [m], velocity [m/s], acceleration
+                [m/s^2].
             f_d: Desired normal force during contact [N].
             f_meas: Measured normal force the robot exerts on the environment [N].
+            actuator_saturated: Whether the previous controller step saturated a joint torque;
+                while true, integrators hold (anti-windup by conditional integration).
         """
         lam = self.period
         d = self.d
@@ -237,14 +253,15 @@ class ReferenceGenerator(ABC):
         want_contact = xd_n >= self.x_e
         if want_contact and not self._in_contact:
             self._in_contact = True
-            self._enter_contact(self._last[0], self._last[1], f_d, f_meas)
+            self._enter_contact(self._last_ref, f_d, f_meas)
         elif not want_contact and self._in_contact:
             self._in_contact = False
             # the free filter restarts from the previous step's reference (no jump)
-            x_r, xd_r, x_d_prev, xd_d_prev = self._last
-            self._e_n, self._ed_n = x_d_prev - x_r, xd_d_prev - xd_r
+            ref, prev = self._last_ref, self._last_desired
+            self._e_n, self._ed_n = prev.x - ref.x, prev.xdot - ref.xdot
         if self._in_contact:
-            x_r, xd_r, xdd_r, info = self._contact_step(t, desired, f_d, f_meas)
+            x_r, xd_r, xdd_r, info = self._contact_step(t, desired, f_d, f_meas,
+                                                        bool(actuator_saturated))
             fd_out = f_d
         else:
             edd = -(imp.b_d * self._ed_n + imp.k_d * self._e_n) / imp.m_d
@@ -253,7 +270,8 @@ class ReferenceGenerator(ABC):
             x_r, xd_r, xdd_r = xd_n - self._e_n, xdd_n - self._ed_n, xddd_n - edd
             info = self._free_info()
             fd_out = 0.0
-        self._last = (x_r, xd_r, xd_n, xdd_n)
+        self._last_ref = NormalMotion(x_r, xd_r, xdd_r)
+        self._last_desired = desired
         return Reference(
             X=X_d - self._E_t + d * (x_r - xd_n),
             Xdot=Xdot_d - self._Ed_t + d * (xd_r - xdd_n),
@@ -272,12 +290,19 @@ class ReferenceGenerator(ABC):
         return info
 
     @abstractmethod
-    def _enter_contact(self, x_r: float, xd_r: float, f_d: float, f_meas: float) -> None:
-        """Start the contact law from the reference position and velocity along ``d``."""
+    def _enter_contact(self, reference: NormalMotion, f_d: float, f_meas: float) -> None:
+        """Start the contact law from the previous step's reference motion along ``d``.
+
+        Args:
+            reference: The reference position [m], velocity [m/s] and acceleration [m/s^2]
+                of the previous step, which the contact law takes over.
+            f_d: Desired normal force [N].
+            f_meas: Measured normal force [N].
+        """
 
     @abstractmethod
     def _contact_step(self, t: float, desired: NormalMotion, force_desired: float,
-                      force_measured: float) -> ContactStep:
+                      force_measured: float, hold_integrator: bool) -> ContactStep:
         """One period of the contact law along ``d``.
 
         Args:
@@ -285,6 +310,8 @@ class ReferenceGenerator(ABC):
             desired: The desired motion along ``d``.
             force_desired: Desired normal force [N].
             force_measured: Measured normal force [N].
+            hold_integrator: Hold the force-error integrator this period (the previous
+                controller step saturated).
         """
 
     @classmethod

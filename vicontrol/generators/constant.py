@@ -30,10 +30,11 @@ class ConstantImpedanceGenerator(ReferenceGenerator):
         super().__init__(force_direction, surface_offset, period, free)
         self.contact = contact or free
 
-    def _enter_contact(self, x_r, xd_r, f_d, f_meas):
+    def _enter_contact(self, reference, f_d, f_meas):
         pass  # the filter state (_e_n, _ed_n) carries over unchanged
 
-    def _contact_step(self, t, desired, force_desired, force_measured):
+    def _contact_step(self, t, desired, force_desired, force_measured, hold_integrator):
+        # no integrator: hold_integrator has nothing to hold
         imp = self.contact
         e_ddot = ((force_measured - force_desired) - imp.b_d * self._ed_n
                   - imp.k_d * self._e_n) / imp.m_d

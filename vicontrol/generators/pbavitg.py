@@ -18,6 +18,18 @@ space, keeping the paper's structure:
 3. the reference force is mapped to a reference position through the inverse of the
    generator's own contact model (Eq. 15 used backwards): ``x_r = x_e + D(f_r)``,
    ``x_r' = f_r' / g``, ``x_r'' = (f_r'' - 6 a_2 D x_r'^2) / g``, with ``g = a_1 + 3 a_2 D^2``.
+   The state integrated is the reference depth ``D`` and its rate (the same ODE in the
+   coordinate ``D`` instead of ``f_r = f(D)``), with the scheme of every generator, so
+   ``x_r''`` is exactly the backward difference of ``x_r'``.
+
+Contact entry is bumpless: the law takes over the reference depth, velocity and acceleration
+(``f_r = f(D)``, ``f_r' = g D'``, ``f_r'' = g D'' + 6 a_2 D D'^2``) and starts ``Phi`` at the
+value that makes Eq. (21) hold with them,
+``Phi_0 = c_r + (m_d f_r'' + b_d f_r') / k_d``: the impedance starts at rest on the force it
+has, and ``Phi`` carries it to ``f_d``. (Starting ``Phi`` at 0 instead puts the whole step
+``k_d f_d / m_d`` into ``f_r''``, which the soft surface, ``g = a_1``, turns into a position
+acceleration ``k_d f_d / (m_d a_1)``: above 5000 m/s^2 for the tuned set at 50 N.) ``Phi``
+holds while the actuator saturates (conditional integration).
 
 With an ideal inner loop the closed loop has the characteristic equation
 ``lambda m_d s^3 + lambda b_d s^2 + lambda k_d (1 - alpha) s + k_d alpha = 0``: the paper's
@@ -87,30 +99,37 @@ class PBAVITG(ReferenceGenerator):
     def _g(self, D: float) -> float:
         return max(self.model.a1 + 3.0 * self.model.a2 * D * D, self.min_stiffness)
 
-    def _enter_contact(self, x_r, xd_r, f_d, f_meas):
-        D = x_r - self.x_e
-        a1, a2 = self.model.a1, self.model.a2
-        self._f = a1 * D + a2 * D**3  # the odd extension: negative outside the surface
-        self._fd = self._g(D) * xd_r
-        self._phi = 0.0
+    def _force(self, D: float) -> float:
+        """The model force at depth ``D``, odd extension (negative outside the surface) [N]."""
+        return self.model.a1 * D + self.model.a2 * D**3
+
+    def _enter_contact(self, reference, f_d, f_meas):
+        imp = self.contact
+        D, Dd, Ddd = reference.x - self.x_e, reference.xdot, reference.xddot
+        self._D, self._Dd = D, Dd
+        f_r = self._force(D)
+        fd_r = self._g(D) * Dd
+        fdd_r = self._g(D) * Ddd + 6.0 * self.model.a2 * D * Dd * Dd
+        # bumpless: Eq. (21) holds with the force, rate and acceleration taken over
+        self._phi = (f_r - f_d) + (imp.m_d * fdd_r + imp.b_d * fd_r) / imp.k_d
         self._c_prev = f_meas - f_d
 
-    def _contact_step(self, t, desired, force_desired, force_measured):
+    def _contact_step(self, t, desired, force_desired, force_measured, hold_integrator):
         f_d, f_meas = force_desired, force_measured
         imp, lam = self.contact, self.period
-        self._phi -= self.alpha * self._c_prev
+        if not hold_integrator:
+            self._phi -= self.alpha * self._c_prev
         self._c_prev = f_meas - f_d
-        c_r = self._f - f_d
-        fdd = (imp.k_d * self._phi - imp.b_d * self._fd - imp.k_d * c_r) / imp.m_d
-        self._fd += lam * fdd
-        self._f += lam * self._fd
-        D = self.model.depth_for_force(self._f)
+        D, Dd = self._D, self._Dd
         g = self._g(D)
-        xd = self._fd / g
-        xdd = (fdd - 6.0 * self.model.a2 * D * xd * xd) / g
-        info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": imp.k_d, "phi": self._phi, "f_r": self._f}
-        info.update(self._eq17(D, xd, xdd, desired, f_d, f_meas))
-        return ContactStep(self.x_e + D, xd, xdd, info)
+        fdd = (imp.k_d * self._phi - imp.b_d * g * Dd - imp.k_d * (self._force(D) - f_d)) / imp.m_d
+        Ddd = (fdd - 6.0 * self.model.a2 * D * Dd * Dd) / g
+        self._Dd = Dd + lam * Ddd
+        self._D = D + lam * self._Dd
+        info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": imp.k_d, "phi": self._phi,
+                "f_r": self._force(self._D)}
+        info.update(self._eq17(self._D, self._Dd, Ddd, desired, f_d, f_meas))
+        return ContactStep(self.x_e + self._D, self._Dd, Ddd, info)
 
     def _eq17(self, D, xd, xdd, desired, f_d, f_meas):
         """The paper's online M_d(t), B_d(t), K_d(t) (Eq. 17, corrected), NaN where undefined."""

@@ -154,6 +154,7 @@ class Simulator:
         every = max(1, n_steps // 100)
         status, reason, message = "completed", "", ""
         k = 0
+        saturated_before = False  # did the previous controller step saturate (anti-windup)
         try:
             for k in range(n_steps):
                 t = k * period
@@ -172,12 +173,14 @@ class Simulator:
                 X_d, Xdot_d, Xddot_d = self.trajectory.sample(t)
                 if self.generator is not None:
                     ref = self.generator.step(t, X_d, Xdot_d, Xddot_d, self._desired_force(t),
-                                              force_normal_measured)
+                                              force_normal_measured,
+                                              actuator_saturated=saturated_before)
                 else:
                     ref = Reference(X_d, Xdot_d, Xddot_d, False, 0.0, self.force_direction)
                 out = self.controller(t, state, ref, force_task_measured,
                                       force_normal_measured, period)
                 safety.torque_commanded(k, t, out.tau_cmd)
+                saturated_before = bool(np.any(out.saturated))
                 # --- record
                 recorder.put_step(
                     k, t=t, q=q, v=v, tau=out.tau, tau_cmd=out.tau_cmd, X=state.X,
