@@ -5,7 +5,6 @@ import pytest
 
 from vicontrol.environment import Duffing, LinearSpringDamper
 from vicontrol.exceptions import StabilityError
-from vicontrol.generators.base import NormalMotion
 from vicontrol.generators import (
     AVITG,
     PBAVITG,
@@ -13,6 +12,7 @@ from vicontrol.generators import (
     Impedance,
     routh_bound,
 )
+from vicontrol.generators.base import NormalMotion
 
 LAM = 1e-3
 X_E = 1.0
@@ -50,8 +50,8 @@ def test_pbavitg_small_step_matches_eq26():
     k_env = 2000.0
     env = Duffing(k_env, 0.0)  # linear: the generator's model is exact
     gen = PBAVITG([1.0], X_E, LAM, Duffing(k_env, 0.0), contact=TUNED, alpha=0.02)
-    f0, delta, t_step = 5.0, 0.05, 6.0
-    out = run_ideal(gen, env, X_E, f0, 8.0, t_step=t_step, f_d2=f0 + delta)
+    f0, delta, t_step = 5.0, 0.05, 9.0
+    out = run_ideal(gen, env, X_E, f0, 11.0, t_step=t_step, f_d2=f0 + delta)
     t, f = out[:, 0], out[:, 1]
     sel = t >= t_step
     tt = t[sel] - t_step
@@ -90,8 +90,8 @@ def test_pbavitg_switching_is_continuous():
 
     Leaving: the changes of X_r and X_r' over the switching period are those of the integrated
     velocity and acceleration. Entering: the contact law takes over the reference depth,
-    velocity and acceleration, and Phi starts where Eq. (21) holds with them (bumpless), so with
-    Phi held the first contact step continues the reference acceleration it took over.
+    velocity and acceleration (f_r = f(D), f_r' = g x_r', f_r'' = g x_r'' + 6 a2 D x_r'^2), and
+    Phi starts where Eq. (21) holds with them (bumpless).
     """
     gen = PBAVITG([1.0], X_E, LAM, Duffing.from_paper(2.0), contact=TUNED, alpha=0.02)
 
@@ -111,15 +111,16 @@ def test_pbavitg_switching_is_continuous():
     for i in exits:
         amax = max(abs(out[i, 5]), abs(out[i + 1, 5]))
         assert abs(out[i + 1, 4] - out[i, 4]) <= LAM * amax * 1.01 + 1e-9
-    # the entry map: the reference taken over is continued, acceleration included
-    desired = NormalMotion(1.1, 0.0, 0.0)
-    for x_r, xd_r, xdd_r in [(0.9996, 0.6, -0.3), (1.003, -0.2, 2.0), (1.02, 0.05, 0.0)]:
-        gen._enter_contact(NormalMotion(x_r, xd_r, xdd_r), 5.0, 0.0)
-        assert X_E + gen._D == pytest.approx(x_r, abs=1e-12)
-        assert gen._Dd == pytest.approx(xd_r, rel=1e-12)
-        step = gen._contact_step(0.0, desired, 5.0, 0.0, hold_integrator=True)
-        assert step.xddot_r == pytest.approx(xdd_r, abs=1e-9)
-        assert step.xdot_r == pytest.approx(xd_r + LAM * xdd_r, abs=1e-12)
+    # the entry map: from the reference to force space and back, and Eq. (21) at rest on it
+    model, imp, f_d = Duffing.from_paper(2.0), TUNED, 5.0
+    for x_r, xd_r, xdd_r in [(1.0004, 0.6, -0.3), (1.003, -0.2, 2.0), (1.02, 0.05, 0.0)]:
+        gen._enter_contact(NormalMotion(x_r, xd_r, xdd_r), f_d, 0.0)
+        D = model.depth_for_force(gen._f)
+        assert X_E + D == pytest.approx(x_r, abs=1e-12)
+        assert gen._fd / gen._g(D) == pytest.approx(xd_r, rel=1e-12)
+        fdd = gen._g(D) * xdd_r + 6.0 * model.a2 * D * xd_r**2
+        residual = imp.m_d * fdd + imp.b_d * gen._fd + imp.k_d * (gen._f - f_d - gen._phi)
+        assert residual == pytest.approx(0.0, abs=1e-9)
 
 
 def test_avitg_force_error_shrinks_on_linear_spring():

@@ -203,6 +203,7 @@ class ReferenceGenerator(ABC):
         self._cb, self._ck = -free.b_d / free.m_d, -free.k_d / free.m_d
         self.warnings: list[str] = []
         self._in_contact = False
+        self._law_active = False  # the contact law runs (a contact phase may begin without)
         self._E_t = np.zeros(d.shape[0])
         self._Ed_t = np.zeros(d.shape[0])
         self._e_n = 0.0
@@ -221,6 +222,7 @@ class ReferenceGenerator(ABC):
         self._e_n = float(self.d @ E)
         self._ed_n = float(self.d @ Ed)
         self._in_contact = False
+        self._law_active = False
         self._last_ref = NormalMotion(float(self.d @ np.asarray(X_r, float)),
                                       float(self.d @ np.asarray(Xdot_r, float)), 0.0)
         self._last_desired = NormalMotion(float(self.d @ np.asarray(X_d, float)),
@@ -253,23 +255,26 @@ class ReferenceGenerator(ABC):
         want_contact = xd_n >= self.x_e
         if want_contact and not self._in_contact:
             self._in_contact = True
-            self._enter_contact(self._last_ref, f_d, f_meas)
         elif not want_contact and self._in_contact:
             self._in_contact = False
-            # the free filter restarts from the previous step's reference (no jump)
-            ref, prev = self._last_ref, self._last_desired
-            self._e_n, self._ed_n = prev.x - ref.x, prev.xdot - ref.xdot
-        if self._in_contact:
+            if self._law_active:
+                # the free filter restarts from the previous step's reference (no jump)
+                ref, prev = self._last_ref, self._last_desired
+                self._e_n, self._ed_n = prev.x - ref.x, prev.xdot - ref.xdot
+            self._law_active = False
+        if self._in_contact and not self._law_active and self._law_may_start(self._last_ref):
+            self._law_active = True
+            self._enter_contact(self._last_ref, f_d, f_meas)
+        fd_out = f_d if self._in_contact else 0.0
+        if self._law_active:
             x_r, xd_r, xdd_r, info = self._contact_step(t, desired, f_d, f_meas,
                                                         bool(actuator_saturated))
-            fd_out = f_d
         else:
             edd = -(imp.b_d * self._ed_n + imp.k_d * self._e_n) / imp.m_d
             self._ed_n += lam * edd
             self._e_n += lam * self._ed_n
             x_r, xd_r, xdd_r = xd_n - self._e_n, xdd_n - self._ed_n, xddd_n - edd
             info = self._free_info()
-            fd_out = 0.0
         self._last_ref = NormalMotion(x_r, xd_r, xdd_r)
         self._last_desired = desired
         return Reference(
@@ -288,6 +293,11 @@ class ReferenceGenerator(ABC):
         info = {k: nan for k in self.info_keys}
         info.update(m_d=self.free.m_d, b_d=self.free.b_d, k_d=self.free.k_d)
         return info
+
+    def _law_may_start(self, reference: NormalMotion) -> bool:
+        """Whether the contact law takes over from ``reference`` (the previous step's); until
+        then, in a contact phase, the free filter keeps following the desired motion."""
+        return True
 
     @abstractmethod
     def _enter_contact(self, reference: NormalMotion, f_d: float, f_meas: float) -> None:

@@ -103,16 +103,20 @@ class PBAVITG(ReferenceGenerator):
         """The model force at depth ``D``, odd extension (negative outside the surface) [N]."""
         return self.model.a1 * D + self.model.a2 * D**3
 
+    def _law_may_start(self, reference):
+        return reference.x >= self.x_e  # where the model's curvature g' vanishes
+
     def _enter_contact(self, reference, f_d, f_meas):
-        imp = self.contact
+        imp, a2 = self.contact, self.model.a2
         D, Dd, Ddd = reference.x - self.x_e, reference.xdot, reference.xddot
-        self._D, self._Dd = D, Dd
-        f_r = self._force(D)
-        fd_r = self._g(D) * Dd
-        fdd_r = self._g(D) * Ddd + 6.0 * self.model.a2 * D * Dd * Dd
+        g = self._g(D)
+        self._f = self._force(D)
+        self._fd = g * Dd
+        fdd = g * Ddd + 6.0 * a2 * D * Dd * Dd
         # bumpless: Eq. (21) holds with the force, rate and acceleration taken over
-        self._phi = (f_r - f_d) + (imp.m_d * fdd_r + imp.b_d * fd_r) / imp.k_d
+        self._phi = (self._f - f_d) + (imp.m_d * fdd + imp.b_d * self._fd) / imp.k_d
         self._c_prev = f_meas - f_d
+        self._xd_prev = Dd
 
     def _contact_step(self, t, desired, force_desired, force_measured, hold_integrator):
         f_d, f_meas = force_desired, force_measured
@@ -120,16 +124,16 @@ class PBAVITG(ReferenceGenerator):
         if not hold_integrator:
             self._phi -= self.alpha * self._c_prev
         self._c_prev = f_meas - f_d
-        D, Dd = self._D, self._Dd
-        g = self._g(D)
-        fdd = (imp.k_d * self._phi - imp.b_d * g * Dd - imp.k_d * (self._force(D) - f_d)) / imp.m_d
-        Ddd = (fdd - 6.0 * self.model.a2 * D * Dd * Dd) / g
-        self._Dd = Dd + lam * Ddd
-        self._D = D + lam * self._Dd
-        info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": imp.k_d, "phi": self._phi,
-                "f_r": self._force(self._D)}
-        info.update(self._eq17(self._D, self._Dd, Ddd, desired, f_d, f_meas))
-        return ContactStep(self.x_e + self._D, self._Dd, Ddd, info)
+        fdd = (imp.k_d * self._phi - imp.b_d * self._fd - imp.k_d * (self._f - f_d)) / imp.m_d
+        self._fd += lam * fdd
+        self._f += lam * self._fd
+        D = self.model.depth_for_force(self._f)
+        xd = self._fd / self._g(D)
+        xdd = (xd - self._xd_prev) / lam  # the backward difference the scheme integrates
+        self._xd_prev = xd
+        info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": imp.k_d, "phi": self._phi, "f_r": self._f}
+        info.update(self._eq17(D, xd, xdd, desired, f_d, f_meas))
+        return ContactStep(self.x_e + D, xd, xdd, info)
 
     def _eq17(self, D, xd, xdd, desired, f_d, f_meas):
         """The paper's online M_d(t), B_d(t), K_d(t) (Eq. 17, corrected), NaN where undefined."""
