@@ -90,8 +90,8 @@ def test_pbavitg_switching_is_continuous():
 
     Leaving: the changes of X_r and X_r' over the switching period are those of the integrated
     velocity and acceleration. Entering: the contact law takes over the reference depth,
-    velocity and acceleration (f_r = f(D), f_r' = g x_r', f_r'' = g x_r'' + 6 a2 D x_r'^2), and
-    Phi starts where Eq. (21) holds with them (bumpless).
+    velocity (f_r = f(D), f_r' = g x_r'), and Phi starts at f_r - f_d, so the impedance's
+    equilibrium starts on the force it takes over (bumpless).
     """
     gen = PBAVITG([1.0], X_E, LAM, Duffing.from_paper(2.0), contact=TUNED, alpha=0.02)
 
@@ -111,16 +111,14 @@ def test_pbavitg_switching_is_continuous():
     for i in exits:
         amax = max(abs(out[i, 5]), abs(out[i + 1, 5]))
         assert abs(out[i + 1, 4] - out[i, 4]) <= LAM * amax * 1.01 + 1e-9
-    # the entry map: from the reference to force space and back, and Eq. (21) at rest on it
-    model, imp, f_d = Duffing.from_paper(2.0), TUNED, 5.0
+    # the entry map: from the reference to force space and back, the equilibrium on it
+    model, f_d = Duffing.from_paper(2.0), 5.0
     for x_r, xd_r, xdd_r in [(1.0004, 0.6, -0.3), (1.003, -0.2, 2.0), (1.02, 0.05, 0.0)]:
         gen._enter_contact(NormalMotion(x_r, xd_r, xdd_r), f_d, 0.0)
         D = model.depth_for_force(gen._f)
         assert X_E + D == pytest.approx(x_r, abs=1e-12)
         assert gen._fd / gen._g(D) == pytest.approx(xd_r, rel=1e-12)
-        fdd = gen._g(D) * xdd_r + 6.0 * model.a2 * D * xd_r**2
-        residual = imp.m_d * fdd + imp.b_d * gen._fd + imp.k_d * (gen._f - f_d - gen._phi)
-        assert residual == pytest.approx(0.0, abs=1e-9)
+        assert gen._phi == pytest.approx(gen._f - f_d, abs=1e-12)
 
 
 def test_avitg_force_error_shrinks_on_linear_spring():

@@ -17,19 +17,25 @@ space, keeping the paper's structure:
    environment unlike the generator's model still gives zero steady-state force error;
 3. the reference force is mapped to a reference position through the inverse of the
    generator's own contact model (Eq. 15 used backwards): ``x_r = x_e + D(f_r)``,
-   ``x_r' = f_r' / g``, ``x_r'' = (f_r'' - 6 a_2 D x_r'^2) / g``, with ``g = a_1 + 3 a_2 D^2``.
-   The state integrated is the reference depth ``D`` and its rate (the same ODE in the
-   coordinate ``D`` instead of ``f_r = f(D)``), with the scheme of every generator, so
-   ``x_r''`` is exactly the backward difference of ``x_r'``.
+   ``x_r' = f_r' / g``, with ``g = a_1 + 3 a_2 D^2``; ``x_r''`` is the backward difference
+   of ``x_r'`` (``(f_r'' - g' x_r'^2) / g`` to first order), so that the controller gets the
+   acceleration of the velocity it gets.
 
-Contact entry is bumpless: the law takes over the reference depth, velocity and acceleration
-(``f_r = f(D)``, ``f_r' = g D'``, ``f_r'' = g D'' + 6 a_2 D D'^2``) and starts ``Phi`` at the
-value that makes Eq. (21) hold with them,
-``Phi_0 = c_r + (m_d f_r'' + b_d f_r') / k_d``: the impedance starts at rest on the force it
-has, and ``Phi`` carries it to ``f_d``. (Starting ``Phi`` at 0 instead puts the whole step
-``k_d f_d / m_d`` into ``f_r''``, which the soft surface, ``g = a_1``, turns into a position
-acceleration ``k_d f_d / (m_d a_1)``: above 5000 m/s^2 for the tuned set at 50 N.) ``Phi``
-holds while the actuator saturates (conditional integration).
+Contact entry (see docs/paper-realisation.md, section 3):
+
+- the force law takes over when the reference reaches the model surface (``D >= 0``, where
+  ``g' = 0``); until then, in the contact phase, the free filter keeps following ``X_d``;
+- it is bumpless: the law takes over the reference depth and velocity (``f_r = f(D)``,
+  ``f_r' = g D'``) and starts ``Phi`` at ``Phi_0 = c_r = f_r - f_d``, so the impedance's
+  equilibrium ``c_r = Phi`` starts on the force it has and ``Phi`` carries it to ``f_d``; the
+  first ``f_r''`` is ``-b_d f_r' / m_d``, which is ``-b_d x_r' / m_d`` in ``x_r''``. (Starting
+  ``Phi`` at 0 put the step ``k_d f_d / m_d`` into ``f_r''``, which the soft surface,
+  ``g = a_1``, turned into ``k_d f_d / (m_d a_1)`` in ``x_r''``: 5600 m/s^2 for the tuned set
+  at 50 N. Taking over the acceleration too, ``Phi_0 = c_r + (m_d f_r'' + b_d f_r') / k_d``,
+  turns the reference's acceleration into a force offset ``m_d g x_r'' / k_d``: with the
+  printed ``k_d = 1`` a few newtons per m/s^2, measured 26-fold overshoot.)
+
+``Phi`` holds while the actuator saturates (conditional integration).
 
 With an ideal inner loop the closed loop has the characteristic equation
 ``lambda m_d s^3 + lambda b_d s^2 + lambda k_d (1 - alpha) s + k_d alpha = 0``: the paper's
@@ -107,14 +113,11 @@ class PBAVITG(ReferenceGenerator):
         return reference.x >= self.x_e  # where the model's curvature g' vanishes
 
     def _enter_contact(self, reference, f_d, f_meas):
-        imp, a2 = self.contact, self.model.a2
-        D, Dd, Ddd = reference.x - self.x_e, reference.xdot, reference.xddot
-        g = self._g(D)
+        D, Dd = reference.x - self.x_e, reference.xdot
         self._f = self._force(D)
-        self._fd = g * Dd
-        fdd = g * Ddd + 6.0 * a2 * D * Dd * Dd
-        # bumpless: Eq. (21) holds with the force, rate and acceleration taken over
-        self._phi = (self._f - f_d) + (imp.m_d * fdd + imp.b_d * self._fd) / imp.k_d
+        self._fd = self._g(D) * Dd
+        # bumpless: the impedance's equilibrium starts on the force it takes over
+        self._phi = self._f - f_d
         self._c_prev = f_meas - f_d
         self._xd_prev = Dd
 
