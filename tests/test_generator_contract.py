@@ -66,7 +66,8 @@ def desired(speed: float):
 
 
 def drive(gen, wall: Duffing, x_d, f_d: float, T: float, saturated=lambda k: False):
-    """Ideal inner loop; rows ``t, x_d, xd_d, x_r, xd_r, xdd_r, f, phase, phi``."""
+    """Ideal inner loop; rows ``t, x_d, xd_d, x_r, xd_r, xdd_r, f, phase, phi, b_d, k_d``
+    (the last two: the impedance in use)."""
     p0, v0, _ = x_d(0.0)
     gen.reset([p0], [v0], [p0], [v0])
     x_r, rows = p0, []
@@ -78,7 +79,8 @@ def drive(gen, wall: Duffing, x_d, f_d: float, T: float, saturated=lambda k: Fal
                        actuator_saturated=saturated(k))
         x_r = float(ref.X[0])
         rows.append((t, p, v, x_r, float(ref.Xdot[0]), float(ref.Xddot[0]), f,
-                     float(ref.in_contact), ref.info.get("phi", math.nan)))
+                     float(ref.in_contact), ref.info.get("phi", math.nan),
+                     ref.info["b_d"], ref.info["k_d"]))
     return np.array(rows)
 
 
@@ -127,30 +129,35 @@ def test_no_jump_at_contact_entry_and_exit(name, speed, wall_name, imp_name, f_d
         |dX_r| <= lambda |X_r'(k)| + lambda^2 (2 C + A_d / 2 + J lambda / 2).
 
     Continuity means that ``C`` is what the laws can do from the state they take over,
-    whatever the step size: ``C = A_d + |x_r''(k)| + (f_d + f + b_max V + k_max |E|) / m_min
+    whatever the step size: ``C = A_d + |x_r''(k)| + (f_d + f + b_max V + k_max P) / m_min
     + C_model``, the impedance ``m E'' + b E' + k E = Delta f`` with ``|Delta f| <= f_d + f``
     over both impedances of the generator, ``V = max(|E'|, |X_r'|)`` (AVITG damps the
-    reference velocity itself), and ``C_model`` (:func:`model_acceleration_bound`) what the
-    generator's contact model adds. The steps checked are the phase switch and the two after
-    it (PBAVITG hands over to its force law when the reference reaches its model surface).
+    reference velocity itself), ``P = max(|E|, D(f_d))`` (PBAVITG's approach pulls the depth
+    towards at most the depth of ``f_d``), and ``C_model`` (:func:`model_acceleration_bound`)
+    what the generator's contact model adds. The steps checked are the phase switch and the
+    two after it, and the same at every change of the impedance in use (PBAVITG starts its
+    approach when the reference reaches its model surface, and its force law later).
     PBAVITG with ``Phi`` started at 0 broke this: it put ``k_d f_d / m_d`` into ``f_r''``,
     5600 m/s^2 in ``x_r''`` for the tuned set at 50 N at the surface of the paper's wall.
     """
     gen = build(name, WALLS[wall_name], IMPEDANCES[imp_name])
     x_d, acc_d, jerk_d = desired(speed)
     out = drive(gen, WALLS[wall_name], x_d, f_d, T_BEFORE + T_CONTACT + 0.1)
-    _, p_d, v_d, x_r, v_r, a_r, f, phase, _ = out.T
-    switches = np.flatnonzero(np.diff(phase) != 0)
-    kinds = [("entry" if phase[i + 1] else "exit") for i in switches]
+    _, p_d, v_d, x_r, v_r, a_r, f, phase, _, b_used, k_used = out.T
+    phase_switches = np.flatnonzero(np.diff(phase) != 0)
+    kinds = [("entry" if phase[i + 1] else "exit") for i in phase_switches]
     assert kinds == ["entry", "exit"], kinds
+    law = np.stack([phase, b_used, k_used], axis=1)
+    switches = np.flatnonzero(np.any(np.diff(law, axis=0) != 0, axis=1))  # and hand-overs
     m_min, b_max, k_max = impedance_bounds(gen)
+    depth_fd = WALLS[wall_name].depth_for_force(f_d)
     tol = 1e-9
     for k in switches:  # k: last step before the switch
         for j in range(k, k + 3):
             e, ed = p_d[j] - x_r[j], v_d[j] - v_r[j]
             c_acc = (acc_d + abs(a_r[k])
-                     + (f_d + f[j + 1] + b_max * max(abs(ed), abs(v_r[j])) + k_max * abs(e))
-                     / m_min
+                     + (f_d + f[j + 1] + b_max * max(abs(ed), abs(v_r[j]))
+                        + k_max * max(abs(e), depth_fd)) / m_min
                      + model_acceleration_bound(gen, f_d, f[j + 1], abs(v_r[j]), j + 1 - k))
             a_s = abs(a_r[j + 1])
             assert a_s <= c_acc, f"step {j}: acceleration {a_s:.4g} above {c_acc:.4g}"

@@ -90,8 +90,9 @@ def test_pbavitg_switching_is_continuous():
 
     Leaving: the changes of X_r and X_r' over the switching period are those of the integrated
     velocity and acceleration. Entering: the contact law takes over the reference depth,
-    velocity (f_r = f(D), f_r' = g x_r'), and Phi starts at f_r - f_d, so the impedance's
-    equilibrium starts on the force it takes over (bumpless).
+    velocity at the model surface: first an approach (the free impedance pulls the depth to
+    where the force law may start), then the force law from the depth and velocity it takes
+    over (f_r = f(D), f_r' = g x_r'), with Phi = 0.
     """
     gen = PBAVITG([1.0], X_E, LAM, Duffing.from_paper(2.0), contact=TUNED, alpha=0.02)
 
@@ -111,14 +112,19 @@ def test_pbavitg_switching_is_continuous():
     for i in exits:
         amax = max(abs(out[i, 5]), abs(out[i + 1, 5]))
         assert abs(out[i + 1, 4] - out[i, 4]) <= LAM * amax * 1.01 + 1e-9
-    # the entry map: from the reference to force space and back, the equilibrium on it
+    # the entry map: from the reference to force space and back
     model, f_d = Duffing.from_paper(2.0), 5.0
     for x_r, xd_r, xdd_r in [(1.0004, 0.6, -0.3), (1.003, -0.2, 2.0), (1.02, 0.05, 0.0)]:
         gen._enter_contact(NormalMotion(x_r, xd_r, xdd_r), f_d, 0.0)
+        assert gen._approach and X_E + gen._D == x_r and gen._Dd == xd_r
+        gen._start_force_law(f_d, 0.0)
         D = model.depth_for_force(gen._f)
         assert X_E + D == pytest.approx(x_r, abs=1e-12)
         assert gen._fd / gen._g(D) == pytest.approx(xd_r, rel=1e-12)
-        assert gen._phi == pytest.approx(gen._f - f_d, abs=1e-12)
+        assert gen._phi == 0.0
+    # the hand-over depth: where k_d (f_d - f(D)) = f_d g(D)
+    D_h = gen._handover_depth(f_d)
+    assert TUNED.k_d * (f_d - model.force(D_h)) == pytest.approx(f_d * gen._g(D_h), rel=1e-6)
 
 
 def test_avitg_force_error_shrinks_on_linear_spring():

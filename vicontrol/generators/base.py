@@ -262,7 +262,8 @@ class ReferenceGenerator(ABC):
                 ref, prev = self._last_ref, self._last_desired
                 self._e_n, self._ed_n = prev.x - ref.x, prev.xdot - ref.xdot
             self._law_active = False
-        if self._in_contact and not self._law_active and self._law_may_start(self._last_ref):
+        if (self._in_contact and not self._law_active
+                and self._law_may_start(self._last_ref, f_d)):
             self._law_active = True
             self._enter_contact(self._last_ref, f_d, f_meas)
         fd_out = f_d if self._in_contact else 0.0
@@ -294,9 +295,10 @@ class ReferenceGenerator(ABC):
         info.update(m_d=self.free.m_d, b_d=self.free.b_d, k_d=self.free.k_d)
         return info
 
-    def _law_may_start(self, reference: NormalMotion) -> bool:
-        """Whether the contact law takes over from ``reference`` (the previous step's); until
-        then, in a contact phase, the free filter keeps following the desired motion."""
+    def _law_may_start(self, reference: NormalMotion, f_d: float) -> bool:
+        """Whether the contact law takes over from ``reference`` (the previous step's) for a
+        desired force ``f_d`` [N]; until then, in a contact phase, the free filter keeps
+        following the desired motion."""
         return True
 
     @abstractmethod

@@ -109,21 +109,58 @@ class PBAVITG(ReferenceGenerator):
         """The model force at depth ``D``, odd extension (negative outside the surface) [N]."""
         return self.model.a1 * D + self.model.a2 * D**3
 
-    def _law_may_start(self, reference):
-        return reference.x >= self.x_e  # where the model's curvature g' vanishes
+    def _law_may_start(self, reference, f_d):
+        return reference.x >= self.x_e  # the approach starts at the model surface
+
+    def _force_law_may_start(self, D: float, f_d: float, slack: float = 2.0) -> bool:
+        """Whether the force law's first acceleration from depth ``D``, ``k_d (f_d - f(D)) /
+        (m_d g)``, is at most ``slack`` times that of a position impedance, ``f_d / m_d``."""
+        f = self._force(D)
+        return f >= f_d or self.contact.k_d * (f_d - f) <= slack * f_d * self._g(D)
+
+    def _handover_depth(self, f_d: float) -> float:
+        """The smallest depth where :meth:`_force_law_may_start` holds without slack [m]."""
+        lo, hi = 0.0, max(self.model.depth_for_force(max(f_d, 0.0)), 0.0)
+        if self._force_law_may_start(lo, f_d, 1.0):
+            return lo
+        for _ in range(60):  # bisection: the condition is monotonic in D
+            mid = 0.5 * (lo + hi)
+            lo, hi = (lo, mid) if self._force_law_may_start(mid, f_d, 1.0) else (mid, hi)
+        return hi
 
     def _enter_contact(self, reference, f_d, f_meas):
-        D, Dd = reference.x - self.x_e, reference.xdot
-        self._f = self._force(D)
-        self._fd = self._g(D) * Dd
-        # bumpless: the impedance's equilibrium starts on the force it takes over
-        self._phi = self._f - f_d
+        self._D, self._Dd = reference.x - self.x_e, reference.xdot
+        self._approach = True
+        self._phi = 0.0
         self._c_prev = f_meas - f_d
-        self._xd_prev = Dd
+
+    def _start_force_law(self, f_d: float, f_meas: float) -> None:
+        self._approach = False
+        self._f = self._force(self._D)
+        self._fd = self._g(self._D) * self._Dd
+        self._xd_prev = self._Dd
+        self._phi = 0.0
+        self._c_prev = f_meas - f_d
+
+    def _approach_step(self, f_d: float):
+        """The approach: the free impedance pulls the reference depth to the hand-over depth."""
+        imp, lam = self.free, self.period
+        Ddd = -(imp.b_d * self._Dd + imp.k_d * (self._D - self._handover_depth(f_d))) / imp.m_d
+        self._Dd += lam * Ddd
+        self._D += lam * self._Dd
+        return self._D, self._Dd, Ddd
 
     def _contact_step(self, t, desired, force_desired, force_measured, hold_integrator):
         f_d, f_meas = force_desired, force_measured
         imp, lam = self.contact, self.period
+        if self._approach and self._force_law_may_start(self._D, f_d):
+            self._start_force_law(f_d, f_meas)
+        if self._approach:
+            D, xd, xdd = self._approach_step(f_d)
+            info = {"m_d": self.free.m_d, "b_d": self.free.b_d, "k_d": self.free.k_d,
+                    "phi": self._phi, "f_r": self._force(D)}
+            info.update(self._eq17(D, xd, xdd, desired, f_d, f_meas))
+            return ContactStep(self.x_e + D, xd, xdd, info)
         if not hold_integrator:
             self._phi -= self.alpha * self._c_prev
         self._c_prev = f_meas - f_d
