@@ -12,8 +12,9 @@ the environment) and its orthogonal complement. Motion along the complement alwa
 free-space impedance filter, which, started on ``X_d``, keeps ``X_r = X_d``. Along ``d`` a
 generator runs its own contact law during a contact phase, which starts when the desired
 position crosses the generator's model of the surface (``d . X_d >= x_e``, the paper's
-"``x >= x_e``") and ends when it comes back. Each law starts from the reference position,
-velocity and acceleration it takes over, so ``X_r`` and ``X_r'`` never jump.
+"``x >= x_e``") and ends when it comes back. Each law starts from the reference position and
+velocity it takes over, so ``X_r`` and ``X_r'`` never jump; a generator may keep the free
+filter for a while inside a contact phase (:meth:`ReferenceGenerator._law_may_start`).
 
 Every law is integrated with the same semi-implicit Euler scheme (velocity first, then position
 with the new velocity): along ``d`` the reference of step ``k`` satisfies exactly

@@ -21,19 +21,18 @@ space, keeping the paper's structure:
    of ``x_r'`` (``(f_r'' - g' x_r'^2) / g`` to first order), so that the controller gets the
    acceleration of the velocity it gets.
 
-Contact entry (see docs/paper-realisation.md, section 3):
+Contact entry (see docs/paper-realisation.md, section 3), in three stages:
 
-- the force law takes over when the reference reaches the model surface (``D >= 0``, where
-  ``g' = 0``); until then, in the contact phase, the free filter keeps following ``X_d``;
-- it is bumpless: the law takes over the reference depth and velocity (``f_r = f(D)``,
-  ``f_r' = g D'``) and starts ``Phi`` at ``Phi_0 = c_r = f_r - f_d``, so the impedance's
-  equilibrium ``c_r = Phi`` starts on the force it has and ``Phi`` carries it to ``f_d``; the
-  first ``f_r''`` is ``-b_d f_r' / m_d``, which is ``-b_d x_r' / m_d`` in ``x_r''``. (Starting
-  ``Phi`` at 0 put the step ``k_d f_d / m_d`` into ``f_r''``, which the soft surface,
-  ``g = a_1``, turned into ``k_d f_d / (m_d a_1)`` in ``x_r''``: 5600 m/s^2 for the tuned set
-  at 50 N. Taking over the acceleration too, ``Phi_0 = c_r + (m_d f_r'' + b_d f_r') / k_d``,
-  turns the reference's acceleration into a force offset ``m_d g x_r'' / k_d``: with the
-  printed ``k_d = 1`` a few newtons per m/s^2, measured 26-fold overshoot.)
+- outside the model surface (``x_r < x_e``) the free filter keeps following ``X_d``;
+- from the surface, an approach: the free impedance pulls the reference depth towards the
+  depth ``D_h`` where the force law's first acceleration with ``Phi = 0``,
+  ``k_d (f_d - f(D)) / (m_d g)``, is at most ``f_d / m_d``; the force law takes over once it is
+  at most ``2 f_d / m_d``;
+- the force law, from the depth and velocity it takes over (``f_r = f(D)``,
+  ``f_r' = g x_r'``) and ``Phi = 0``.
+
+(Starting the force law at the surface put the step ``k_d f_d / m_d`` of ``f_r''`` through
+``1 / g = 1 / a_1``: 5600 m/s^2 in ``x_r''`` for the tuned set at 50 N.)
 
 ``Phi`` holds while the actuator saturates (conditional integration).
 
