@@ -17,7 +17,24 @@ space, keeping the paper's structure:
    environment unlike the generator's model still gives zero steady-state force error;
 3. the reference force is mapped to a reference position through the inverse of the
    generator's own contact model (Eq. 15 used backwards): ``x_r = x_e + D(f_r)``,
-   ``x_r' = f_r' / g``, ``x_r'' = (f_r'' - 6 a_2 D x_r'^2) / g``, with ``g = a_1 + 3 a_2 D^2``.
+   ``x_r' = f_r' / g``, with ``g = a_1 + 3 a_2 D^2``; ``x_r''`` is the backward difference
+   of ``x_r'`` (``(f_r'' - g' x_r'^2) / g`` to first order), so that the controller gets the
+   acceleration of the velocity it gets.
+
+Contact entry (see docs/paper-realisation.md, section 3), in three stages:
+
+- outside the model surface (``x_r < x_e``) the free filter keeps following ``X_d``;
+- from the surface, an approach: the free impedance pulls the reference depth towards the
+  depth ``D_h`` where the force law's first acceleration with ``Phi = 0``,
+  ``k_d (f_d - f(D)) / (m_d g)``, is at most ``f_d / m_d``; the force law takes over once it is
+  at most ``2 f_d / m_d``;
+- the force law, from the depth and velocity it takes over (``f_r = f(D)``,
+  ``f_r' = g x_r'``) and ``Phi = 0``.
+
+(Starting the force law at the surface put the step ``k_d f_d / m_d`` of ``f_r''`` through
+``1 / g = 1 / a_1``: 5600 m/s^2 in ``x_r''`` for the tuned set at 50 N.)
+
+``Phi`` holds while the actuator saturates (conditional integration).
 
 With an ideal inner loop the closed loop has the characteristic equation
 ``lambda m_d s^3 + lambda b_d s^2 + lambda k_d (1 - alpha) s + k_d alpha = 0``: the paper's
@@ -87,27 +104,72 @@ class PBAVITG(ReferenceGenerator):
     def _g(self, D: float) -> float:
         return max(self.model.a1 + 3.0 * self.model.a2 * D * D, self.min_stiffness)
 
-    def _enter_contact(self, x_r, xd_r, f_d, f_meas):
-        D = x_r - self.x_e
-        a1, a2 = self.model.a1, self.model.a2
-        self._f = a1 * D + a2 * D**3  # the odd extension: negative outside the surface
-        self._fd = self._g(D) * xd_r
+    def _force(self, D: float) -> float:
+        """The model force at depth ``D``, odd extension (negative outside the surface) [N]."""
+        return self.model.a1 * D + self.model.a2 * D**3
+
+    def _law_may_start(self, reference, f_d):
+        return reference.x >= self.x_e  # the approach starts at the model surface
+
+    def _force_law_may_start(self, D: float, f_d: float, slack: float = 2.0) -> bool:
+        """Whether the force law's first acceleration from depth ``D``, ``k_d (f_d - f(D)) /
+        (m_d g)``, is at most ``slack`` times that of a position impedance, ``f_d / m_d``."""
+        f = self._force(D)
+        return f >= f_d or self.contact.k_d * (f_d - f) <= slack * f_d * self._g(D)
+
+    def _handover_depth(self, f_d: float) -> float:
+        """The smallest depth where :meth:`_force_law_may_start` holds without slack [m]."""
+        lo, hi = 0.0, max(self.model.depth_for_force(max(f_d, 0.0)), 0.0)
+        if self._force_law_may_start(lo, f_d, 1.0):
+            return lo
+        for _ in range(60):  # bisection: the condition is monotonic in D
+            mid = 0.5 * (lo + hi)
+            lo, hi = (lo, mid) if self._force_law_may_start(mid, f_d, 1.0) else (mid, hi)
+        return hi
+
+    def _enter_contact(self, reference, f_d, f_meas):
+        self._D, self._Dd = reference.x - self.x_e, reference.xdot
+        self._approach = True
         self._phi = 0.0
         self._c_prev = f_meas - f_d
 
-    def _contact_step(self, t, desired, force_desired, force_measured):
+    def _start_force_law(self, f_d: float, f_meas: float) -> None:
+        self._approach = False
+        self._f = self._force(self._D)
+        self._fd = self._g(self._D) * self._Dd
+        self._xd_prev = self._Dd
+        self._phi = 0.0
+        self._c_prev = f_meas - f_d
+
+    def _approach_step(self, f_d: float):
+        """The approach: the free impedance pulls the reference depth to the hand-over depth."""
+        imp, lam = self.free, self.period
+        Ddd = -(imp.b_d * self._Dd + imp.k_d * (self._D - self._handover_depth(f_d))) / imp.m_d
+        self._Dd += lam * Ddd
+        self._D += lam * self._Dd
+        return self._D, self._Dd, Ddd
+
+    def _contact_step(self, t, desired, force_desired, force_measured, hold_integrator):
         f_d, f_meas = force_desired, force_measured
         imp, lam = self.contact, self.period
-        self._phi -= self.alpha * self._c_prev
+        if self._approach and self._force_law_may_start(self._D, f_d):
+            self._start_force_law(f_d, f_meas)
+        if self._approach:
+            D, xd, xdd = self._approach_step(f_d)
+            info = {"m_d": self.free.m_d, "b_d": self.free.b_d, "k_d": self.free.k_d,
+                    "phi": self._phi, "f_r": self._force(D)}
+            info.update(self._eq17(D, xd, xdd, desired, f_d, f_meas))
+            return ContactStep(self.x_e + D, xd, xdd, info)
+        if not hold_integrator:
+            self._phi -= self.alpha * self._c_prev
         self._c_prev = f_meas - f_d
-        c_r = self._f - f_d
-        fdd = (imp.k_d * self._phi - imp.b_d * self._fd - imp.k_d * c_r) / imp.m_d
+        fdd = (imp.k_d * self._phi - imp.b_d * self._fd - imp.k_d * (self._f - f_d)) / imp.m_d
         self._fd += lam * fdd
         self._f += lam * self._fd
         D = self.model.depth_for_force(self._f)
-        g = self._g(D)
-        xd = self._fd / g
-        xdd = (fdd - 6.0 * self.model.a2 * D * xd * xd) / g
+        xd = self._fd / self._g(D)
+        xdd = (xd - self._xd_prev) / lam  # the backward difference the scheme integrates
+        self._xd_prev = xd
         info = {"m_d": imp.m_d, "b_d": imp.b_d, "k_d": imp.k_d, "phi": self._phi, "f_r": self._f}
         info.update(self._eq17(D, xd, xdd, desired, f_d, f_meas))
         return ContactStep(self.x_e + D, xd, xdd, info)
