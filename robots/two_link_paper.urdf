@@ -5,7 +5,10 @@
   The arm moves in the vertical x-y plane; gravity acts along -y (9.8 m/s^2). URDF cannot hold a
   gravity vector: vicontrol sets it from the scenario (robots/two_link_paper.yaml does so).
   Rotational inertia is 1e-6 kg m^2 (tiny but positive, so the inertia is positive definite).
-  Effort limits of 1000 N m are generous for the paper's Example 2 (50 N against the wall).
+  Effort limits of 200 N m: the static torque at joint 1 for 50 N at the 2 m reach is 100 N m,
+  gravity at full stretch adds 29.4 N m (joint 2: 50 + 9.8 N m), so 200 N m leaves about 50 %
+  margin; the paper gives no actuator. Velocity limits of 20 rad/s (the paper's runs reach
+  18.4 rad/s at joint 2 where the path leaves the reach).
   Joint limits are +-2 pi: the paper's path goes round to the third quadrant (t = 8-14 s), where
   joint 1 passes -pi; the paper gives no joint limits.
 -->
@@ -57,14 +60,14 @@
     <parent link="base"/>
     <child link="link1"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-6.2832" upper="6.2832" effort="1000" velocity="20"/>
+    <limit lower="-6.2832" upper="6.2832" effort="200" velocity="20"/>
   </joint>
   <joint name="joint2" type="revolute">
     <parent link="link1"/>
     <child link="link2"/>
     <origin xyz="1 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-6.2832" upper="6.2832" effort="1000" velocity="20"/>
+    <limit lower="-6.2832" upper="6.2832" effort="200" velocity="20"/>
   </joint>
   <joint name="ee_joint" type="fixed">
     <parent link="link2"/>

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import vicontrol as vc
-from tests.helpers import EXAMPLE2_FBAVIC, FULL_LENGTH_SCENARIOS
+from tests.helpers import EXAMPLE2_FBAVIC, ROOT
+from tools.record_metrics import scenario_files
 from vicontrol.simulation.metrics import actuator_metrics
 
 
@@ -61,18 +62,23 @@ def test_unlimited_actuator_applies_what_is_commanded():
     assert r.metrics["torque_commanded_peak_nm"] > 1000.0  # what the 1000 N m clip hid
 
 
-#: Shipped scenarios whose full run is not yet within its actuators, measured: with the URDF's
-#: 1000 N m effort limit, joint 2 of the paper's arm goes above its 20 rad/s velocity limit
-#: (7 episodes) where the paper's path leaves the 2 m reach (t = 8.5-11 s). Each is a strict
+#: Shipped scenarios whose full run is not within its actuators, measured: the paper's Example 2
+#: with the printed step F_d = 50 N saturates the 200 N m actuator at contact entry (FBAVIC 0.95 %,
+#: FBIC 1.39 % of the run outside the path's out-of-reach window; 78 % and 147 % overshoot). They
+#: are the printed parameters, kept as printed: the tuned files ramp F_d in. Each is a strict
 #: xfail, so the test fails once a scenario is mended and must then leave this list.
-KNOWN_DEGRADED = {"paper/example2_fbavic", "paper/example2_fbic"}
+KNOWN_DEGRADED = {"configs/paper/example2_fbavic.yaml", "configs/paper/example2_fbic.yaml",
+                  "configs/paper/montecarlo/example2_fbavic.yaml"}
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("path", FULL_LENGTH_SCENARIOS, ids=lambda p: f"{p.parent.name}/{p.stem}")
-def test_shipped_scenarios_stay_within_their_actuators(path, full_run, request):
-    key = f"{path.parent.name}/{path.stem}"
-    if key in KNOWN_DEGRADED:
-        request.applymarker(pytest.mark.xfail(strict=True, reason="exceeds its velocity limit"))
-    r = full_run(path)
-    assert r.status == "completed", f"{key}: {r.status}: {r.stop_message}"
+@pytest.mark.parametrize("rel", scenario_files())
+def test_shipped_scenarios_stay_within_their_actuators(rel, full_run, request):
+    """Every shipped scenario, in full (the session's shared runs): no saturation beyond its
+    tolerance, no velocity-limit breach."""
+    if rel in KNOWN_DEGRADED:
+        request.applymarker(pytest.mark.xfail(strict=True,
+                                              reason="the printed step saturates the actuator"))
+    r = full_run(ROOT / rel)
+    assert r.status == "completed", f"{rel}: {r.status}: {r.stop_message}"
+    assert r.metrics["velocity_limit_breaches"] == 0

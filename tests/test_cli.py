@@ -140,15 +140,15 @@ def test_run_with_dead_viewer_still_completes(tmp_path):
 def test_default_run_is_the_papers_example2_with_figures(tmp_path, monkeypatch):
     """`vicontrol run` with no scenario runs configs/paper/example2_fbavic.yaml (20 s)."""
     monkeypatch.chdir(tmp_path)
-    # exit 3: the run reaches its end, but with the URDF's 1000 N m actuator joint 2 goes
-    # above its 20 rad/s velocity limit where the paper's path leaves the reach (t = 8.5-11 s);
-    # tests/test_actuator_verdict.py lists it among the known degraded scenarios
+    # exit 3: the run reaches its end, but the printed step F_d = 50 N saturates the 200 N m
+    # actuator at contact entry; tests/test_actuator_verdict.py lists it among the known
+    # degraded scenarios
     assert main(["run"]) == 3
     runs = list((tmp_path / "runs").iterdir())
     assert len(runs) == 1 and runs[0].name.startswith("example2_fbavic-")
     m = json.loads((runs[0] / "metrics.json").read_text())
     assert m["status"] == "completed_degraded" and m["force_desired_n"] == 50.0
-    assert m["velocity_limit_breaches_per_joint"][1] > 0
+    assert m["saturated_time_pct"] > 2.5 and m["velocity_limit_breaches"] == 0
     assert m["duration_s"] == pytest.approx(20.0)
     for fig in ("force", "position_x", "position_y", "impedance", "fls", "torque"):
         assert (runs[0] / "figures" / f"{fig}.png").stat().st_size > 10_000

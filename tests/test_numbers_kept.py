@@ -1,9 +1,12 @@
-"""Refactors keep the numbers: every shipped scenario against the metrics recorded before.
+"""Refactors keep the numbers: every shipped scenario against the metrics recorded.
 
-``tests/data/scenario_metrics_short_before.json`` holds the metrics of the first 1.5 s of every
-shipped scenario and ``scenario_metrics_before.json`` those of the full runs, both written by
-``tools/record_metrics.py`` with the code before the restructuring. A restructuring must give
-the same numbers to the printed digits (4 significant digits, as every table prints them).
+``tests/data/scenario_metrics_short.json`` holds the metrics of the first 1.5 s of every shipped
+scenario and ``scenario_metrics.json`` those of the full runs, both written by
+``tools/record_metrics.py``. A restructuring must give the same numbers to the printed digits
+(4 significant digits, as every table prints them). A change that alters numbers on purpose
+re-records both tables in its own commit and says why (git log of tests/data tells the story:
+recorded before the restructuring, then re-recorded for the 200 N m actuator, the smooth contact
+entry, the anti-windup and the force ramp of the tuned sets).
 """
 
 from __future__ import annotations
@@ -19,8 +22,8 @@ from vicontrol.simulation.result import json_clean
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).parent / "data"
-SHORT = json.loads((DATA / "scenario_metrics_short_before.json").read_text(encoding="utf-8"))
-FULL = json.loads((DATA / "scenario_metrics_before.json").read_text(encoding="utf-8"))
+SHORT = json.loads((DATA / "scenario_metrics_short.json").read_text(encoding="utf-8"))
+FULL = json.loads((DATA / "scenario_metrics.json").read_text(encoding="utf-8"))
 
 
 def _printed(v):

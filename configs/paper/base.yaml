@@ -11,6 +11,11 @@
 # - The nominal model keeps the true kinematics and moves the point masses (robots/two_link_paper.yaml).
 # - eta of Eq. (41), not given: 0.01. The rule base, not given: the full grid (125 rules per axis).
 # - Integration: RK4 at dt = 1 ms, controller period lambda = 1 ms (the paper's lambda).
+# - The actuator: 200 N m and 20 rad/s per joint (robots/two_link_paper.urdf). The printed path
+#   leaves the 2 m reach for t = 8.5-11 s, in free space; there the torque saturates, about 2.24 %
+#   of a 20 s run whatever the controller. The tolerance below admits that window and no more
+#   (a run saturated 0.3 % of the time elsewhere ends completed_degraded); see
+#   docs/paper-realisation.md, departures.
 extends: ../../robots/two_link_paper.yaml
 environment:
   surface: {point: [1.0, 0.0, 0.0], normal: [-1.0, 0.0, 0.0]}
@@ -29,6 +34,7 @@ controller:
   adaptive: {gamma: 100.0, eta: 0.01}
   fls: {rule_base: grid}  # Step 2: five Gaussians, centres -pi/6..pi/6, width pi/24
 simulation:
+  saturation_tolerance_pct: 2.5   # the printed path's out-of-reach window (2.24 %) + 0.26 %
   duration: 20.0
   dt: 0.001
   control_period: 0.001

@@ -50,8 +50,8 @@ class AVITG(ReferenceGenerator):
 
     def __init__(self, force_direction, surface_offset, period, free: Impedance = PAPER_FREE,
                  contact: Impedance = PAPER_CONTACT, sigma: float = 0.0009,
-                 allow_unstable: bool = False):
-        super().__init__(force_direction, surface_offset, period, free)
+                 allow_unstable: bool = False, **common):
+        super().__init__(force_direction, surface_offset, period, free, **common)
         self.contact = contact
         self.sigma = float(sigma)
         check_integral_gain("sigma", self.sigma, contact, self.period, allow_unstable,
@@ -81,7 +81,7 @@ class AVITG(ReferenceGenerator):
         contact = cfg["contact"]
         return cls(context.force_direction, context.surface_offset(cfg), context.period,
                    Impedance(**cfg["free"]), Impedance(contact["m_d"], contact["b_d"], 0.0),
-                   cfg["sigma"], cfg["allow_unstable"])
+                   cfg["sigma"], cfg["allow_unstable"], force_ramp=cfg["force_ramp"])
 
 
 AVITG.SCHEMA = generator_schema({

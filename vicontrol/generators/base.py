@@ -110,6 +110,13 @@ def impedance_schema(doc: str, default: Impedance, with_k: bool = True) -> Secti
     return Section(fields, doc, default={})
 
 
+def minimum_jerk(s: float) -> float:
+    """The minimum-jerk blend ``10 s^3 - 15 s^4 + 6 s^5`` of ``s`` clipped to ``[0, 1]``: 0 and 1
+    with zero first and second derivatives at both ends."""
+    s = min(max(s, 0.0), 1.0)
+    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+
+
 def generator_schema(fields: dict, doc: str) -> Section:
     """A generator's section: the keys every generator has (``free``, ``surface_error``), then
     its own."""
@@ -117,6 +124,9 @@ def generator_schema(fields: dict, doc: str) -> Section:
         "free": impedance_schema("free-space impedance (paper: 1, 50, 500)", PAPER_FREE),
         "surface_error": Float("error of the generator's surface position along the force "
                                "direction (its x_e = true x_e + this)", unit="m", default=0.0),
+        "force_ramp": Float("time over which the desired force rises from 0 to F_d at the start "
+                            "of each contact phase, a minimum-jerk blend (0: the step of the "
+                            "printed Examples)", unit="s", default=0.0, min=0.0),
     }
     return Section({**common, **fields}, doc)
 
@@ -186,7 +196,8 @@ class ReferenceGenerator(ABC):
     info_keys: tuple[str, ...] = ("m_d", "b_d", "k_d")
 
     def __init__(
-        self, force_direction, surface_offset: float, period: float, free: Impedance = PAPER_FREE
+        self, force_direction, surface_offset: float, period: float, free: Impedance = PAPER_FREE,
+        *, force_ramp: float = 0.0,
     ):
         d = np.asarray(force_direction, dtype=float)
         norm = float(np.linalg.norm(d))
@@ -196,6 +207,10 @@ class ReferenceGenerator(ABC):
             raise ParameterError("period", period, "a positive controller period [s]")
         if not math.isfinite(surface_offset):
             raise ParameterError("surface_offset", surface_offset, "a finite position [m]")
+        if not (math.isfinite(force_ramp) and force_ramp >= 0):
+            raise ParameterError("force_ramp", force_ramp, "a duration >= 0 [s] (0: a step)")
+        self.force_ramp = float(force_ramp)
+        self._phase_start = 0.0
         self.d = d / norm
         self.P_t = np.eye(d.shape[0]) - np.outer(self.d, self.d)
         self.x_e = float(surface_offset)
@@ -256,6 +271,7 @@ class ReferenceGenerator(ABC):
         want_contact = xd_n >= self.x_e
         if want_contact and not self._in_contact:
             self._in_contact = True
+            self._phase_start = t
         elif not want_contact and self._in_contact:
             self._in_contact = False
             if self._law_active:
@@ -263,6 +279,8 @@ class ReferenceGenerator(ABC):
                 ref, prev = self._last_ref, self._last_desired
                 self._e_n, self._ed_n = prev.x - ref.x, prev.xdot - ref.xdot
             self._law_active = False
+        if self._in_contact and self.force_ramp > 0.0:
+            f_d = f_d * minimum_jerk((t - self._phase_start) / self.force_ramp)
         if (self._in_contact and not self._law_active
                 and self._law_may_start(self._last_ref, f_d)):
             self._law_active = True

@@ -26,8 +26,8 @@ class ConstantImpedanceGenerator(ReferenceGenerator):
     """
 
     def __init__(self, force_direction, surface_offset, period, free: Impedance = PAPER_FREE,
-                 contact: Impedance | None = None):
-        super().__init__(force_direction, surface_offset, period, free)
+                 contact: Impedance | None = None, **common):
+        super().__init__(force_direction, surface_offset, period, free, **common)
         self.contact = contact or free
 
     def _enter_contact(self, reference, f_d, f_meas):
@@ -47,7 +47,8 @@ class ConstantImpedanceGenerator(ReferenceGenerator):
     @classmethod
     def from_config(cls, cfg, context):
         return cls(context.force_direction, context.surface_offset(cfg), context.period,
-                   Impedance(**cfg["free"]), Impedance(**cfg["contact"]))
+                   Impedance(**cfg["free"]), Impedance(**cfg["contact"]),
+                   force_ramp=cfg["force_ramp"])
 
 
 ConstantImpedanceGenerator.SCHEMA = generator_schema({

@@ -86,8 +86,8 @@ class PBAVITG(ReferenceGenerator):
     def __init__(self, force_direction, surface_offset, period, contact_model: Duffing,
                  free: Impedance = PAPER_FREE, contact: Impedance = PAPER_CONTACT,
                  alpha: float = 0.0009, allow_unstable: bool = False,
-                 min_stiffness: float = 1.0):
-        super().__init__(force_direction, surface_offset, period, free)
+                 min_stiffness: float = 1.0, **common):
+        super().__init__(force_direction, surface_offset, period, free, **common)
         if not isinstance(contact_model, Duffing):
             raise ParameterError("contact_model", contact_model, "a Duffing contact model")
         if contact.k_d <= 0:
@@ -210,7 +210,7 @@ class PBAVITG(ReferenceGenerator):
             model = Duffing(model.a1 * cfg["model_scale"], model.a2 * cfg["model_scale"])
         return cls(context.force_direction, context.surface_offset(cfg), context.period, model,
                    Impedance(**cfg["free"]), Impedance(**cfg["contact"]), cfg["alpha"],
-                   cfg["allow_unstable"], cfg["min_stiffness"])
+                   cfg["allow_unstable"], cfg["min_stiffness"], force_ramp=cfg["force_ramp"])
 
 
 _D = constructor_defaults(PBAVITG)

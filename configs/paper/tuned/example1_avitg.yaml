@@ -5,5 +5,6 @@
 name: "Example 1: AVITG on a linear spring (tuned)"
 extends: ../example1_avitg.yaml
 generator:
+  force_ramp: 0.2       # F_d rises over 0.2 s at each contact entry (minimum jerk): a departure
   contact: {m_d: 1.0, b_d: 30.0}
   sigma: 0.002
