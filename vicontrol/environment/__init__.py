@@ -1,11 +1,14 @@
-"""Compliant environments: a contact plane and force laws (linear, Duffing, Hunt-Crossley)."""
+"""Compliant environments: a contact surface (plane, sphere, cylinder, box, convex mesh) and
+force laws (linear, Duffing, Hunt-Crossley)."""
 
-from vicontrol.config.engine import OneOf, Section, Vector
+from vicontrol.config.engine import OneOf, Section
 from vicontrol.environment.base import ContactModel, ContactState, Environment
 from vicontrol.environment.duffing import Duffing
 from vicontrol.environment.hunt_crossley import HuntCrossley
 from vicontrol.environment.linear import LinearSpringDamper
-from vicontrol.environment.surface import Surface
+from vicontrol.environment.mesh import ConvexMesh
+from vicontrol.environment.solids import Box, Cylinder, Sphere
+from vicontrol.environment.surface import ContactSurface, Plane, Surface
 
 #: Contact models by name (for scenario files).
 CONTACT_MODELS = {
@@ -14,24 +17,39 @@ CONTACT_MODELS = {
     "hunt_crossley": HuntCrossley,
 }
 
+#: Contact surfaces by name (``environment.surface.type``; ``plane`` when not given).
+SURFACES = {
+    "plane": Surface,
+    "sphere": Sphere,
+    "cylinder": Cylinder,
+    "box": Box,
+    "mesh": ConvexMesh,
+}
+
 #: The ``environment`` section of a scenario (null: free space).
 SCHEMA = Section({
-    "surface": Section({
-        "point": Vector("a point of the plane", unit="m", length=3),
-        "normal": Vector("normal pointing out of the environment", unit="-", length=3),
-    }, "contact plane"),
+    "surface": OneOf({name: surface.SCHEMA for name, surface in SURFACES.items()},
+                     "contact surface; without a type, the plane {point, normal}",
+                     default_variant="plane"),
     "model": OneOf({name: model.SCHEMA for name, model in CONTACT_MODELS.items()},
                    "contact model", default_variant="duffing", default={}),
 }, "the contact environment; null for free space", default=None)
 
 __all__ = [
+    "Box",
     "CONTACT_MODELS",
     "ContactModel",
     "ContactState",
+    "ContactSurface",
+    "ConvexMesh",
+    "Cylinder",
     "Duffing",
     "Environment",
     "HuntCrossley",
-    "SCHEMA",
     "LinearSpringDamper",
+    "Plane",
+    "SCHEMA",
+    "SURFACES",
+    "Sphere",
     "Surface",
 ]

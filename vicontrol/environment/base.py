@@ -1,4 +1,4 @@
-"""Contact models, the contact state and the environment (a surface plus a contact model).
+"""Contact models, the contact state and the environment (a contact surface plus a contact model).
 
 A :class:`ContactModel` maps the penetration depth ``D`` [m] and its rate ``D'`` [m/s] to the
 magnitude of the normal force [N]. Every model is unilateral: the force is exactly 0 for
@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vicontrol.environment.surface import Surface
+from vicontrol.environment.surface import ContactSurface
 from vicontrol.exceptions import ParameterError
 
 
@@ -75,6 +75,8 @@ class ContactState:
         force: Normal force magnitude [N], ``>= 0``.
         force_on_robot: Force the environment exerts on the robot, ``force * normal``, world [N].
         in_contact: ``depth > 0``.
+        normal: Unit outward normal at the surface point closest to the contact point (the
+            direction of ``force_on_robot``), world frame.
     """
 
     depth: float
@@ -82,48 +84,55 @@ class ContactState:
     force: float
     force_on_robot: np.ndarray
     in_contact: bool
+    normal: np.ndarray | None = None
 
 
 class Environment:
     """A surface with a contact model.
 
     Args:
-        surface: The contact plane.
-        model: The normal-force law.
+        surface: The contact surface (a plane, a solid or a mesh).
+        model: The normal-force law, along the local normal.
     """
 
     __slots__ = ("surface", "model")
 
-    def __init__(self, surface: Surface, model: ContactModel):
-        if not isinstance(surface, Surface):
-            raise ParameterError("surface", surface, "a vicontrol.environment.Surface")
+    def __init__(self, surface: ContactSurface, model: ContactModel):
+        if not isinstance(surface, ContactSurface):
+            raise ParameterError("surface", surface, "a vicontrol.environment.ContactSurface "
+                                 "(Surface, Sphere, Cylinder, Box, ConvexMesh)")
         if not isinstance(model, ContactModel):
             raise ParameterError("model", model, "a vicontrol.environment.ContactModel")
         self.surface = surface
         self.model = model
 
     def contact(self, p, v) -> ContactState:
-        """Contact state of the contact point at world position ``p`` [m], velocity ``v`` [m/s]."""
-        depth = self.surface.penetration(p)
-        rate = self.surface.penetration_rate(v)
+        """Contact state of the contact point at world position ``p`` [m], velocity ``v`` [m/s]:
+        depth and rate along the outward normal at its closest surface point, the force along
+        that normal."""
+        signed, normal = self.surface.distance_and_normal(p)
+        depth = -signed if signed < 0.0 else 0.0
+        rate = self.surface.penetration_rate(v, p)
         f = self.model.force(depth, rate)
         return ContactState(
             depth=depth,
             depth_rate=rate,
             force=f,
-            force_on_robot=f * self.surface.normal,
+            force_on_robot=f * normal,
             in_contact=depth > 0.0,
+            normal=normal,
         )
 
     @classmethod
     def from_config(cls, cfg: dict) -> Environment:
-        """From a validated ``environment`` section (its ``model.type`` resolved by
-        :data:`vicontrol.environment.CONTACT_MODELS`)."""
-        from vicontrol.environment import CONTACT_MODELS
+        """From a validated ``environment`` section (its ``surface.type`` and ``model.type``
+        resolved by :data:`vicontrol.environment.SURFACES` and
+        :data:`~vicontrol.environment.CONTACT_MODELS`)."""
+        from vicontrol.environment import CONTACT_MODELS, SURFACES
         from vicontrol.exceptions import ConfigError
 
         try:
-            surface = Surface(cfg["surface"]["point"], cfg["surface"]["normal"])
+            surface = SURFACES[cfg["surface"].get("type", "plane")].from_config(cfg["surface"])
         except ParameterError as exc:
             raise ConfigError(exc.detail, f"surface.{exc.name}") from None
         try:
@@ -132,23 +141,33 @@ class Environment:
             raise ConfigError(exc.detail, f"model.{exc.name}") from None
         return cls(surface, model)
 
-    def force_direction(self, task_rows) -> np.ndarray:
+    def force_direction(self, task_rows, near=None) -> np.ndarray:
         """The unit task-space direction into the environment, ``-n`` on the task axes
         ``task_rows`` (indices into world x, y, z), normalised.
+
+        ``n`` is the normal of the surface's reference tangent plane (``surface.normal``; the
+        plane's own normal), or with ``near`` [m, world] the normal at the surface point closest
+        to it. One fixed direction for a whole run: on a curved surface it holds only near that
+        point (until the task space follows the local normal per step).
 
         Raises:
             ParameterError: The normal has no component along the task axes.
         """
-        direction = -self.surface.normal[task_rows]
+        normal = self.surface.tangent_plane(near).normal if near is not None else (
+            self.surface.normal)
+        direction = -normal[task_rows]
         norm = float(np.linalg.norm(direction))
         if norm < 1e-9:
-            raise ParameterError("surface.normal", self.surface.normal.tolist(),
+            raise ParameterError("surface.normal", normal.tolist(),
                                  "a normal with a component along the task axes")
         return direction / norm
 
-    def surface_offset(self, task_rows) -> float:
-        """The surface's position along :meth:`force_direction` [m]."""
-        return float(self.force_direction(task_rows) @ self.surface.point[task_rows])
+    def surface_offset(self, task_rows, near=None) -> float:
+        """The surface's position along :meth:`force_direction` [m] (of the same tangent
+        plane)."""
+        point = self.surface.tangent_plane(near).point if near is not None else (
+            self.surface.point)
+        return float(self.force_direction(task_rows, near) @ point[task_rows])
 
     def __repr__(self) -> str:
         return f"Environment({self.surface!r}, {self.model!r})"

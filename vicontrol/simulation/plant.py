@@ -3,7 +3,8 @@
     M(q) q'' + C(q, q') q' + G(q) + tau_d(t) = tau + J_c^T f_env(q, q'),
 
 where ``f_env`` is the force the environment exerts on the robot at the task frame's origin,
-evaluated inside the integrator (at every RK4 stage). Joint accelerations come from Pinocchio's
+evaluated inside the integrator (at every RK4 stage), along the outward normal of the surface at
+the point closest to the task frame's origin. Joint accelerations come from Pinocchio's
 ABA on the true model. ``tau_d`` is the disturbance; the paper's ``-tau_e = -J^T F_e`` is the
 ``J_c^T f_env`` term. The controller never sees this object.
 """
@@ -14,6 +15,7 @@ import pinocchio as pin
 
 from vicontrol.disturbance import Disturbance, NoDisturbance
 from vicontrol.environment.base import Environment
+from vicontrol.environment.surface import Surface
 from vicontrol.robot.model import RobotModel
 
 
@@ -42,6 +44,7 @@ class Plant:
         self._contact_memo = None
         self._has_disturbance = not isinstance(disturbance, NoDisturbance)
         if environment is not None:
+            self._plane = isinstance(environment.surface, Surface)
             self._normal = environment.surface.normal.copy()
             self._normal_offset = float(self._normal @ environment.surface.point)
             self._force_law = environment.model.force
@@ -50,11 +53,23 @@ class Plant:
         """Contact at the task frame: ``(depth [m], normal force [N])``; ``(0, 0)`` in free
         space.
 
-        The loop measures the contact at the state it then integrates from, so the first RK4
-        stage asks again for the same ``(q, v)`` objects: the last answer is kept for that.
+        The depth is ``-signed distance`` of the task frame's origin to the surface, its rate
+        ``-(n . v)`` with ``n`` the outward normal at the closest surface point (the plane's
+        normal for a plane). The loop measures the contact at the state it then integrates
+        from, so the first RK4 stage asks again for the same ``(q, v)`` objects: the last answer
+        is kept for that.
         """
+        return self._contact(q, v)[:2]
+
+    def contact_normal(self, q, v):
+        """The unit outward normal [world] along which the contact force of :meth:`contact`
+        acts on the robot (``None`` in free space)."""
+        return None if self.environment is None else self._contact(q, v)[2]
+
+    def _contact(self, q, v):
+        """``(depth, force, normal)`` at ``(q, v)``, kept for the same ``(q, v)`` objects."""
         if self.environment is None:
-            return 0.0, 0.0
+            return 0.0, 0.0, None
         memo = self._contact_memo
         if memo is not None and memo[0] is q and memo[1] is v:
             return memo[2]
@@ -66,12 +81,16 @@ class Plant:
         m, d = self._pm, self._pd
         pin.forwardKinematics(m, d, q, v)
         p = pin.updateFramePlacement(m, d, self._frame_id).translation
-        signed = float(self._normal @ p) - self._normal_offset
+        if self._plane:  # the arithmetic of the recorded runs, kept to the last bit
+            normal = self._normal
+            signed = float(normal @ p) - self._normal_offset
+        else:
+            signed, normal = self.environment.surface.distance_and_normal(p)
         if signed >= 0.0:
-            return 0.0, 0.0
+            return 0.0, 0.0, normal
         vel = pin.getFrameVelocity(m, d, self._frame_id, pin.LOCAL_WORLD_ALIGNED).linear
         depth = -signed
-        return depth, self._force_law(depth, -float(self._normal @ vel))
+        return depth, self._force_law(depth, -float(normal @ vel)), normal
 
     def _torque_at(self, tau, t):
         """The torque the joints feel at ``t``: ``tau - tau_d(t)``."""
@@ -80,11 +99,11 @@ class Plant:
     def acceleration(self, q, v, tau_effective):
         """Joint accelerations under ``tau_effective`` (disturbance included) and contact."""
         if self.environment is not None:
-            _, force = self.contact(q, v)
-            if force > 0.0:
+            _, force, normal = self._contact(q, v)
+            if force > 0.0:  # along the outward normal at the contact: it only pushes
                 J = pin.computeFrameJacobian(self._pm, self._pd, q, self._frame_id,
                                              pin.LOCAL_WORLD_ALIGNED)
-                tau_effective = tau_effective + force * (self._normal @ J[:3])
+                tau_effective = tau_effective + force * (normal @ J[:3])
         return pin.aba(self._pm, self._pd, q, v, tau_effective)
 
     def integrate(self, q, v, tau, t: float, substeps: int):
