@@ -9,6 +9,7 @@ from vicontrol.environment.linear import LinearSpringDamper
 from vicontrol.environment.mesh import ConvexMesh
 from vicontrol.environment.solids import Box, Cylinder, Sphere
 from vicontrol.environment.surface import ContactSurface, Plane, Surface
+from vicontrol.exceptions import ParameterError
 
 #: Contact models by name (for scenario files).
 CONTACT_MODELS = {
@@ -25,6 +26,21 @@ SURFACES = {
     "box": Box,
     "mesh": ConvexMesh,
 }
+
+
+
+def surface_from_config(config) -> ContactSurface:
+    """The surface of a validated ``environment.surface`` section (also in a saved run's
+    config), by its ``type`` (``plane`` when absent).
+
+    Raises:
+        ParameterError: An unknown ``type``, or a bad value (naming its key).
+    """
+    kind = config.get("type", "plane") if isinstance(config, dict) else "plane"
+    if kind not in SURFACES:
+        raise ParameterError("type", kind, ", ".join(map(repr, SURFACES)))
+    return SURFACES[kind].from_config(config)
+
 
 #: The ``environment`` section of a scenario (null: free space).
 SCHEMA = Section({
@@ -52,4 +68,5 @@ __all__ = [
     "SURFACES",
     "Sphere",
     "Surface",
+    "surface_from_config",
 ]

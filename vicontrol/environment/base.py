@@ -128,11 +128,11 @@ class Environment:
         """From a validated ``environment`` section (its ``surface.type`` and ``model.type``
         resolved by :data:`vicontrol.environment.SURFACES` and
         :data:`~vicontrol.environment.CONTACT_MODELS`)."""
-        from vicontrol.environment import CONTACT_MODELS, SURFACES
+        from vicontrol.environment import CONTACT_MODELS, surface_from_config
         from vicontrol.exceptions import ConfigError
 
         try:
-            surface = SURFACES[cfg["surface"].get("type", "plane")].from_config(cfg["surface"])
+            surface = surface_from_config(cfg["surface"])
         except ParameterError as exc:
             raise ConfigError(exc.detail, f"surface.{exc.name}") from None
         try:

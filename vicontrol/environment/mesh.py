@@ -42,7 +42,7 @@ def _triangles(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
 
 def load_mesh(path: str) -> tuple[np.ndarray, np.ndarray]:
     """The vertices (n, 3) and faces (m, 3) of a mesh file (STL, OBJ, DAE, ... through coal's
-    assimp loader).
+    assimp loader, which reads the coordinates in single precision).
 
     Raises:
         ParameterError: naming ``mesh`` when the file is missing or cannot be read.
@@ -54,7 +54,8 @@ def load_mesh(path: str) -> tuple[np.ndarray, np.ndarray]:
     except Exception as exc:  # coal raises its own types on unreadable files
         raise ParameterError("mesh", path, f"a mesh file coal can read ({exc})") from None
     vertices = np.array(bvh.vertices(), dtype=float).reshape(-1, 3)
-    faces = np.array([[t[i] for i in range(3)] for t in bvh.tri_indices()], dtype=np.int64)
+    faces = np.array([[bvh.tri_indices(k)[i] for i in range(3)] for k in range(bvh.num_tris)],
+                     dtype=np.int64).reshape(-1, 3)
     return vertices, faces
 
 

@@ -134,9 +134,11 @@ class ContactSurface(ABC):
 
 #: The ``reference_point`` key shared by the curved surfaces' sections.
 REFERENCE_POINT = Vector(
-    "a world point near the contact: the generators' force direction and surface offset (and "
-    "the recorded normal force) use the normal of the tangent plane at the surface point "
-    "closest to it (null: the world origin)", unit="m", length=3, default=None)
+    "a world point near the contact (e.g. the first waypoint): the generators' force "
+    "direction and surface offset, the direction of the sensed force and the viewer's plane "
+    "are those of the tangent plane at the surface point closest to it, for the whole run "
+    "(null: the world origin); the plant's contact always acts along the local normal",
+    unit="m", length=3, default=None)
 
 
 class Surface(ContactSurface):
