@@ -194,7 +194,7 @@ def test_task_frame_and_axes_errors(paper_true):
     model = paper_true.model
     with pytest.raises(FrameNotFound, match="task frame"):
         vc.RobotModel(model, "no_such_frame", ("x", "y"))
-    for axes, text in [((), "empty"), (("rx",), "orientation"), (("w",), "unknown task axis"),
+    for axes, text in [((), "empty"), (("w",), "unknown task axis"), (("rxx",), "did you mean"),
                        (("x", "x"), "repeated"), (("x", "y", "z"), "3 task axes for 2 joints")]:
         with pytest.raises(RobotLoadError, match=text):
             vc.RobotModel(model, paper_true.task_frame, axes)

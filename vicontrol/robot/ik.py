@@ -27,6 +27,7 @@ def solve_task_position(
     max_iter: int = 200,
     damping: float = 1e-6,
     robot: str = "<model>",
+    step: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
 ) -> np.ndarray:
     """Joint positions ``q`` with ``|X_target - X(q)| < tol``, by damped Gauss-Newton steps
     ``dq = J^T (J J^T + damping I)^-1 (X_target - X(q))`` from ``q_init``.
@@ -40,6 +41,8 @@ def solve_task_position(
         max_iter: Largest number of steps.
         damping: Damping of the step's least-squares solve [m^2].
         robot: Name of the robot, for the error message.
+        step: ``(q, dq) -> q`` moving a configuration by a joint velocity times one second,
+            ``pin.integrate`` for an arm with continuous joints; ``None``: ``q + dq``.
 
     Returns:
         The joint positions found (angles not wrapped) [rad or m].
@@ -56,7 +59,7 @@ def solve_task_position(
             return q
         J = task_jacobian(q)
         dq = J.T @ np.linalg.solve(J @ J.T + damping * np.eye(len(err)), err)
-        q = q + dq
+        q = q + dq if step is None else step(q, dq)
     residual = np.linalg.norm(X_target - task_position(q))
     raise InverseKinematicsError(X_target.tolist(), residual, robot, max_iter)
 
@@ -64,14 +67,16 @@ def solve_task_position(
 def wrap_revolute_angles(model: pin.Model, lower: np.ndarray, upper: np.ndarray,
                          q: np.ndarray) -> np.ndarray:
     """A copy of ``q`` with revolute angles brought into (-pi, pi] where that stays inside the
-    limits ``lower <= q <= upper`` [rad]; other coordinates are kept."""
+    limits ``lower <= q <= upper`` [rad] (one limit per velocity coordinate); other coordinates
+    are kept (a continuous joint's ``(cos, sin)`` needs no wrapping)."""
     q = q.copy()
     for j in range(1, model.njoints):
         jm = model.joints[j]
-        if "Revolute" not in jm.shortname() and not jm.shortname().startswith("JointModelR"):
+        if jm.nq != 1 or ("Revolute" not in jm.shortname()
+                          and not jm.shortname().startswith("JointModelR")):
             continue
         i = jm.idx_q
         w = float(np.arctan2(np.sin(q[i]), np.cos(q[i])))
-        if lower[i] <= w <= upper[i]:
+        if lower[jm.idx_v] <= w <= upper[jm.idx_v]:
             q[i] = w
     return q

@@ -2,9 +2,13 @@
 
 A :class:`RobotModel` wraps one Pinocchio model built from a URDF (a file, an XML string or an
 ``example-robot-data`` name, loaded by :mod:`vicontrol.robot.loading`), a named task frame and a
-chosen set of task axes. Every quantity is in SI units and in the world frame of the URDF;
-Jacobians are ``LOCAL_WORLD_ALIGNED`` (the velocity of the task frame's origin expressed in
-world axes). :meth:`RobotModel.compute` gives ``M, C, G, J, Jdot v`` at one state;
+chosen set of task axes (any of ``x, y, z, rx, ry, rz``). Every quantity is in SI units and in
+the world frame of the URDF; Jacobians are ``LOCAL_WORLD_ALIGNED`` (the velocity of the task
+frame's origin and its angular velocity, in world axes) and orientation errors are ``log3``
+rotation vectors in world axes (:mod:`vicontrol.robot.task_frame` states the convention).
+``q`` is Pinocchio's configuration (``nq`` entries: ``(cos, sin)`` for a continuous joint) and
+``v`` has ``nv``; :meth:`RobotModel.joint_angles` gives one angle per joint
+(:mod:`vicontrol.robot.joints`) and :meth:`RobotModel.integrate` steps ``q``. :meth:`RobotModel.compute` gives ``M, C, G, J, Jdot v`` at one state;
 :meth:`RobotModel.task_dynamics` the task-space terms of Eq. (13)
 (:mod:`vicontrol.robot.task_dynamics`); :meth:`RobotModel.inverse_kinematics` a ``q`` for a
 task position (:mod:`vicontrol.robot.ik`).
@@ -27,6 +31,7 @@ import pinocchio as pin
 from vicontrol.exceptions import RobotLoadError
 from vicontrol.robot.ik import solve_task_position, wrap_revolute_angles
 from vicontrol.robot.joint_limits import JointLimits
+from vicontrol.robot.joints import check_joint_kinds, configuration, joint_angles
 from vicontrol.robot.loading import (
     URDF_FILE,
     LoadedRobot,
@@ -38,7 +43,7 @@ from vicontrol.robot.loading import (
     parse_urdf_xml,
     resolve_robot_source,
 )
-from vicontrol.robot.state import RobotState, joint_vector
+from vicontrol.robot.state import RobotState, configuration_vector, joint_vector
 from vicontrol.robot.task_dynamics import (
     DEFAULT_MAX_DAMPING,
     DEFAULT_SINGULAR_THRESHOLD,
@@ -48,6 +53,8 @@ from vicontrol.robot.task_dynamics import (
 from vicontrol.robot.task_frame import (
     ROTATION_AXES,
     TRANSLATION_AXES,
+    orientation_error,
+    rotation_task_position,
     row_selector,
     task_axis_rows,
     task_frame_id,
@@ -73,7 +80,7 @@ class RobotModel:
     Args:
         model: The Pinocchio model (copied; the caller's model is never modified).
         task_frame: Name of the frame whose origin is the task point (end-effector).
-        task_axes: Task axes, a subset of ``("x", "y", "z")`` in world axes.
+        task_axes: Task axes, a subset of ``("x", "y", "z", "rx", "ry", "rz")`` in world axes.
         gravity: Gravity vector in world axes [m/s^2]; ``None`` keeps the model's.
         urdf_xml: The URDF text the model came from (needed to perturb inertials).
         package_dirs: Folders searched for ``package://`` meshes.
@@ -104,12 +111,7 @@ class RobotModel:
         self.package_dirs = tuple(package_dirs)
         self.source = source
         self.locked_joints = dict(locked_joints or {})
-        if self.model.nq != self.model.nv:
-            raise RobotLoadError(
-                f"{source}: nq = {self.model.nq} != nv = {self.model.nv}; only arms with revolute "
-                "or prismatic joints are supported (no free-flyer, spherical or continuous joints "
-                "with unit-circle coordinates)"
-            )
+        check_joint_kinds(self.model, source)
         if gravity is not None:
             apply_gravity(self.model, gravity)
         self.data = self.model.createData()
@@ -120,6 +122,18 @@ class RobotModel:
         self._il = np.tril_indices(self.model.nv, -1)
         self.q0 = pin.neutral(self.model) if q0 is None else np.asarray(q0, float).copy()
         self.limits = JointLimits.of_model(self.model)
+        self._rotation_rows = [i for i, r in enumerate(self.rows) if r >= 3]
+        self.orientation_reference = self.frame_rotation(self.q0)
+
+    def set_orientation_reference(self, R_ref) -> None:
+        """Set the orientation ``R_ref`` (3x3, world from task frame) the rotation axes' task
+        position is measured from (default: the task frame's at ``q0``); see
+        :func:`~vicontrol.robot.task_frame.rotation_task_position`."""
+        R_ref = np.asarray(R_ref, dtype=float)
+        if R_ref.shape != (3, 3) or not np.allclose(R_ref @ R_ref.T, np.eye(3), atol=1e-9):
+            raise RobotLoadError(f"orientation reference must be a 3x3 rotation matrix, got "
+                                 f"{R_ref.tolist()!r}")
+        self.orientation_reference = R_ref.copy()
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -194,8 +208,9 @@ class RobotModel:
         return cls.from_example_robot_data(s, task_frame, task_axes, gravity, **kwargs)
 
     def with_model(self, model: pin.Model, urdf_xml: str | None = None, source: str | None = None):
-        """A new RobotModel with another Pinocchio model and the same frame, axes and gravity."""
-        return RobotModel(
+        """A new RobotModel with another Pinocchio model and the same frame, axes, gravity and
+        orientation reference."""
+        other = RobotModel(
             model,
             self.task_frame,
             self.task_axes,
@@ -207,16 +222,18 @@ class RobotModel:
             locked_joints=self.locked_joints,
             warnings=self.warnings,
         )
+        other.orientation_reference = self.orientation_reference.copy()
+        return other
 
     # ------------------------------------------------------------------ properties
     @property
     def nq(self) -> int:
-        """Number of joint coordinates."""
+        """Number of configuration coordinates (``nv`` plus one per continuous joint)."""
         return self.model.nq
 
     @property
     def nv(self) -> int:
-        """Number of joint velocities (equal to ``nq`` for the arms vicontrol supports)."""
+        """Number of joint velocities (one per joint)."""
         return self.model.nv
 
     @property
@@ -226,7 +243,7 @@ class RobotModel:
 
     @property
     def joint_names(self) -> list[str]:
-        """Names of the actuated joints, in the order of ``q``."""
+        """Names of the actuated joints, in the order of ``v`` and :meth:`joint_angles`."""
         return [self.model.names[i] for i in range(1, self.model.njoints)]
 
     @property
@@ -245,17 +262,43 @@ class RobotModel:
         return float(sum(self.model.inertias[i].mass for i in range(1, self.model.njoints)))
 
     def check_state(self, q, v=None) -> tuple[np.ndarray, np.ndarray]:
-        """``q`` [rad] and ``v`` [rad/s] as float arrays with one entry per joint (``v``
-        defaults to zeros).
+        """``q`` [rad] as Pinocchio's configuration (``nq`` entries) and ``v`` [rad/s] with one
+        entry per joint (``v`` defaults to zeros). With continuous joints ``q`` may also be one
+        angle per joint (``nv`` entries, see :func:`~vicontrol.robot.state.configuration_vector`).
 
         Raises:
             ParameterError: (a ``ValueError``) ``q`` or ``v`` has the wrong size; the message
                 names the argument, the size found, the size expected and the joints.
         """
         names = self.joint_names
-        q = joint_vector("q", q, names)
+        q = configuration_vector(self.model, q, names)
         v = np.zeros(self.nv) if v is None else joint_vector("v", v, names)
         return q, v
+
+    # ------------------------------------------------------------------ configurations
+    def joint_angles(self, q, previous=None) -> np.ndarray:
+        """One angle [rad] (or position [m]) per joint, size ``nv``: what to record and plot.
+        A continuous joint's angle is unwrapped against ``previous`` (the angles of the sample
+        before) so a turn past +-pi shows no jump (:func:`~vicontrol.robot.joints.joint_angles`);
+        without continuous joints this is ``q``."""
+        return joint_angles(self.model, self.check_state(q)[0], previous)
+
+    def configuration(self, angles) -> np.ndarray:
+        """Pinocchio's configuration ``q`` (size ``nq``) of one angle per joint (size ``nv``)."""
+        return configuration(self.model, joint_vector("angles", angles, self.joint_names))
+
+    def integrate(self, q, dv) -> np.ndarray:
+        """``q`` moved by the joint displacement ``dv`` (``v dt``, size ``nv``): ``q + dv``
+        without continuous joints, ``pin.integrate(model, q, dv)`` with them. A simulator must
+        step ``q_next = pin.integrate(model, q, v dt)``, never ``q + dt v``, for such arms."""
+        if self.nq == self.nv:
+            return q + dv
+        return np.array(pin.integrate(self.model, q, dv))
+
+    def difference(self, q0, q1) -> np.ndarray:
+        """The joint displacement (size ``nv``) taking ``q0`` to ``q1``: ``pin.difference``."""
+        return np.array(pin.difference(self.model, self.check_state(q0)[0],
+                                       self.check_state(q1)[0]))
 
     # ------------------------------------------------------------------ joint space
     def mass_matrix(self, q) -> np.ndarray:
@@ -306,9 +349,20 @@ class RobotModel:
         pin.forwardKinematics(self.model, self.data, q)
         return np.array(pin.updateFramePlacement(self.model, self.data, self.frame_id).rotation)
 
+    def orientation_error(self, R_target, R) -> np.ndarray:
+        """``log3(R_target R^T)`` [rad, world axes]: the rotation taking ``R`` to ``R_target``
+        (:func:`~vicontrol.robot.task_frame.orientation_error`)."""
+        return orientation_error(R_target, R)
+
     def task_position(self, q) -> np.ndarray:
-        """Task position ``X = L(q)`` [m], the chosen axes of the frame's origin."""
-        return self.frame_position(q)[self.rows]
+        """Task position ``X = L(q)``: the chosen axes of the frame's origin [m] and, for the
+        rotation axes, of ``log3(R R_ref^T)`` [rad] (:meth:`set_orientation_reference`)."""
+        p = self.frame_position(q)
+        if not self._rotation_rows:
+            return p[self.rows]
+        r = rotation_task_position(self.data.oMf[self.frame_id].rotation,
+                                   self.orientation_reference)
+        return np.concatenate([p, r])[self.rows]
 
     def frame_jacobian(self, q) -> np.ndarray:
         """Full 6 x nv ``LOCAL_WORLD_ALIGNED`` Jacobian of the task frame."""
@@ -319,16 +373,17 @@ class RobotModel:
         )
 
     def task_jacobian(self, q) -> np.ndarray:
-        """Task Jacobian ``J`` (task rows) [m/rad]."""
+        """Task Jacobian ``J`` (task rows) [m/rad, rad/rad]."""
         return self.frame_jacobian(q)[self.rows]
 
     def task_velocity(self, q, v) -> np.ndarray:
-        """Task velocity ``J v`` [m/s]."""
+        """Task velocity ``J v`` [m/s, rad/s]."""
         q, v = self.check_state(q, v)
         return self.task_jacobian(q) @ v
 
     def task_jdot_v(self, q, v) -> np.ndarray:
-        """``Jdot v`` [m/s^2]: classical acceleration of the frame origin at zero ``q''``."""
+        """``Jdot v`` [m/s^2, rad/s^2]: classical acceleration of the frame origin (and angular
+        acceleration) at zero ``q''``."""
         q, v = self.check_state(q, v)
         pin.forwardKinematics(self.model, self.data, q, v, np.zeros(self.nv))
         acc = pin.getFrameClassicalAcceleration(
@@ -342,7 +397,7 @@ class RobotModel:
         return self.compute_unchecked(q.copy(), v.copy())
 
     def compute_unchecked(self, q: np.ndarray, v: np.ndarray) -> RobotState:
-        """:meth:`compute` without the size checks (``q``, ``v`` float arrays of size nv)."""
+        """:meth:`compute` without the size checks (float arrays ``q`` of size nq, ``v`` nv)."""
         model, data, fid = self.model, self.data, self.frame_id
         M = pin.crba(model, data, q).copy()  # upper triangle
         M[self._il] = M.T[self._il]
@@ -358,7 +413,12 @@ class RobotModel:
         sel = self._row_sel
         J = J6[sel].copy()
         Jdot = Jd6[sel].copy()
-        X = data.oMf[fid].translation[sel].copy()
+        if self._rotation_rows:
+            oMf = data.oMf[fid]
+            X = np.concatenate([oMf.translation, rotation_task_position(
+                oMf.rotation, self.orientation_reference)])[sel]
+        else:
+            X = data.oMf[fid].translation[sel].copy()
         return RobotState(q, v, M, C, C @ v, G, J, Jdot, Jdot @ v, X, J @ v, Minv)
 
     def task_dynamics(
@@ -379,17 +439,19 @@ class RobotModel:
 
     def inverse_kinematics(self, X_target, q_init=None, tol: float = 1e-10, max_iter: int = 200,
                            damping: float = 1e-6) -> np.ndarray:
-        """Joint positions that put the task point at ``X_target`` (damped Gauss-Newton from
-        ``q_init``, default ``q0``; see :func:`~vicontrol.robot.ik.solve_task_position`), with
-        revolute angles wrapped into (-pi, pi] where the limits allow.
+        """Joint positions (Pinocchio's ``q``, size ``nq``) that put the task point at
+        ``X_target`` (damped Gauss-Newton from ``q_init``, default ``q0``, stepped by
+        :meth:`integrate`; see :func:`~vicontrol.robot.ik.solve_task_position`), with revolute
+        angles wrapped into (-pi, pi] where the limits allow.
 
         Raises:
             InverseKinematicsError: when no solution within ``tol`` [m] is found (unreachable
                 target); a ``ConfigError`` (and ``ValueError``) naming the target and residual.
         """
-        q = solve_task_position(self.task_position, self.task_jacobian, X_target,
-                                self.q0 if q_init is None else q_init, tol=tol,
-                                max_iter=max_iter, damping=damping, robot=self.source)
+        q_init = self.q0 if q_init is None else self.check_state(q_init)[0]
+        q = solve_task_position(self.task_position, self.task_jacobian, X_target, q_init,
+                                tol=tol, max_iter=max_iter, damping=damping, robot=self.source,
+                                step=None if self.nq == self.nv else self.integrate)
         return wrap_revolute_angles(self.model, self.limits.lower, self.limits.upper, q)
 
     def __repr__(self) -> str:

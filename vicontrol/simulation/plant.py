@@ -10,6 +10,9 @@ ABA on the true model. ``tau_d`` is the disturbance; the paper's ``-tau_e = -J^T
 
 from __future__ import annotations
 
+from functools import partial
+
+import numpy as np
 import pinocchio as pin
 
 from vicontrol.disturbance import Disturbance, NoDisturbance
@@ -88,14 +91,20 @@ class Plant:
         return pin.aba(self._pm, self._pd, q, v, tau_effective)
 
     def integrate(self, q, v, tau, t: float, substeps: int):
-        """``substeps`` steps of ``dt`` from ``(q, v)`` at time ``t`` with ``tau`` held."""
+        """``substeps`` steps of ``dt`` from ``(q, v)`` at time ``t`` with ``tau`` held.
+
+        ``q`` moves by ``add(q, dq)``: ``q + dq`` when ``nq == nv`` (the same arithmetic as
+        ever), ``pin.integrate(model, q, dq)`` for an arm with continuous joints, whose ``q``
+        holds ``(cos, sin)`` per such joint (``q + dt v`` would leave the unit circle).
+        """
         dt = self.dt
         accel = self.acceleration
+        add = np.add if self._pm.nq == self._pm.nv else partial(pin.integrate, self._pm)
         if self.integrator == "euler":
             for i in range(substeps):
                 a = accel(q, v, self._torque_at(tau, t + i * dt))
                 v = v + dt * a
-                q = q + dt * v
+                q = add(q, dt * v)
             return q, v
         for i in range(substeps):
             ti = t + i * dt
@@ -105,12 +114,12 @@ class Plant:
             else:
                 tau0 = tau_h = tau1 = tau
             a1 = accel(q, v, tau0)
-            q2, v2 = q + 0.5 * dt * v, v + 0.5 * dt * a1
+            q2, v2 = add(q, 0.5 * dt * v), v + 0.5 * dt * a1
             a2 = accel(q2, v2, tau_h)
-            q3, v3 = q + 0.5 * dt * v2, v + 0.5 * dt * a2
+            q3, v3 = add(q, 0.5 * dt * v2), v + 0.5 * dt * a2
             a3 = accel(q3, v3, tau_h)
-            q4, v4 = q + dt * v3, v + dt * a3
+            q4, v4 = add(q, dt * v3), v + dt * a3
             a4 = accel(q4, v4, tau1)
-            q = q + dt / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
+            q = add(q, dt / 6.0 * (v + 2 * v2 + 2 * v3 + v4))
             v = v + dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
         return q, v
