@@ -5,7 +5,19 @@ name. :func:`load_urdf_file`, :func:`load_urdf_string` and :func:`load_example_r
 URDF (:func:`~vicontrol.robot.urdf_checks.check_urdf`), build the Pinocchio model, lock the
 joints asked for (:func:`lock_joints`) and return a :class:`LoadedRobot`, from which
 :class:`~vicontrol.robot.model.RobotModel` is built. :func:`apply_gravity` sets the gravity
-vector of a model. Every failure raises :class:`~vicontrol.exceptions.RobotLoadError` (or
+vector of a model.
+
+Mimic joints (``<mimic joint="leader" multiplier="m" offset="o"/>``): Pinocchio 4 builds them
+(``buildModelFromXML(..., mimic=True)``) but its ABA, Coriolis matrix and ``M^-1`` refuse the
+mimic joint type, and the plant and the controllers need all three. So a mimicking joint is
+locked out of the dynamic model (:func:`lock_joints`) at ``m * q_leader + o`` of the reference
+posture, and :class:`MimicJoint` keeps the rule, from which
+:meth:`~vicontrol.robot.model.RobotModel.mimic_positions` drives it from its leader at every
+state. The follower no longer counts as an independent joint (it is not in ``q``, ``v`` or
+``tau``); what is neglected is its motion relative to its parent in the inertia (a gripper
+finger's few grams), and a task frame carried by a follower is refused, naming the joint.
+
+Every failure raises :class:`~vicontrol.exceptions.RobotLoadError` (or
 :class:`~vicontrol.exceptions.FrameNotFound` for a locked joint that does not exist).
 """
 
@@ -28,6 +40,7 @@ __all__ = [
     "ROBOT_NAME",
     "URDF_FILE",
     "LoadedRobot",
+    "MimicJoint",
     "RobotSource",
     "apply_gravity",
     "example_robot_names",
@@ -35,6 +48,7 @@ __all__ = [
     "load_urdf_file",
     "load_urdf_string",
     "lock_joints",
+    "mimic_joints",
     "parse_urdf_xml",
     "read_urdf_file",
     "resolve_robot_source",
@@ -76,6 +90,65 @@ def resolve_robot_source(source: str | os.PathLike) -> RobotSource:
     return RobotSource(URDF_FILE if is_path else ROBOT_NAME, s)
 
 
+class MimicJoint(NamedTuple):
+    """A joint that mimics another: ``q_follower = multiplier * q_leader + offset``.
+
+    Attributes:
+        leader: Name of the joint followed.
+        multiplier: Ratio [rad/rad, m/m or the mixed unit of the two joints].
+        offset: Offset [rad or m].
+        frames: Names of the frames the follower moves (its child links and their subtree).
+    """
+
+    leader: str
+    multiplier: float
+    offset: float
+    frames: tuple[str, ...] = ()
+
+
+def mimic_joints(root: ET.Element, source: str) -> dict[str, MimicJoint]:
+    """The ``<mimic>`` joints of a parsed URDF, follower name -> :class:`MimicJoint`.
+
+    Raises:
+        RobotLoadError: A ``<mimic>`` without ``joint``, naming a joint that does not exist, or
+            with a multiplier or offset that is not a number (the message names the joint).
+    """
+    joints = {j.get("name"): j for j in root.findall("joint")}
+    children: dict[str, list[str]] = {}
+    for j in joints.values():
+        parent, child = j.find("parent"), j.find("child")
+        if parent is not None and child is not None:
+            children.setdefault(parent.get("link"), []).append(j.get("name"))
+    out = {}
+    for name, j in joints.items():
+        m = j.find("mimic")
+        if m is None:
+            continue
+        leader = m.get("joint")
+        if leader not in joints:
+            raise RobotLoadError(f"{source}: joint {name!r} mimics {leader!r}, which is not a "
+                                 f"joint of the URDF{suggest(str(leader), list(joints))}")
+        try:
+            mult, off = float(m.get("multiplier", 1.0)), float(m.get("offset", 0.0))
+        except ValueError:
+            raise RobotLoadError(f"{source}: joint {name!r}: <mimic> multiplier and offset must "
+                                 f"be numbers, got {m.get('multiplier')!r}, "
+                                 f"{m.get('offset')!r}") from None
+        out[name] = MimicJoint(leader, mult, off, _subtree_frames(joints, children, name))
+    return out
+
+
+def _subtree_frames(joints: dict, children: dict, name: str) -> tuple[str, ...]:
+    """Names of the joints and links moved by joint ``name`` (its child link, downstream)."""
+    frames, todo = [], [name]
+    while todo:
+        j = todo.pop()
+        link = joints[j].find("child").get("link")
+        frames += [j, link]
+        todo += children.get(link, [])
+    return tuple(frames)
+
+
 class LoadedRobot(NamedTuple):
     """A Pinocchio model built from a robot description, with what was learnt while loading.
 
@@ -89,6 +162,7 @@ class LoadedRobot(NamedTuple):
         warnings: Warnings found while loading (meshes that cannot be found, ...).
         default_task_frame: The frame to use when none is given (example-robot-data: the last
             frame of the model), or ``None``.
+        mimic_joints: Mimicking joints (locked out of ``model``), follower -> rule.
     """
 
     model: pin.Model
@@ -99,6 +173,7 @@ class LoadedRobot(NamedTuple):
     locked_joints: dict[str, float] | None
     warnings: list[str]
     default_task_frame: str | None = None
+    mimic_joints: dict[str, MimicJoint] | None = None
 
 
 def read_urdf_file(path: Path) -> str:
@@ -199,9 +274,21 @@ def load_urdf_string(
         cause = _urdfdom_cause(printed) or str(exc).strip()
         raise RobotLoadError(f"Pinocchio could not build {source}: {cause}") from None
     full_q0 = None if q0 is None else np.asarray(q0, float)
-    if locked_joints:
-        model, full_q0 = lock_joints(model, locked_joints, source, full_q0)
-    return LoadedRobot(model, xml, tuple(package_dirs), source, full_q0, locked_joints, warnings)
+    mimics = {k: m for k, m in mimic_joints(root, source).items()
+              if k not in (locked_joints or {})}
+    to_lock = dict(locked_joints or {})
+    if mimics:
+        q_ref = pin.neutral(model) if full_q0 is None else full_q0
+        for follower, rule in mimics.items():
+            leader = model.joints[model.getJointId(rule.leader)]
+            lead = (to_lock[rule.leader] if rule.leader in to_lock else
+                    float(np.arctan2(q_ref[leader.idx_q + 1], q_ref[leader.idx_q]))
+                    if leader.nq == 2 else float(q_ref[leader.idx_q]))
+            to_lock[follower] = rule.multiplier * lead + rule.offset
+    if to_lock:
+        model, full_q0 = lock_joints(model, to_lock, source, full_q0)
+    return LoadedRobot(model, xml, tuple(package_dirs), source, full_q0, locked_joints, warnings,
+                       mimic_joints=mimics or None)
 
 
 def load_urdf_file(path: str | os.PathLike, *, package_dirs=(), locked_joints=None,
@@ -279,9 +366,14 @@ def lock_joints(model: pin.Model, locked: dict[str, float], source: str,
             raise FrameNotFound(name, names, what=f"locked joint of {source}")
         jid = model.getJointId(name)
         ids.append(jid)
-        q_ref[model.joints[jid].idx_q] = float(value)
+        joint = model.joints[jid]
+        if joint.nq == 2:  # continuous: (cos, sin) of the angle
+            q_ref[joint.idx_q:joint.idx_q + 2] = np.cos(float(value)), np.sin(float(value))
+        else:
+            q_ref[joint.idx_q] = float(value)
     reduced = pin.buildReducedModel(model, ids, q_ref)
-    keep = [model.joints[j].idx_q for j in range(1, model.njoints) if j not in ids]
+    keep = [model.joints[j].idx_q + k for j in range(1, model.njoints) if j not in ids
+            for k in range(model.joints[j].nq)]
     return reduced, q_ref[keep]
 
 

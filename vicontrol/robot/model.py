@@ -8,13 +8,16 @@ frame's origin and its angular velocity, in world axes) and orientation errors a
 rotation vectors in world axes (:mod:`vicontrol.robot.task_frame` states the convention).
 ``q`` is Pinocchio's configuration (``nq`` entries: ``(cos, sin)`` for a continuous joint) and
 ``v`` has ``nv``; :meth:`RobotModel.joint_angles` gives one angle per joint
-(:mod:`vicontrol.robot.joints`) and :meth:`RobotModel.integrate` steps ``q``. :meth:`RobotModel.compute` gives ``M, C, G, J, Jdot v`` at one state;
+(:mod:`vicontrol.robot.joints`) and :meth:`RobotModel.integrate` steps ``q``.
+:meth:`RobotModel.compute` gives ``M, C, G, J, Jdot v`` at one state;
 :meth:`RobotModel.task_dynamics` the task-space terms of Eq. (13)
 (:mod:`vicontrol.robot.task_dynamics`); :meth:`RobotModel.inverse_kinematics` a ``q`` for a
 task position (:mod:`vicontrol.robot.ik`).
 
-The task frame and axes are checked by :mod:`vicontrol.robot.task_frame`, ``q, v`` by
-:mod:`vicontrol.robot.state` and the limits read by :mod:`vicontrol.robot.joint_limits`. The
+The constructors from URDF files, text and robot names are in
+:mod:`vicontrol.robot.model_loaders`. The task frame and axes are checked by
+:mod:`vicontrol.robot.task_frame`, ``q, v`` by :mod:`vicontrol.robot.state` and the limits
+read by :mod:`vicontrol.robot.joint_limits`. The
 names that lived here before the splits (``TaskDynamics``, ``DEFAULT_MAX_DAMPING``,
 ``DEFAULT_SINGULAR_THRESHOLD``, ``parse_urdf_xml``, ``example_robot_names``, ``JointLimits``,
 ``RobotState``, ``TRANSLATION_AXES``, ``ROTATION_AXES``) are re-exported.
@@ -23,7 +26,6 @@ names that lived here before the splits (``TaskDynamics``, ``DEFAULT_MAX_DAMPING
 from __future__ import annotations
 
 import copy
-import os
 
 import numpy as np
 import pinocchio as pin
@@ -33,16 +35,12 @@ from vicontrol.robot.ik import solve_task_position, wrap_revolute_angles
 from vicontrol.robot.joint_limits import JointLimits
 from vicontrol.robot.joints import check_joint_kinds, configuration, joint_angles
 from vicontrol.robot.loading import (
-    URDF_FILE,
-    LoadedRobot,
+    MimicJoint,
     apply_gravity,
     example_robot_names,
-    load_example_robot,
-    load_urdf_file,
-    load_urdf_string,
     parse_urdf_xml,
-    resolve_robot_source,
 )
+from vicontrol.robot.model_loaders import RobotModelLoaders
 from vicontrol.robot.state import RobotState, configuration_vector, joint_vector
 from vicontrol.robot.task_dynamics import (
     DEFAULT_MAX_DAMPING,
@@ -74,7 +72,7 @@ __all__ = [
 ]
 
 
-class RobotModel:
+class RobotModel(RobotModelLoaders):
     """A fixed-base arm: Pinocchio model, task frame, task axes and gravity.
 
     Args:
@@ -89,6 +87,8 @@ class RobotModel:
         locked_joints: Joints removed from the model, with the position they are locked at.
         warnings: Warnings found while loading (meshes that cannot be found, ...), kept as the
             attribute ``warnings``.
+        mimic_joints: Mimicking joints locked out of ``model`` and driven from their leader
+            (:meth:`mimic_positions`; see :mod:`vicontrol.robot.loading`).
     """
 
     def __init__(
@@ -104,6 +104,7 @@ class RobotModel:
         q0: np.ndarray | None = None,
         locked_joints: dict[str, float] | None = None,
         warnings: list[str] | None = None,
+        mimic_joints: dict[str, MimicJoint] | None = None,
     ):
         self.model = model.copy() if hasattr(model, "copy") else copy.deepcopy(model)
         self.warnings: list[str] = list(warnings or [])
@@ -112,6 +113,12 @@ class RobotModel:
         self.source = source
         self.locked_joints = dict(locked_joints or {})
         check_joint_kinds(self.model, source)
+        self.mimic_joints: dict[str, MimicJoint] = dict(mimic_joints or {})
+        for follower, rule in self.mimic_joints.items():
+            if task_frame in rule.frames:
+                raise RobotLoadError(
+                    f"{source}: task frame {task_frame!r} is moved by mimic joint {follower!r} "
+                    f"(which follows {rule.leader!r}); choose a task frame upstream of it")
         if gravity is not None:
             apply_gravity(self.model, gravity)
         self.data = self.model.createData()
@@ -135,78 +142,6 @@ class RobotModel:
                                  f"{R_ref.tolist()!r}")
         self.orientation_reference = R_ref.copy()
 
-    # ------------------------------------------------------------------ construction
-    @classmethod
-    def from_loaded(cls, loaded: LoadedRobot, task_frame: str | None = None,
-                    task_axes=("x", "y", "z"), gravity=None) -> RobotModel:
-        """Build from a :class:`~vicontrol.robot.loading.LoadedRobot` (``task_frame`` defaults
-        to its ``default_task_frame``)."""
-        if task_frame is None:
-            task_frame = loaded.default_task_frame
-        return cls(
-            loaded.model,
-            task_frame,
-            task_axes,
-            gravity,
-            urdf_xml=loaded.urdf_xml,
-            package_dirs=loaded.package_dirs,
-            source=loaded.source,
-            q0=loaded.q0,
-            locked_joints=loaded.locked_joints,
-            warnings=loaded.warnings,
-        )
-
-    @classmethod
-    def from_urdf_string(cls, xml: str, task_frame: str, task_axes=("x", "y", "z"),
-                         gravity=None, **load_kwargs) -> RobotModel:
-        """Build from URDF text (see the class for the arguments). ``load_kwargs`` are the
-        keywords of :func:`~vicontrol.robot.loading.load_urdf_string`: ``package_dirs``,
-        ``source``, ``locked_joints``, ``q0`` and ``base_dir`` (the URDF's folder, searched
-        first for relative mesh names).
-
-        The joints are checked first (:func:`~vicontrol.robot.urdf_checks.check_urdf`): bad
-        limits or axes raise :class:`RobotLoadError` naming the joint; a mesh that cannot be
-        found adds a warning to ``warnings``. What urdfdom prints on a failure becomes the
-        message instead of going to stderr (:func:`~vicontrol.robot.loading.load_urdf_string`).
-        """
-        loaded = load_urdf_string(xml, **load_kwargs)
-        return cls.from_loaded(loaded, task_frame, task_axes, gravity)
-
-    @classmethod
-    def from_urdf(cls, path: str | os.PathLike, task_frame: str, task_axes=("x", "y", "z"),
-                  gravity=None, *, package_dirs=(), locked_joints=None, q0=None) -> RobotModel:
-        """Build from a URDF file. ``package_dirs`` defaults to the file's folder, its parent
-        and grandparent (so ``package://<pkg>/meshes/...`` resolves for ``<pkg>/<file>`` and
-        the ROS layout ``<pkg>/urdf/<file>``)."""
-        loaded = load_urdf_file(path, package_dirs=package_dirs, locked_joints=locked_joints,
-                                q0=q0)
-        return cls.from_loaded(loaded, task_frame, task_axes, gravity)
-
-    @classmethod
-    def from_example_robot_data(cls, name: str, task_frame: str | None = None,
-                                task_axes=("x", "y", "z"), gravity=None, *,
-                                locked_joints=None) -> RobotModel:
-        """Build from an ``example-robot-data`` robot name (``panda``, ``ur5``, ...).
-
-        ``task_frame`` defaults to the last frame of the model (the tool frame of most arms).
-        """
-        loaded = load_example_robot(name, locked_joints=locked_joints)
-        return cls.from_loaded(loaded, task_frame, task_axes, gravity)
-
-    @classmethod
-    def load(cls, source: str | os.PathLike, task_frame: str | None = None,
-             task_axes=("x", "y", "z"), gravity=None, **kwargs) -> RobotModel:
-        """Build from a URDF path or an example-robot-data name, told apart by
-        :func:`~vicontrol.robot.loading.resolve_robot_source` (a path contains a slash, ends in
-        ``.urdf`` or exists). ``task_frame`` is required for a URDF file; ``kwargs`` go to
-        :meth:`from_urdf` or :meth:`from_example_robot_data`."""
-        kind, s = resolve_robot_source(source)
-        if kind == URDF_FILE:
-            if task_frame is None:
-                raise RobotLoadError(f"{s}: task_frame is required for a URDF file")
-            return cls.from_urdf(s, task_frame, task_axes, gravity, **kwargs)
-        return cls.from_example_robot_data(s, task_frame, task_axes, gravity, **kwargs)
-
     def with_model(self, model: pin.Model, urdf_xml: str | None = None, source: str | None = None):
         """A new RobotModel with another Pinocchio model and the same frame, axes, gravity and
         orientation reference."""
@@ -221,6 +156,7 @@ class RobotModel:
             q0=self.q0,
             locked_joints=self.locked_joints,
             warnings=self.warnings,
+            mimic_joints=self.mimic_joints,
         )
         other.orientation_reference = self.orientation_reference.copy()
         return other
@@ -299,6 +235,19 @@ class RobotModel:
         """The joint displacement (size ``nv``) taking ``q0`` to ``q1``: ``pin.difference``."""
         return np.array(pin.difference(self.model, self.check_state(q0)[0],
                                        self.check_state(q1)[0]))
+
+    def mimic_positions(self, q) -> dict[str, float]:
+        """Position of each mimicking joint at ``q`` [rad or m]: ``multiplier * q_leader +
+        offset``, with ``q_leader`` the leader's angle (its locked position if it is locked)."""
+        angles = self.joint_angles(q)
+        out = {}
+        for follower, rule in self.mimic_joints.items():
+            if rule.leader in self.locked_joints:
+                lead = float(self.locked_joints[rule.leader])
+            else:
+                lead = float(angles[self.model.joints[self.model.getJointId(rule.leader)].idx_v])
+            out[follower] = rule.multiplier * lead + rule.offset
+        return out
 
     # ------------------------------------------------------------------ joint space
     def mass_matrix(self, q) -> np.ndarray:

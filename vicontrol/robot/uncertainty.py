@@ -185,18 +185,28 @@ def perturb_inertials(
         robot.gravity,
         package_dirs=robot.package_dirs,
         source=f"{robot.source} ({source_suffix})",
-        locked_joints=robot.locked_joints or None,
+        locked_joints=_locked(robot),
         q0=_full_q0(robot),
     )
     # Same joints, same reference posture (with locked joints the reduced q0 cannot be
-    # expanded to the full model's, which only locking needs: keep the robot's own).
+    # expanded to the full model's, which only locking needs: keep the robot's own), same
+    # mimic rules (their followers locked where the robot's are) and orientation reference.
     new.q0 = robot.q0.copy()
+    new.mimic_joints = dict(robot.mimic_joints)
+    new.orientation_reference = robot.orientation_reference.copy()
     return new
+
+
+def _locked(robot: RobotModel) -> dict[str, float] | None:
+    # The robot's locked joints, and its mimic followers at the position they are locked at.
+    locked = dict(robot.locked_joints)
+    locked.update(robot.mimic_positions(robot.q0) if robot.mimic_joints else {})
+    return locked or None
 
 
 def _full_q0(robot: RobotModel):
     # Only the locked joints' values matter to the locking (they come from locked_joints).
-    return None if robot.locked_joints else robot.q0
+    return None if robot.locked_joints or robot.mimic_joints else robot.q0
 
 
 def random_perturbation(

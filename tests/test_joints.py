@@ -1,0 +1,205 @@
+"""Continuous joints (nq != nv) and mimic joints: loading, dynamics, a controlled run."""
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from vicontrol.controllers.impedance import ImpedanceController
+from vicontrol.controllers.task_space import TaskSpaceController
+from vicontrol.disturbance import NoDisturbance
+from vicontrol.exceptions import ParameterError, RobotLoadError
+from vicontrol.generators.base import Reference
+from vicontrol.robot import RobotModel
+from vicontrol.simulation.plant import Plant
+from vicontrol.trajectory.paths import Sinusoid
+
+FIXTURES = Path(__file__).parent / "fixtures"
+CONTINUOUS = FIXTURES / "continuous_shoulder_arm.urdf"
+MIMIC = FIXTURES / "mimic_gripper_arm.urdf"
+
+
+@pytest.fixture(scope="module")
+def continuous_arm():
+    return RobotModel.from_urdf(CONTINUOUS, "tool")
+
+
+def _run(plant: RobotModel, nominal: RobotModel, trajectory, q0, duration: float,
+         period: float = 1e-3, stiffness: float = 3000.0):
+    """The loop of the simulator without its recorder: impedance law on ``nominal``, the
+    plant's RK4 integrator. Returns the times, the configurations and the joint angles."""
+    controller = TaskSpaceController(ImpedanceController(nominal, stiffness=stiffness),
+                                     posture=None)
+    integrator = Plant(plant, None, NoDisturbance(), period, "rk4")
+    q, v = plant.check_state(q0)
+    zeros = np.zeros(plant.n_task)
+    times, qs, angles = [], [], []
+    previous = None
+    for k in range(int(round(duration / period))):
+        t = k * period
+        state = nominal.compute_unchecked(q, v)
+        X_d, Xdot_d, Xddot_d = trajectory.sample(t)
+        ref = Reference(X_d, Xdot_d, Xddot_d, False, 0.0, zeros)
+        out = controller(t, state, ref, zeros, 0.0, period)
+        assert out.tau.shape == (plant.nv,)
+        previous = plant.joint_angles(q, previous)
+        times.append(t), qs.append(q), angles.append(previous)
+        q, v = integrator.integrate(q, v, out.tau, t, 1)
+        assert q.shape == (plant.nq,) and v.shape == (plant.nv,)
+    return np.array(times), np.array(qs), np.array(angles)
+
+
+# ------------------------------------------------------------------ continuous joints
+def test_continuous_arm_loads_with_unit_circle_coordinates(continuous_arm):
+    arm = continuous_arm
+    assert (arm.nq, arm.nv) == (4, 3)
+    assert arm.joint_names == ["shoulder_yaw", "shoulder_pitch", "elbow"]
+    assert arm.limits.lower[0] == -np.inf and arm.limits.upper[0] == np.inf
+    np.testing.assert_array_equal(arm.limits.lower[1:], [-2.0, -2.5])
+    np.testing.assert_array_equal(arm.q0, pin.neutral(arm.model))
+
+
+def test_continuous_arm_dynamics_finite(continuous_arm):
+    arm = continuous_arm
+    q = arm.configuration([3.0, 0.4, -0.7])
+    st = arm.compute(q, [1.5, -0.2, 0.3])
+    for name in ("M", "C", "G", "J", "Jdot", "Minv"):
+        value = getattr(st, name)
+        assert np.all(np.isfinite(value)), name
+    assert st.M.shape == (3, 3) and st.J.shape == (3, 3) and st.q.shape == (4,)
+    np.testing.assert_allclose(st.M @ st.Minv, np.eye(3), atol=1e-10)
+    td = arm.task_dynamics(st)
+    assert np.all(np.isfinite(td.M_x)) and np.all(np.isfinite(td.G_x))
+
+
+def test_joint_angles_and_configuration_round_trip(continuous_arm):
+    arm = continuous_arm
+    angles = np.array([2.5, 0.3, -0.4])
+    q = arm.configuration(angles)
+    np.testing.assert_allclose(q, [np.cos(2.5), np.sin(2.5), 0.3, -0.4])
+    np.testing.assert_allclose(arm.joint_angles(q), angles)
+    # unwrapped against the previous sample: past +pi the angle keeps growing
+    q_past = arm.configuration([np.pi + 0.1, 0.3, -0.4])
+    assert arm.joint_angles(q_past)[0] == pytest.approx(-np.pi + 0.1)
+    assert arm.joint_angles(q_past, previous=angles)[0] == pytest.approx(np.pi + 0.1)
+    # one angle per joint is accepted where q is
+    np.testing.assert_array_equal(arm.check_state(angles)[0], q)
+
+
+def test_integrate_and_difference(continuous_arm):
+    arm = continuous_arm
+    q = arm.configuration([3.0, 0.1, 0.2])
+    dv = np.array([0.5, -0.1, 0.05])
+    q1 = arm.integrate(q, dv)
+    np.testing.assert_allclose(np.hypot(q1[0], q1[1]), 1.0, atol=1e-14)
+    np.testing.assert_allclose(arm.difference(q, q1), dv, atol=1e-12)
+    np.testing.assert_allclose(arm.joint_angles(q1, arm.joint_angles(q)), [3.5, 0.0, 0.25])
+
+
+def test_check_state_errors_name_sizes_and_joint(continuous_arm):
+    with pytest.raises(ParameterError, match="4 configuration entries .* or 3 joint angles"):
+        continuous_arm.check_state(np.zeros(5))
+    with pytest.raises(ParameterError, match="continuous joint 'shoulder_yaw'"):
+        continuous_arm.check_state([0.5, 0.5, 0.0, 0.0])
+
+
+def test_inverse_kinematics_with_continuous_joint(continuous_arm):
+    arm = continuous_arm
+    q_true = arm.configuration([2.8, 0.3, 0.6])
+    X = arm.task_position(q_true)
+    q = arm.inverse_kinematics(X, arm.configuration([2.5, 0.2, 0.5]))
+    assert q.shape == (4,)
+    np.testing.assert_allclose(np.hypot(q[0], q[1]), 1.0, atol=1e-12)
+    np.testing.assert_allclose(arm.task_position(q), X, atol=1e-9)
+
+
+def test_continuous_joint_turns_past_pi_without_jump(continuous_arm):
+    """A circle about the base: the shoulder goes once past +pi, the angle stays smooth."""
+    plant = continuous_arm
+    nominal = RobotModel.from_urdf(CONTINUOUS, "tool")
+    w, radius = 2.5, 0.5
+    circle = Sinusoid(amplitude=[radius, radius, 0.0], omega=w, phase=[np.pi / 2, 0.0, 0.0],
+                      offset=[0.0, 0.0, 0.45])
+    X0 = circle.sample(0.0)[0]
+    q0 = plant.inverse_kinematics(X0, plant.configuration([0.0, 0.5, 0.8]))
+    t, qs, angles = _run(plant, nominal, circle, q0, duration=1.6)
+    shoulder = angles[:, 0]
+    assert shoulder.max() > np.pi + 0.3  # turned past +pi
+    assert np.max(np.abs(np.diff(shoulder))) < 5 * w * 1e-3  # no 2 pi jump
+    np.testing.assert_allclose(np.hypot(qs[:, 0], qs[:, 1]), 1.0, atol=1e-9)
+    X = np.array([plant.task_position(q) for q in qs[-200:]])
+    X_d = np.array([circle.sample(s)[0] for s in t[-200:]])
+    assert np.max(np.abs(X - X_d)) < 0.02  # it follows the circle
+
+
+def test_plant_integrate_keeps_plain_arithmetic_without_continuous_joints(paper_true):
+    """nq == nv: the plant's step is q + dt v, the same floats as before."""
+    plant = Plant(paper_true, None, NoDisturbance(), 1e-3, "euler")
+    q, v, tau = np.array([0.3, 0.5]), np.array([0.2, -0.1]), np.array([1.0, 2.0])
+    a = plant.acceleration(q, v, tau)
+    v1 = v + 1e-3 * a
+    q_next, v_next = plant.integrate(q, v, tau, 0.0, 1)
+    np.testing.assert_array_equal(v_next, v1)
+    np.testing.assert_array_equal(q_next, q + 1e-3 * v1)
+
+
+def test_kinova_loads_and_runs():
+    pytest.importorskip("example_robot_data")
+    from vicontrol.robot import example_robot_names
+
+    if "kinova" not in example_robot_names():
+        pytest.skip("example-robot-data has no kinova")
+    plant = RobotModel.from_example_robot_data("kinova")
+    nominal = RobotModel.from_example_robot_data("kinova")
+    assert (plant.nq, plant.nv) == (9, 6)
+    assert np.isinf(plant.limits.lower).sum() == 3  # three continuous joints
+    st = plant.compute(plant.q0, np.ones(6))
+    assert all(np.all(np.isfinite(x)) for x in (st.M, st.C, st.G, st.J))
+    X0 = st.X
+    hold = Sinusoid(amplitude=[0.02, 0.0, 0.0], omega=3.0, offset=X0)
+    q0 = plant.inverse_kinematics(X0)
+    t, qs, angles = _run(plant, nominal, hold, q0, duration=0.2, stiffness=500.0)
+    assert angles.shape == (len(t), 6) and qs.shape == (len(t), 9)
+    assert np.all(np.isfinite(angles))
+
+
+def test_floating_joint_refused_naming_it():
+    xml = CONTINUOUS.read_text().replace('name="shoulder_pitch" type="revolute"',
+                                         'name="shoulder_pitch" type="floating"')
+    with pytest.raises(RobotLoadError, match="'shoulder_pitch' is a floating base"):
+        RobotModel.from_urdf_string(xml, "tool")
+
+
+# ------------------------------------------------------------------ mimic joints
+def test_mimic_joint_is_not_an_independent_joint():
+    arm = RobotModel.from_urdf(MIMIC, "tool")
+    assert arm.joint_names == ["joint1", "joint2", "joint3", "finger_left_joint"]
+    assert arm.warnings == []
+    rule = arm.mimic_joints["finger_right_joint"]
+    assert (rule.leader, rule.multiplier, rule.offset) == ("finger_left_joint", 1.0, 0.002)
+    with pytest.raises(RobotLoadError, match="moved by mimic joint 'finger_right_joint'"):
+        RobotModel.from_urdf(MIMIC, "finger_right")
+
+
+def test_mimic_joint_follows_its_leader_through_a_run():
+    plant = RobotModel.from_urdf(MIMIC, "tool")
+    nominal = RobotModel.from_urdf(MIMIC, "tool")
+    full = pin.buildModelFromUrdf(str(MIMIC), mimic=True)  # Pinocchio's own mimic kinematics
+    data = full.createData()
+    q_start = np.array([0.1, 0.4, 0.6, 0.01])
+    X0 = plant.task_position(q_start)
+    path = Sinusoid(amplitude=[0.05, 0.05, 0.0], omega=4.0, offset=X0)
+    t, qs, angles = _run(plant, nominal, path, q_start, duration=0.3, stiffness=800.0)
+    leader = angles[:, 3]
+    assert np.ptp(leader) > 1e-4  # the finger moved under gravity and the arm's motion
+    for q in qs[::30]:
+        follower = plant.mimic_positions(q)["finger_right_joint"]
+        assert follower == 1.0 * q[3] + 0.002
+        pin.forwardKinematics(full, data, q)  # mimic model: same q (the follower has none)
+        jl, jr = full.getJointId("finger_left_joint"), full.getJointId("finger_right_joint")
+        offset_l = data.oMi[jl].translation - data.oMi[full.parents[jl]].translation
+        offset_r = data.oMi[jr].translation - data.oMi[full.parents[jr]].translation
+        R3 = data.oMi[full.parents[jl]].rotation
+        assert (R3.T @ offset_r)[1] == pytest.approx(-0.01 - follower, abs=1e-12)
+        assert (R3.T @ offset_l)[1] == pytest.approx(0.01 + q[3], abs=1e-12)
