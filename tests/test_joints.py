@@ -203,3 +203,22 @@ def test_mimic_joint_follows_its_leader_through_a_run():
         R3 = data.oMi[full.parents[jl]].rotation
         assert (R3.T @ offset_r)[1] == pytest.approx(-0.01 - follower, abs=1e-12)
         assert (R3.T @ offset_l)[1] == pytest.approx(0.01 + q[3], abs=1e-12)
+
+
+@pytest.mark.xfail(strict=True, raises=ValueError,
+                   reason="simulator.py still compares q (nq entries) with the per-joint limits "
+                   "(nv) and records q as nv entries: it must use RobotModel.joint_angles")
+def test_simulator_runs_a_continuous_arm(continuous_arm):
+    """What the simulator must do next (then drop the xfail): build, run, record angles."""
+    from vicontrol.simulation.settings import SimulationSettings
+    from vicontrol.simulation.simulator import Simulator
+
+    nominal = RobotModel.from_urdf(CONTINUOUS, "tool")
+    circle = Sinusoid(amplitude=[0.5, 0.5, 0.0], omega=2.5, phase=[np.pi / 2, 0.0, 0.0],
+                      offset=[0.0, 0.0, 0.45])
+    sim = Simulator(continuous_arm, nominal, ImpedanceController(nominal, stiffness=3000.0),
+                    circle, settings=SimulationSettings(duration=1.6))
+    result = sim.run()
+    assert result.status == "completed", result.stop_message
+    shoulder = result.signals["q"][:, 0]
+    assert shoulder.max() > np.pi + 0.3 and np.max(np.abs(np.diff(shoulder))) < 0.02

@@ -141,7 +141,16 @@ def test_damped_inverse_at_singularity(paper_true):
 def test_limits_from_urdf(paper_true, panda):
     np.testing.assert_allclose(paper_true.limits.effort, [1000, 1000])
     np.testing.assert_allclose(paper_true.limits.upper, [6.2832, 6.2832])
-    assert panda.nv == 9 and np.all(panda.limits.effort > 0)
+    # 7 arm joints and panda_finger_joint1; panda_finger_joint2 mimics it (not a joint of its own)
+    assert panda.nv == 8 and np.all(panda.limits.effort > 0)
+    assert panda.mimic_joints["panda_finger_joint2"].leader == "panda_finger_joint1"
+
+
+def test_perturbed_mimic_arm_keeps_the_rule(panda):
+    nominal = vc.perturb_inertials(panda, {"panda_link3": {"mass_scale": 1.2}})
+    assert nominal.nv == panda.nv and nominal.mimic_joints == panda.mimic_joints
+    np.testing.assert_array_equal(nominal.frame_position(panda.q0), panda.frame_position(panda.q0))
+    assert not np.allclose(nominal.mass_matrix(panda.q0), panda.mass_matrix(panda.q0))
 
 
 def test_locked_fingers_panda():
