@@ -205,11 +205,8 @@ def test_mimic_joint_follows_its_leader_through_a_run():
         assert (R3.T @ offset_l)[1] == pytest.approx(0.01 + q[3], abs=1e-12)
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError,
-                   reason="simulator.py still compares q (nq entries) with the per-joint limits "
-                   "(nv) and records q as nv entries: it must use RobotModel.joint_angles")
 def test_simulator_runs_a_continuous_arm(continuous_arm):
-    """What the simulator must do next (then drop the xfail): build, run, record angles."""
+    """The simulator builds, runs and records one unwrapped angle per joint."""
     from vicontrol.simulation.settings import SimulationSettings
     from vicontrol.simulation.simulator import Simulator
 

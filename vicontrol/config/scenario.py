@@ -357,7 +357,8 @@ def build_simulator(cfg: dict, source: str | None = None):
         sensor = ForceSensor.from_config(cfg["sensing"])
     init = cfg["initial"]
     with _at("initial", source):
-        context.check_size("q", init["q"], (plant.nq,), "joint", plant.joint_names)
+        context.check_size("q", init["q"], tuple({plant.nq, plant.nv}), "joint",
+                           plant.joint_names)
         context.check_size("v", init["v"], (plant.nv,), "joint", plant.joint_names)
         sim = Simulator(plant, nominal, controller, trajectory, generator, env,
                         cfg["desired"]["force"], dist, sensor, settings,

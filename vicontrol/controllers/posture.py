@@ -68,12 +68,15 @@ class BoundPosture:
     def __init__(self, spec: NullSpacePosture, model):
         self.spec = spec
         if spec.posture is None:
-            self.target = model.q0
+            self.target = model.q0 if model.nq == model.nv else model.joint_angles(model.q0)
         else:
             self.target = np.asarray(spec.posture, float)
             if self.target.shape != (model.nv,):
                 raise ParameterError("null_space.posture", list(self.target),
                                      f"{model.nv} joint positions [rad]")
+        self._model = None if model.nq == model.nv else model
+        if self._model is not None:
+            self._target_q = model.configuration(self.target)
         self.band = None
         if spec.limit_margin > 0:
             lo, hi = model.limits.lower, model.limits.upper
@@ -83,9 +86,15 @@ class BoundPosture:
                          np.where(finite, hi - width, np.inf))
 
     def add_torque(self, tau0: np.ndarray, q: np.ndarray, v: np.ndarray) -> None:
-        """Add the posture and limit-avoidance torque to ``tau0`` in place [N m]."""
+        """Add the posture and limit-avoidance torque to ``tau0`` in place [N m]. With
+        continuous joints (``q`` holds their cos and sin) the error to the posture is taken in
+        the tangent space (``pin.difference``) and the band on the joint angles."""
         spec = self.spec
-        tau0 += spec.stiffness * (self.target - q) - spec.damping * v
+        if self._model is not None:  # continuous joints
+            tau0 += spec.stiffness * self._model.difference(q, self._target_q) - spec.damping * v
+            q = self._model.joint_angles(q)
+        else:
+            tau0 += spec.stiffness * (self.target - q) - spec.damping * v
         if self.band is not None:
             lo_edge, hi_edge = self.band
             tau0 += spec.limit_stiffness * (np.maximum(lo_edge - q, 0.0)

@@ -104,12 +104,13 @@ class Simulator:
         if v0 is None:
             v0 = np.linalg.lstsq(plant.task_jacobian(q0), Xdot_d0, rcond=None)[0]
         q0, v0 = plant.check_state(q0, v0)
+        angles = q0 if plant.nq == plant.nv else plant.joint_angles(q0)
         lo, hi = plant.limits.lower, plant.limits.upper
-        for j in np.where((q0 < lo) | (q0 > hi))[0]:
+        for j in np.where((angles < lo) | (angles > hi))[0]:
             raise ParameterError(
-                f"q[{j}]", float(q0[j]),
+                f"q[{j}]", float(angles[j]),
                 f"a position of joint {plant.joint_names[j]} inside its URDF limits "
-                f"{lo[j]:g} <= q <= {hi[j]:g} rad{degrees_hint(plant, j, float(q0[j]))}",
+                f"{lo[j]:g} <= q <= {hi[j]:g} rad{degrees_hint(plant, j, float(angles[j]))}",
                 key_path=f"q[{j}]")
         return q0, v0
 
@@ -146,6 +147,10 @@ class Simulator:
         for name, signal in SIGNALS.items():
             recorder.declare(name, {"nv": (nv,), "m": (m,), "": ()}[signal.shape], signal.dtype)
         q, v = self.q0.copy(), self.v0.copy()
+        # the record holds one angle per joint: q itself, or, with continuous joints (q holds
+        # cos and sin), the angles unwrapped from sample to sample
+        angles_of = None if plant.nq == plant.nv else plant.joint_angles
+        angles = q if angles_of is None else angles_of(q)
         self.controller.reset()
         self.sensor.reset()
         if self.generator is not None:
@@ -184,8 +189,8 @@ class Simulator:
                 saturated_before = bool(np.any(out.saturated))
                 # --- record
                 recorder.put_step(
-                    k, t=t, q=q, v=v, tau_applied=out.tau, tau_commanded=out.tau_cmd, X=state.X,
-                    Xdot=state.Xdot, X_d=X_d, Xdot_d=Xdot_d, X_r=ref.X, Xdot_r=ref.Xdot,
+                    k, t=t, q=angles, v=v, tau_applied=out.tau, tau_commanded=out.tau_cmd,
+                    X=state.X, Xdot=state.Xdot, X_d=X_d, Xdot_d=Xdot_d, X_r=ref.X, Xdot_r=ref.Xdot,
                     Xddot_r=ref.Xddot, force_task=force_world[rows],
                     force_task_measured=force_task_measured, force_normal=force_normal,
                     force_normal_measured=force_normal_measured, force_normal_desired=ref.f_d,
@@ -202,7 +207,11 @@ class Simulator:
                     break
                 # --- integrate the true model
                 q, v = true_plant.integrate(q, v, out.tau, t, st.substeps)
-                safety.after_integration(t + period, t, q, v)
+                if angles_of is not None:
+                    angles = angles_of(q, angles)
+                else:
+                    angles = q
+                safety.after_integration(t + period, t, angles, v)
         except SimulationStopped as stop:
             status, reason, message = "stopped", stop.reason, str(stop)
         except KeyboardInterrupt:
