@@ -26,9 +26,11 @@ MC = {
 
 @pytest.fixture(scope="module")
 def scenario(tmp_path_factory):
-    """Example 2 for 0.5 s, without per-run figures, with a Monte Carlo section."""
+    """Example 2 (tuned: within the 200 N m actuator) for 0.5 s, without per-run figures, with a
+    Monte Carlo section."""
     path = tmp_path_factory.mktemp("sweep") / "short.yaml"
-    doc = {"extends": str(PAPER / "example2_fbavic.yaml"), "simulation": {"duration": 0.5},
+    doc = {"extends": str(PAPER / "tuned" / "example2_fbavic.yaml"),
+           "simulation": {"duration": 0.5},
            "outputs": {"plots": False, "csv": False}, "sweep": {"monte_carlo": MC}}
     path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
     return path

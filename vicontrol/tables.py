@@ -54,8 +54,12 @@ METRIC_COLUMNS: dict[str, MetricColumn] = {c.key: c for c in (
     MetricColumn("force_rms_error_n", "RMS force error [N]"),
     MetricColumn("force_peak_n", "peak force [N]"),
     MetricColumn("position_rms_error_m", "RMS e_{axis} [mm]", scale=1e3),
-    MetricColumn("torque_peak_nm", "peak |tau| [N m]"),
+    MetricColumn("torque_peak_nm", "peak applied |tau| [N m]"),
+    MetricColumn("torque_commanded_peak_nm", "peak commanded |tau| [N m]"),
     MetricColumn("saturated_fraction", "saturated [-]"),
+    MetricColumn("saturated_time_pct", "saturated [%]"),
+    MetricColumn("saturation_longest_episode_s", "longest saturation [s]"),
+    MetricColumn("velocity_limit_breaches", "velocity breaches [-]"),
     MetricColumn("torque_total_variation_nm_per_s", "TV(tau) [N m/s]"),
     MetricColumn("theta_norm_max", "max ||Theta||"),
 )}
@@ -66,7 +70,8 @@ PER_AXIS = ("position_rms_error_m",)
 #: The columns of the table of ``vicontrol run`` and ``compare`` (:func:`metrics_table`).
 RUN_TABLE_METRICS = ("force_desired_n", "force_overshoot_pct", "force_settling_time_s",
                      "force_steady_state_error_n", "force_rms_error_n", "force_peak_n",
-                     "torque_peak_nm", "saturated_fraction", "torque_total_variation_nm_per_s",
+                     "torque_commanded_peak_nm", "torque_peak_nm", "saturated_time_pct",
+                     "velocity_limit_breaches", "torque_total_variation_nm_per_s",
                      "position_rms_error_m")
 
 

@@ -29,8 +29,8 @@ __all__ = ["MAIN_METRICS", "SampleRecord", "SweepResult", "collect_records", "su
 #: label, scale for display, worst-case rule). The RMS position error is one column per task
 #: axis (``position_rms_error_m.<axis>``).
 SUMMARY_METRICS = ("force_overshoot_pct", "force_settling_time_s", "force_steady_state_error_n",
-                   "force_rms_error_n", "position_rms_error_m", "torque_peak_nm",
-                   "saturated_fraction")
+                   "force_rms_error_n", "position_rms_error_m", "torque_commanded_peak_nm",
+                   "torque_peak_nm", "saturated_time_pct")
 MAIN_METRICS = tuple(METRIC_COLUMNS[k] for k in SUMMARY_METRICS)
 
 
