@@ -1,7 +1,10 @@
 """The ``vicontrol`` command line: thin, calls the library only.
 
-Exit codes: 0 success; 1 a run that did not complete (its record is still written);
-2 bad input (one line on stderr, no traceback).
+Exit codes: 0 success; 1 a run that did not complete (its record is still written; also a run
+that SIGTERM or SIGHUP stopped, as Ctrl-C does); 2 bad input or an output folder that cannot be
+written or is in use (one line on stderr, no traceback); 3 completed_degraded; 128 + N stopped
+by signal N outside the run loop (130 Ctrl-C, 129 SIGHUP, 143 SIGTERM). See
+docs/reliability.md.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from vicontrol.exceptions import VicontrolError
+from vicontrol.interrupts import StopSignal, exit_code, pending, stop_on_signals
 from vicontrol.io import write_text_atomic
 from vicontrol.naming import slug
 
@@ -102,6 +106,19 @@ def _run_one(sc, sim, out: Path, plots: bool, viewer=None, realtime: bool = Fals
 
 
 def cmd_run(args) -> int:
+    # SIGTERM/SIGHUP from here on stop the run at its next step, as Ctrl-C does; one after
+    # the run lets its folder be written, then exits 128 + N
+    with stop_on_signals(defer=True):
+        code = _cmd_run(args)
+        signum = pending()
+    if signum is not None:
+        print(f"interrupted by {StopSignal(signum).name} after the run", file=sys.stderr)
+        return exit_code(signum)
+    return code
+
+
+def _cmd_run(args) -> int:
+    from vicontrol.io import folder_lock
     from vicontrol.runner import prepare
     from vicontrol.tables import metrics_table
 
@@ -110,12 +127,13 @@ def cmd_run(args) -> int:
     out = (Path(args.out) if args.out else
            Path("runs") / f"{slug(Path(path).stem)}-{time.strftime('%Y%m%d-%H%M%S')}")
     _check_out_dir(out, args.overwrite)  # before the run, not after it
-    viewer = _open_viewer(args, sc, sim) if args.viz else None
-    try:
-        result, wall = _run_one(sc, sim, out, not args.no_plots, viewer, args.realtime)
-    finally:
-        if viewer is not None:
-            viewer.close()
+    with folder_lock(out):  # a second run into this --out is refused until this one ends
+        viewer = _open_viewer(args, sc, sim) if args.viz else None
+        try:
+            result, wall = _run_one(sc, sim, out, not args.no_plots, viewer, args.realtime)
+        finally:
+            if viewer is not None:
+                viewer.close()
     print(metrics_table({sc.name: result.metrics}), end="")
     sim_t = float(result.t[-1]) if result.n_samples else 0.0
     print(f"{result.status}: {sim_t:.2f} s simulated in {wall:.2f} s "
@@ -150,14 +168,14 @@ def _open_viewer(args, sc, sim):
 
 def cmd_compare(args) -> int:
     from vicontrol.plots import plot_compare
-    from vicontrol.runner import prepare
+    from vicontrol.runner import prepare, run_folder_names
     from vicontrol.tables import metrics_table
 
     out = Path(args.out) if args.out else Path("runs") / f"compare-{time.strftime('%Y%m%d-%H%M%S')}"
     _check_out_dir(out, args.overwrite, what="folder")
     # every scenario valid, every run folder writable, before anything runs
-    built = [(*prepare(p), _check_out_dir(out / slug(Path(p).stem), True))
-             for p in args.scenarios]
+    built = [(*prepare(p), _check_out_dir(out / name, True))
+             for p, name in zip(args.scenarios, run_folder_names(args.scenarios), strict=True)]
     results, metrics = {}, {}
     for sc, sim, run_dir in built:
         result, _ = _run_one(sc, sim, run_dir, not args.no_plots)
@@ -180,10 +198,12 @@ def cmd_compare(args) -> int:
 
 def cmd_validate(args) -> int:
     from vicontrol.config.scenario import load_scenario
+    from vicontrol.runner import check_record_memory
 
     for p in args.scenarios:
         sc = load_scenario(p)
         sim = sc.build()
+        check_record_memory(sc, sim)
         warns = list(sim.plant.warnings) + list(getattr(sim.generator, "warnings", []))
         print(f"ok: {p} ({sc.name}; {sim.plant.nv} joints, task axes "
               f"{', '.join(sim.plant.task_axes)}, {sc.config['generator']['type']} + "
@@ -207,9 +227,13 @@ def cmd_sweep(args) -> int:
         raise VicontrolError("nothing to sweep: give --grid KEY=V1,V2,... or --monte-carlo N")
     if args.scheduler and args.engine != "dask":
         raise VicontrolError("--scheduler needs --engine dask")
-    res = run_sweep(args.scenario, grid=args.grid, monte_carlo=args.monte_carlo,
-                    seed=args.seed, out_dir=args.out, engine=args.engine,
-                    scheduler=args.scheduler, workers=args.workers, plots=not args.no_plots)
+    # SIGTERM/SIGHUP stop the sweep as Ctrl-C does: its workers are stopped, the summary of
+    # what finished is written, then exit 128 + N (main)
+    with stop_on_signals(defer=False):
+        res = run_sweep(args.scenario, grid=args.grid, monte_carlo=args.monte_carlo,
+                        seed=args.seed, out_dir=args.out, engine=args.engine,
+                        scheduler=args.scheduler, workers=args.workers,
+                        plots=not args.no_plots)
     print(res.table(), end="")
     n_ok = sum(s.status == "completed" for s in res.samples)
     print(f"{n_ok} of {len(res.samples)} samples completed ({len(res.ran)} run now, "
@@ -344,6 +368,9 @@ def main(argv: list[str] | None = None) -> int:
     except VicontrolError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except StopSignal as stop:  # SIGTERM or SIGHUP outside a run loop
+        print(f"interrupted by {stop.name}", file=sys.stderr)
+        return exit_code(stop.signum)
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from vicontrol.io import write_npz_atomic, write_text_atomic
+from vicontrol.io import RunFolderError, write_npz_atomic, write_text_atomic
 from vicontrol.simulation.metrics import (
     actuator_metrics,
     force_metrics,
@@ -22,6 +22,10 @@ from vicontrol.simulation.metrics import (
 
 #: The old name of :func:`vicontrol.io.write_text_atomic`, kept for existing imports.
 write_atomic = write_text_atomic
+
+#: The entry of ``signals.npz`` holding the run id (``meta["run_id"]``, also in ``run.json``):
+#: a folder whose two files name different runs is refused by :meth:`SimulationResult.load`.
+RUN_ID_ENTRY = "__run_id__"
 
 #: Status of a run: it reached its duration, it was stopped safely, or an error ended it.
 STATUSES = ("completed", "completed_degraded", "stopped", "error", "interrupted")
@@ -222,7 +226,9 @@ class SimulationResult:
         """
         out = Path(folder)
         out.mkdir(parents=True, exist_ok=True)
-        write_npz_atomic(out / "signals.npz", self.signals)
+        run_id = self.meta.get("run_id")
+        write_npz_atomic(out / "signals.npz", self.signals if run_id is None else
+                         {**self.signals, RUN_ID_ENTRY: np.array(str(run_id))})
         if csv_signals:
             write_text_atomic(out / "signals.csv", self._csv_text())
         write_text_atomic(out / "metrics.json",
@@ -259,12 +265,49 @@ class SimulationResult:
     @classmethod
     def load(cls, folder: str | os.PathLike) -> SimulationResult:
         """Read a folder written by :meth:`save`; signals saved under a name of :data:`RENAMED`
-        (folders written before the rename) are read under their new name."""
+        (folders written before the rename) are read under their new name.
+
+        Raises:
+            RunFolderError: The folder, ``run.json`` or ``signals.npz`` is missing, truncated
+                or unreadable, or the two files carry different run ids (a folder mixing two
+                runs); the message names the file.
+        """
+        import zipfile
+        import zlib
+
         folder = Path(folder)
-        with np.load(folder / "signals.npz") as z:
-            signals = {RENAMED.get(k, k): z[k] for k in z.files}
-        run = json.loads((folder / "run.json").read_text(encoding="utf-8"))
-        return cls(signals=signals, meta=run.get("meta", {}), status=run["status"],
+        if not folder.is_dir():
+            raise RunFolderError(folder, "no such folder" if not folder.exists() else
+                                 "not a folder (give a run folder written by vicontrol run)")
+        run_file, npz_file = folder / "run.json", folder / "signals.npz"
+        try:
+            run = json.loads(run_file.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise RunFolderError(run_file, "missing: not a complete run folder") from None
+        except (OSError, ValueError) as exc:
+            raise RunFolderError(run_file, f"not readable JSON ({exc}): the file is truncated "
+                                 "or damaged") from None
+        if not isinstance(run, dict) or run.get("status") not in STATUSES:
+            raise RunFolderError(run_file, "not a run record (no status among "
+                                 f"{', '.join(STATUSES)})")
+        try:
+            with np.load(npz_file) as z:
+                signals = {RENAMED.get(k, k): z[k] for k in z.files}
+        except FileNotFoundError:
+            raise RunFolderError(npz_file, "missing: not a complete run folder") from None
+        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile, zlib.error) as exc:
+            raise RunFolderError(npz_file, f"not readable ({type(exc).__name__}: {exc}): the "
+                                 "file is truncated or damaged") from None
+        meta = run.get("meta") if isinstance(run.get("meta"), dict) else {}
+        npz_id = signals.pop(RUN_ID_ENTRY, None)
+        npz_id = None if npz_id is None else str(npz_id)
+        if npz_id != meta.get("run_id"):
+            raise RunFolderError(folder, f"the files are of different runs: {npz_file.name} "
+                                 f"has run id {npz_id}, {run_file.name} has "
+                                 f"{meta.get('run_id')}; rerun the scenario into a new folder")
+        if "t" not in signals:
+            raise RunFolderError(npz_file, "no time signal t: not a run record")
+        return cls(signals=signals, meta=meta, status=run["status"],
                    stop_reason=run.get("stop_reason", ""),
                    stop_message=run.get("stop_message", ""),
                    warnings=list(run.get("warnings", [])))

@@ -11,6 +11,7 @@ import json
 import multiprocessing
 import os
 import shutil
+import signal
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -18,14 +19,18 @@ from pathlib import Path
 from vicontrol.config.engine import validate
 from vicontrol.config.scenario import SCENARIO, Scenario
 from vicontrol.exceptions import VicontrolError
+from vicontrol.interrupts import stop_check, worker_busy, worker_handlers
 from vicontrol.io import write_text_atomic
 from vicontrol.sweep.plan import DONE, OVERRIDES
 
-__all__ = ["DASK_HINT", "ENGINES", "cores", "require_dask", "run_dask", "run_local",
-           "run_sample"]
+__all__ = ["DASK_HINT", "ENGINES", "WORKER_GRACE_S", "cores", "require_dask", "run_dask",
+           "run_local", "run_sample", "stop_workers"]
 
 ENGINES = ("local", "dask")
 DASK_HINT = 'pip install "vicontrol[dask]"'
+#: How long an interrupted sweep waits for its workers to write the record of the sample they
+#: run before it kills them [s].
+WORKER_GRACE_S = 30.0
 
 
 def cores() -> int:
@@ -40,9 +45,11 @@ def run_sample(task: dict) -> dict:
     """Run one sample and write its folder (the function the engines call; picklable input).
 
     ``task`` holds ``index``, ``name``, ``overrides``, ``doc`` (the sample's scenario document),
-    ``source``, ``files``, ``folder``, ``plots`` and ``fingerprint``. The folder is emptied, then
-    ``overrides.json``, the run folder and, last, ``done.json`` are written (not after an
-    interrupted run). Returns ``index``, ``name``, ``status``, ``message`` and ``wall_time_s``.
+    ``source``, ``files``, ``folder``, ``plots`` and ``fingerprint``. The folder is emptied and
+    ``overrides.json`` written (a sample started, not finished); then the run folder replaces
+    it whole, holding ``overrides.json`` again and ``done.json`` (not for an interrupted run),
+    so a sample is done exactly when its folder is complete. Returns ``index``, ``name``,
+    ``status``, ``message`` and ``wall_time_s``.
     """
     from vicontrol.runner import simulate, write_run
 
@@ -50,9 +57,9 @@ def run_sample(task: dict) -> dict:
     if folder.exists():
         shutil.rmtree(folder)
     folder.mkdir(parents=True)
-    write_text_atomic(folder / OVERRIDES, json.dumps(
-        {"index": task["index"], "name": task["name"], "overrides": task["overrides"]},
-        indent=2) + "\n")
+    markers = {OVERRIDES: json.dumps({"index": task["index"], "name": task["name"],
+                                      "overrides": task["overrides"]}, indent=2) + "\n"}
+    write_text_atomic(folder / OVERRIDES, markers[OVERRIDES])
     out = {"index": task["index"], "name": task["name"], "status": "error", "message": "",
            "wall_time_s": 0.0}
     t0 = time.perf_counter()
@@ -67,14 +74,39 @@ def run_sample(task: dict) -> dict:
     result.meta["wall_time_s"] = wall
     result.meta["sweep_sample"] = {"index": task["index"], "name": task["name"],
                                    "overrides": task["overrides"]}
-    write_run(result, sc, folder, plots=task["plots"], overwrite=True)
-    out.update(status=result.status, message=result.stop_message, wall_time_s=wall)
     if result.status != "interrupted":
-        write_text_atomic(folder / DONE, json.dumps(
+        markers[DONE] = json.dumps(
             {"fingerprint": task["fingerprint"], "status": result.status,
              "wall_time_s": wall, "finished": time.strftime("%Y-%m-%dT%H:%M:%S")},
-            indent=2) + "\n")
+            indent=2) + "\n"
+    write_run(result, sc, folder, plots=task["plots"], overwrite=True, extra=markers)
+    out.update(status=result.status, message=result.stop_message, wall_time_s=wall)
     return out
+
+
+def _pooled_sample(task: dict) -> dict:
+    """:func:`run_sample` in a pool worker: a SIGTERM or SIGHUP stops the run at its next step,
+    its record is written, then the worker exits (see :func:`~vicontrol.interrupts.worker_busy`)."""
+    with worker_busy():
+        return run_sample(task)
+
+
+def stop_workers(processes, grace: float = WORKER_GRACE_S) -> None:
+    """Send SIGTERM to each living process of ``processes`` (``multiprocessing`` processes),
+    wait for them at most ``grace`` seconds in all, then kill (SIGKILL) any left."""
+    alive = [p for p in processes if p.is_alive()]
+    for p in alive:
+        try:
+            os.kill(p.pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass
+    deadline = time.monotonic() + grace
+    for p in alive:
+        p.join(max(0.0, deadline - time.monotonic()))
+    for p in alive:
+        if p.is_alive():
+            p.kill()
+            p.join(5.0)
 
 
 def _failed(task: dict, exc: BaseException) -> dict:
@@ -95,18 +127,24 @@ def run_local(tasks: list[dict], workers: int | None, on_done: Callable[[dict], 
             except Exception as exc:  # noqa: BLE001 - one bad sample must not stop the sweep
                 rec = _failed(t, exc)
             on_done(rec)
+            stop_check()  # a SIGTERM/SIGHUP the run swallowed as an interruption
+            if rec["status"] == "interrupted":  # Ctrl-C: the sweep stops too
+                raise KeyboardInterrupt
         return
-    ex = ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"))
+    ex = ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=worker_handlers)
     try:
-        futs = {ex.submit(run_sample, t): t for t in tasks}
+        futs = {ex.submit(_pooled_sample, t): t for t in tasks}
         for fut in as_completed(futs):
             try:
                 rec = fut.result()
             except Exception as exc:  # noqa: BLE001
                 rec = _failed(futs[fut], exc)
             on_done(rec)
-    except BaseException:
+    except BaseException:  # interrupted: no worker may outlive the sweep
+        processes = list((getattr(ex, "_processes", None) or {}).values())
         ex.shutdown(wait=False, cancel_futures=True)
+        stop_workers(processes)
         raise
     ex.shutdown()
 

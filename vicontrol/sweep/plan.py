@@ -133,12 +133,17 @@ def check_sample(sample: Sample, source: str, files: list[str], build: bool) -> 
     """Validate (and, with ``build``, build) one sample; set its fingerprint.
 
     Raises:
-        ConfigError: The sample does not validate or build (its message names the sample).
+        ConfigError: The sample does not validate or build, or its record would not fit in
+            memory (:func:`~vicontrol.runner.check_record_memory`); the message names the
+            sample.
     """
+    from vicontrol.runner import check_record_memory
+
     try:
         cfg = validate(sample.doc, SCENARIO, source=source)
         if build:
-            Scenario(cfg, source=source, files=list(files)).build()
+            sc = Scenario(cfg, source=source, files=list(files))
+            check_record_memory(sc, sc.build())
     except ConfigError as exc:
         raise _context(exc, sample) from None
     sample.fingerprint = _fingerprint(cfg)

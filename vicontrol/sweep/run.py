@@ -8,12 +8,20 @@ import os
 from pathlib import Path
 
 from vicontrol.exceptions import ConfigError, VicontrolError
-from vicontrol.io import write_text_atomic
+from vicontrol.io import folder_lock, write_text_atomic
 from vicontrol.progress import SweepProgress
 from vicontrol.simulation.result import json_clean
 from vicontrol.sweep.engines import ENGINES, cores, require_dask, run_dask, run_local
 from vicontrol.sweep.figures import plot_summary
-from vicontrol.sweep.plan import PLAN, check_sample, finished, make_plan, sample_slug
+from vicontrol.sweep.plan import (
+    PLAN,
+    Sample,
+    check_sample,
+    finished,
+    make_plan,
+    read_json,
+    sample_slug,
+)
 from vicontrol.sweep.summary import SweepResult, collect_records, summarize, write_summary
 
 __all__ = ["run_sweep"]
@@ -46,7 +54,11 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
         ConfigError: A bad grid, distribution or seed, or a sample that does not validate or
             build (raised before any sample runs).
         VicontrolError: The folder holds other files or a different sweep's finished sample,
-            or dask is missing (for ``engine="dask"``).
+            another sweep is writing it (:class:`~vicontrol.io.FolderBusy`, the lock file
+            ``.<folder>.lock`` next to it), or dask is missing (for ``engine="dask"``).
+        KeyboardInterrupt: Ctrl-C, or :class:`~vicontrol.interrupts.StopSignal` (SIGTERM,
+            SIGHUP under :func:`~vicontrol.interrupts.stop_on_signals`): the workers are
+            stopped and the summary of what finished is written first.
     """
     if engine not in ENGINES:
         raise ConfigError(f"got {engine!r}: allowed {', '.join(map(repr, ENGINES))}", "engine")
@@ -57,14 +69,41 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
     if engine == "dask":
         require_dask()
     plan = make_plan(scenario_path, grid, monte_carlo, seed)
-    source, files, samples = plan.source, plan.files, plan.samples
-    stem = sample_slug(Path(source).stem)
+    stem = sample_slug(Path(plan.source).stem)
     out = Path(out_dir) if out_dir is not None else Path("runs") / f"sweep-{stem}"
     if out.exists() and not out.is_dir():
         raise VicontrolError(f"sweep folder {out} is a file")
     if out.is_dir() and any(out.iterdir()) and not (out / PLAN).is_file():
         raise VicontrolError(f"folder {out} exists, is not empty and is not a sweep folder: "
                              "choose another --out")
+    with folder_lock(out, what="sweep folder"):  # one sweep per folder at a time
+        return _run_locked(plan, out, engine, scheduler, workers, plots, progress)
+
+
+def _recover(todo: list[Sample], sdir: Path, results: dict[int, dict]) -> None:
+    """Add to ``results`` the samples of ``todo`` an interrupted engine did not report but
+    whose folder is complete: finished (``done.json`` of this sample) or with the record of
+    an interrupted run."""
+    for s in todo:
+        if s.index in results:
+            continue
+        folder = sdir / s.name
+        done = finished(folder)
+        run = read_json(folder / "run.json")
+        if done is not None and done.get("fingerprint") == s.fingerprint:
+            status, message = done.get("status", "completed"), ""
+        elif isinstance(run, dict) and "status" in run:
+            status, message = run["status"], run.get("stop_message") or ""
+        else:
+            continue
+        results[s.index] = {"index": s.index, "name": s.name, "status": status,
+                            "message": message, "wall_time_s": 0.0}
+
+
+def _run_locked(plan, out: Path, engine: str, scheduler, workers, plots: bool,
+                progress: bool) -> SweepResult:
+    """:func:`run_sweep` once its folder is checked and locked."""
+    source, files, samples = plan.source, plan.files, plan.samples
     sdir = out / "samples"
 
     # validate (and build) every sample first; find the finished ones
@@ -116,6 +155,7 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
             else:
                 run_dask(tasks, scheduler, workers, on_done)
     finally:  # an interrupted sweep still gets a summary of what finished
+        _recover(todo, sdir, results)
         records = collect_records(samples, sdir, results, reused)
         summary = summarize(records)
         written = write_summary(out, records, plan.params, plan.kind, summary, plan.title)
