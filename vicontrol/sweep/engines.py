@@ -19,7 +19,7 @@ from pathlib import Path
 from vicontrol.config.engine import validate
 from vicontrol.config.scenario import SCENARIO, Scenario
 from vicontrol.exceptions import VicontrolError
-from vicontrol.interrupts import stop_check, worker_busy, worker_handlers
+from vicontrol.interrupts import StopSignal, stop_check, worker_busy, worker_handlers
 from vicontrol.io import write_text_atomic
 from vicontrol.sweep.plan import DONE, OVERRIDES
 
@@ -91,13 +91,14 @@ def _pooled_sample(task: dict) -> dict:
         return run_sample(task)
 
 
-def stop_workers(processes, grace: float = WORKER_GRACE_S) -> None:
-    """Send SIGTERM to each living process of ``processes`` (``multiprocessing`` processes),
-    wait for them at most ``grace`` seconds in all, then kill (SIGKILL) any left."""
+def stop_workers(processes, signum: int = signal.SIGTERM, grace: float = WORKER_GRACE_S) -> None:
+    """Send ``signum`` (SIGTERM or SIGHUP) to each living process of ``processes``
+    (``multiprocessing`` processes), wait for them at most ``grace`` seconds in all, then kill
+    (SIGKILL) any left."""
     alive = [p for p in processes if p.is_alive()]
     for p in alive:
         try:
-            os.kill(p.pid, signal.SIGTERM)
+            os.kill(p.pid, signum)
         except ProcessLookupError:
             pass
     deadline = time.monotonic() + grace
@@ -141,10 +142,11 @@ def run_local(tasks: list[dict], workers: int | None, on_done: Callable[[dict], 
             except Exception as exc:  # noqa: BLE001
                 rec = _failed(futs[fut], exc)
             on_done(rec)
-    except BaseException:  # interrupted: no worker may outlive the sweep
+    except BaseException as exc:  # interrupted: no worker may outlive the sweep
         processes = list((getattr(ex, "_processes", None) or {}).values())
         ex.shutdown(wait=False, cancel_futures=True)
-        stop_workers(processes)
+        # the signal the sweep got (Ctrl-C: SIGTERM, which the workers handle)
+        stop_workers(processes, exc.signum if isinstance(exc, StopSignal) else signal.SIGTERM)
         raise
     ex.shutdown()
 

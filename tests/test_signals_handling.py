@@ -1,0 +1,175 @@
+"""SIGTERM and SIGHUP sent to a real ``vicontrol run`` / ``vicontrol sweep`` process
+(docs/reliability.md, case 23): the record written, the documented exit code, no process left.
+
+Every wait is bounded (``WAIT_S``); nothing asserts on wall-clock time. A run's handlers are in
+place once its lock file ``.<out>.lock`` exists (it is taken after the scenario is built, just
+before the loop), a sweep's workers are running once a sample folder holds
+``overrides.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import psutil
+import pytest
+import yaml
+
+from vicontrol.cli import main
+from vicontrol.simulation.result import SimulationResult
+
+from .helpers import EXAMPLE2_FBAVIC
+
+ROOT = Path(__file__).resolve().parents[1]
+#: Bound of every wait for a process or a file [s].
+WAIT_S = 120.0
+#: A duration the signal always interrupts (the scenario's own): the run stops at its next
+#: step, so it costs nothing [s].
+LONG = 20
+
+
+def _scenario(folder: Path, duration: float = LONG) -> Path:
+    doc = {"extends": str(EXAMPLE2_FBAVIC), "simulation": {"duration": duration},
+           "outputs": {"plots": False}}
+    path = folder / "sig.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    return path
+
+
+def _start(*args, cwd: Path) -> subprocess.Popen:
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
+    return subprocess.Popen([sys.executable, "-m", "vicontrol.cli", *map(str, args)], cwd=cwd,
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _sample(out: Path, index: int) -> Path:
+    """The folder of sample ``index`` of the sweep folder ``out`` (``NNNN-<overrides>``)."""
+    found = sorted((out / "samples").glob(f"{index:04d}-*"))
+    return found[0] if found else out / "samples" / f"{index:04d}-not-yet"
+
+
+def _wait_for(what, proc: subprocess.Popen, *paths) -> None:
+    """Wait (bounded) until every path exists (a path, or a function giving one); fail if the
+    process ends first."""
+    deadline = time.monotonic() + WAIT_S
+    while not all((p() if callable(p) else p).exists() for p in paths):
+        if proc.poll() is not None:
+            pytest.fail(f"{what}: the process ended first ({proc.returncode}): "
+                        f"{proc.communicate()[1]}")
+        if time.monotonic() > deadline:
+            proc.kill()
+            pytest.fail(f"{what}: {paths} never appeared")
+        time.sleep(0.02)
+
+
+def _family(proc: subprocess.Popen) -> list[psutil.Process]:
+    """The process and every descendant it has now."""
+    me = psutil.Process(proc.pid)
+    return [me, *me.children(recursive=True)]
+
+
+def _finish(proc: subprocess.Popen, family: list[psutil.Process]) -> tuple[int, str, str]:
+    """Wait (bounded) for the process; assert that no process of its family is left."""
+    try:
+        out, err = proc.communicate(timeout=WAIT_S)
+    except subprocess.TimeoutExpired:
+        for p in family:
+            p.kill()
+        pytest.fail("the process did not end after the signal")
+    _gone, alive = psutil.wait_procs(family, timeout=WAIT_S)
+    assert alive == [], f"processes left: {alive}"
+    return proc.returncode, out, err
+
+
+RUN_CASES = {
+    # signal: (exit code, stop_reason)
+    "SIGTERM": (1, "sigterm"),
+    "SIGHUP": (1, "sighup"),
+}
+
+
+@pytest.mark.parametrize("name", RUN_CASES)
+def test_signal_ends_vicontrol_run_like_ctrl_c(tmp_path, name):
+    code_expected, reason = RUN_CASES[name]
+    out = tmp_path / "run"
+    proc = _start("run", _scenario(tmp_path), "--out", out, cwd=tmp_path)
+    _wait_for("run", proc, tmp_path / ".run.lock")
+    family = _family(proc)
+    proc.send_signal(getattr(signal, name))
+    code, stdout, err = _finish(proc, family)
+    assert code == code_expected, err
+    assert "Traceback" not in err
+    assert f"stop: interrupted by {name} at step" in err and f"wrote {out}" in stdout
+    run = json.loads((out / "run.json").read_text())
+    assert run["status"] == "interrupted" and run["stop_reason"] == reason
+    back = SimulationResult.load(out)  # one complete folder
+    assert 0 < back.n_samples < int(LONG / 1e-3) and back.status == "interrupted"
+    assert json.loads((out / "metrics.json").read_text())["status"] == "interrupted"
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []
+
+
+SWEEP_CASES = {
+    # signal: (exit code, summary written, statuses of the short and the long samples)
+    "SIGTERM": (128 + signal.SIGTERM, True, ("completed", "interrupted")),
+    "SIGHUP": (128 + signal.SIGHUP, True, ("completed", "interrupted")),
+    # killed outright: the workers die with their parent (no summary, nothing can be written)
+    "SIGKILL": (-signal.SIGKILL, False, None),
+}
+
+
+@pytest.mark.parametrize("name", SWEEP_CASES)
+def test_signal_ends_a_sweep_and_its_workers(tmp_path, name):
+    code_expected, summary, statuses = SWEEP_CASES[name]
+    out = tmp_path / "sweep"
+    proc = _start("sweep", _scenario(tmp_path), "--grid", f"simulation.duration=0.1,{LONG}",
+                  "--workers", "2", "--out", out, "--no-plots", cwd=tmp_path)
+    # the long sample runs once its marker is written; the short one is done once its
+    # done.json is
+    _wait_for("sweep", proc, lambda: _sample(out, 1) / "overrides.json",
+              lambda: _sample(out, 0) / "done.json")
+    long = _sample(out, 1)
+    family = _family(proc)
+    assert len(family) >= 3  # the sweep and its two workers
+    proc.send_signal(getattr(signal, name))
+    code, _, err = _finish(proc, family)
+    assert code == code_expected, err
+    assert "Traceback" not in err
+    if not summary:
+        return
+    assert f"interrupted by {name}" in err
+    done = json.loads((out / "summary.json").read_text())
+    assert [s["status"] for s in done["samples"]] == list(statuses)
+    assert done["n_completed"] == 1
+    rec = SimulationResult.load(long)  # the interrupted sample's folder is complete
+    assert rec.status == "interrupted" and rec.stop_reason == name.lower()
+    assert not (long / "done.json").exists()
+    assert not (out.parent / ".sweep.lock").exists()
+
+
+def test_a_second_sweep_into_one_folder_is_refused(tmp_path, capfd):
+    out = tmp_path / "sweep"
+    sc = _scenario(tmp_path)
+    proc = _start("sweep", sc, "--grid", f"simulation.duration={LONG}", "--workers", "1",
+                  "--out", out, "--no-plots", cwd=tmp_path)
+    try:
+        _wait_for("first sweep", proc, lambda: _sample(out, 0) / "overrides.json")
+        family = _family(proc)
+        code = main(["sweep", str(sc), "--grid", f"simulation.duration={LONG}", "--out",
+                     str(out), "--no-plots"])
+        err = capfd.readouterr().err
+        assert code == 2, err
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert len(lines) == 1 and lines[0].startswith("error: sweep folder"), err
+        assert f"process {proc.pid}" in lines[0] and ".sweep.lock" in lines[0]
+    finally:
+        proc.send_signal(signal.SIGTERM)
+    code, _, err = _finish(proc, family)
+    assert code == 128 + signal.SIGTERM, err
+    # the folder is free again: a resumed sweep runs the interrupted sample
+    assert not (tmp_path / ".sweep.lock").exists()
