@@ -118,6 +118,11 @@ def worker_handlers() -> None:
     for s in HANDLED:
         signal.signal(s, handle)
     _die_with_parent(signal.SIGTERM)
+    import multiprocessing
+
+    parent = multiprocessing.parent_process()
+    if parent is not None and os.getppid() != parent.pid:  # it died before the line above
+        os._exit(exit_code(signal.SIGTERM))
 
 
 @contextmanager
