@@ -29,8 +29,9 @@ def test_help_on_every_command():
 
 
 def test_run_writes_folder_and_metrics(tmp_path, capsys):
-    # 0.5 s: free space, then the first contact (at 0.375 s), so every metric has a value
-    sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.5)
+    # the tuned Example 2 (within the 200 N m actuator), 0.5 s: free space, then the first
+    # contact (at 0.375 s), so every metric has a value
+    sc = shortened(tmp_path, PAPER / "tuned" / "example2_fbavic.yaml", 0.5)
     out = tmp_path / "run"
     assert main(["run", str(sc), "--out", str(out)]) == 0
     text = capsys.readouterr().out
@@ -106,7 +107,7 @@ def test_signals_docs_command(tmp_path):
 
 @pytest.mark.parametrize("names", ["current", "before_rename"])
 def test_view_writes_offline_html(tmp_path, names):
-    sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.5)
+    sc = shortened(tmp_path, PAPER / "tuned" / "example2_fbavic.yaml", 0.5)
     run = tmp_path / "run"
     assert main(["run", str(sc), "--out", str(run), "--no-plots"]) == 0
     if names == "before_rename":  # a folder written when the signals had their old names

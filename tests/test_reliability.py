@@ -54,7 +54,7 @@ FIXTURES = ROOT / "tests" / "fixtures"
 EX2 = PAPER / "example2_fbavic.yaml"
 EX1_AVITG = PAPER / "example1_avitg.yaml"
 PANDA_FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
-LIMIT_TAG = '<limit lower="-6.2832" upper="6.2832" effort="1000" velocity="20"/>'
+LIMIT_TAG = '<limit lower="-6.2832" upper="6.2832" effort="200" velocity="20"/>'
 AXIS_TAG = '<axis xyz="0 0 1"/>'
 #: A signalling NaN (quiet bit clear): numpy keeps its bits when it is stored in an array.
 SNAN = float(np.array([0x7FF4000000000000], dtype=np.uint64).view(np.float64)[0])
@@ -173,7 +173,7 @@ E_CASES = [
     (6, "URDF is a folder", lambda d: _scenario(d, {"robot": {"urdf": str(d) + "/"}}),
      "robot", ["not a file"]),
     (6, "malformed XML", lambda d: _with_urdf(d, "<robot name=", "<robot <name="),
-     "robot", ["malformed URDF", "XML error at line 12"]),
+     "robot", ["malformed URDF", "XML error at line 15"]),
     (6, "urdfdom error", lambda d: _with_urdf(d, '<parent link="base"/>',
                                               '<parent link="nobase"/>'),
      "robot", ["parent link [nobase] of joint [joint1] not found"]),
@@ -184,7 +184,7 @@ E_CASES = [
      "nominal", ["'lnk2'", "did you mean 'link2'", "base, link1, link2, ee"]),
     # 9. bad URDF limits, naming the joint (the full table is URDF_CASES)
     (9, "lower > upper", lambda d: _with_urdf(
-        d, LIMIT_TAG, '<limit lower="1" upper="-1" effort="1000" velocity="20"/>'),
+        d, LIMIT_TAG, '<limit lower="1" upper="-1" effort="200" velocity="20"/>'),
      "robot", ["joint 'joint1'", "lower = 1 > upper = -1"]),
     # 13. the initial state, before the run starts
     (13, "q outside limits", lambda d: _scenario(d, {"initial": {"q": [10.0, 0.2]}}),
@@ -236,7 +236,7 @@ def test_non_positive_definite_gain_matrix_names_the_entry():
 # ------------------------------------------------------------------- 9: bad URDF joints
 #: (id, old text, new text, joint named, words)
 URDF_CASES = [
-    ("lower > upper", LIMIT_TAG, '<limit lower="1" upper="-1" effort="1000" velocity="20"/>',
+    ("lower > upper", LIMIT_TAG, '<limit lower="1" upper="-1" effort="200" velocity="20"/>',
      "joint1", ["lower = 1 > upper = -1"]),
     ("effort 0", LIMIT_TAG, '<limit lower="-1" upper="1" effort="0" velocity="20"/>',
      "joint1", ["effort = 0", "positive"]),

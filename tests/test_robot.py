@@ -139,7 +139,7 @@ def test_damped_inverse_at_singularity(paper_true):
 
 
 def test_limits_from_urdf(paper_true, panda):
-    np.testing.assert_allclose(paper_true.limits.effort, [1000, 1000])
+    np.testing.assert_allclose(paper_true.limits.effort, [200, 200])
     np.testing.assert_allclose(paper_true.limits.upper, [6.2832, 6.2832])
     # 7 arm joints and panda_finger_joint1; panda_finger_joint2 mimics it (not a joint of its own)
     assert panda.nv == 8 and np.all(panda.limits.effort > 0)

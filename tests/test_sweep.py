@@ -130,7 +130,7 @@ def test_monte_carlo_draws_depend_on_seed_and_index_only(scenario, tmp_path):
 @pytest.mark.parametrize("grid, key", [
     (["controller.k_s=300,500", "generator.alpah=0.001"], "generator.alpah"),
     (["desired.force=50,-5"], "desired.force"),          # the second sample is bad
-    (["generator.alpha=0.0005,0.002"], "generator.alpha"),  # Routh bound, found by building
+    (["generator.alpha=0.005,0.06"], "generator.alpha"),  # Routh bound 0.0566, found by building
 ])
 def test_bad_grid_is_refused_before_anything_runs(scenario, tmp_path, grid, key):
     out = tmp_path / "bad"
