@@ -1,97 +1,106 @@
-"""Several runs overlaid, one colour per label (:func:`plot_compare`); the contact phases of
-the first run are shaded."""
+"""Several runs overlaid, one fixed colour per method, the proposed method drawn last and
+thicker (:func:`plot_compare`); the contact phases of the first run are shaded."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import matplotlib
 import numpy as np
 
+from vicontrol.plots.panels import force_error_axis, impedance_row, ordered_runs
+from vicontrol.plots.robot import torque
 from vicontrol.plots.series import (
     IMPEDANCE,
     axes_names,
+    axis_unit,
     column,
     contact_phase,
     force_error,
     has_gen,
     impedance_panels,
 )
-from vicontrol.plots.style import (
-    RC,
-    REF,
-    figure,
-    finish,
-    prepare,
-    robust_range,
-    save,
-    shade,
-)
+from vicontrol.plots.style import DPI, LINE, RC, REF, figure, finish, prepare, save, shade, title
 
 __all__ = ["plot_compare"]
 
 
-def _colours(results: dict) -> dict[str, str]:
-    return {k: f"C{i % 10}" for i, k in enumerate(results)}
+class _Out:
+    """Where and how the figures of one call are written (folder, list written, dpi, the paper
+    figure each reproduces)."""
+
+    def __init__(self, out: Path, dpi, paper: Mapping[str, str] | None):
+        self.out, self.dpi, self.paper, self.written = out, dpi, dict(paper or {}), []
+
+    def title(self, name: str, base: str) -> str:
+        return title(base, None, self.paper.get(name))
+
+    def save(self, fig, name: str) -> None:
+        save(fig, self.out / f"compare_{name}.png", self.written, self.dpi)
 
 
-def _cmp_force(results, col, out, written) -> None:
+def _cmp_force(curves, o: _Out) -> None:
     fig, (a, b) = figure(2)
-    fig.suptitle("Force tracking and force error")
-    first = next(iter(results.values()))
+    fig.suptitle(o.title("force", "Force tracking and force error"))
+    first = curves[0].result
     shade(a, first.t, contact_phase(first))
     shade(b, first.t, contact_phase(first), label=False)
-    for name, r in results.items():
-        a.plot(r.t, r.signals["force_normal"], color=col[name], label=name)
-        e = force_error(r)
-        if e is not None:
-            b.plot(r.t, e, color=col[name], label=name)
+    errors = []
+    for c in curves:
+        a.plot(c.result.t, c.result.signals["force_normal"], label=c.label, **c.style())
+        errors.append(force_error(c.result))
+        if errors[-1] is not None:
+            b.plot(c.result.t, errors[-1], label=c.label, **c.style())
     if "force_normal_desired" in first.signals:
         a.plot(first.t, first.signals["force_normal_desired"], label="f_d (desired)", **REF)
-    b.axhline(0.0, color="k", lw=0.6)
+    b.axhline(0.0, **LINE["zero"])
+    force_error_axis(b, [c.result for c in curves], errors)
     a.set_title("(a) normal contact force f")
     b.set_title("(b) force error f - f_d during contact phases")
     finish(a, "force [N]")
     finish(b, "force error [N]", xlabel=True)
-    save(fig, out / "compare_force.png", written)
+    o.save(fig, "force")
 
 
-def _cmp_position(results, col, out, written) -> None:
-    first = next(iter(results.values()))
+def _cmp_position(curves, o: _Out) -> None:
+    first = curves[0].result
     for name in axes_names(first):
+        k, unit = axis_unit(name)
         fig, (a, b) = figure(2)
-        fig.suptitle(f"Position in the {name} axis and position error")
+        fig.suptitle(o.title(f"position_{name}",
+                             f"Position in the {name} axis and position error"))
         shade(a, first.t, contact_phase(first))
         shade(b, first.t, contact_phase(first), label=False)
-        for lab, r in results.items():
-            axes = axes_names(r)
+        for c in curves:
+            axes = axes_names(c.result)
             if name not in axes:
                 continue
-            j, s, t = axes.index(name), r.signals, r.t
-            a.plot(t, column(s["X"], j), color=col[lab], label=f"{lab}: {name}")
+            j, s, t = axes.index(name), c.result.signals, c.result.t
+            a.plot(t, k * column(s["X"], j), label=f"{c.label}: {name}", **c.style())
             if "X_r" in s:
-                a.plot(t, column(s["X_r"], j), color=col[lab], ls=":", lw=1.0,
-                       label=f"{lab}: {name}_r")
+                a.plot(t, k * column(s["X_r"], j), label=f"{c.label}: {name}_r",
+                       **{**c.style(), **LINE["reference"], "lw": 1.0})
             if "X_d" in s:
-                b.plot(t, column(s["X"], j) - column(s["X_d"], j), color=col[lab], label=lab)
+                b.plot(t, k * (column(s["X"], j) - column(s["X_d"], j)), label=c.label,
+                       **c.style())
         if "X_d" in first.signals:
             j = axes_names(first).index(name)
-            a.plot(first.t, column(first.signals["X_d"], j), label=f"{name}_d (desired)", **REF)
-        b.axhline(0.0, color="k", lw=0.6)
+            a.plot(first.t, k * column(first.signals["X_d"], j), label=f"{name}_d (desired)",
+                   **REF)
+        b.axhline(0.0, **LINE["zero"])
         a.set_title(f"(a) actual and reference position, {name} axis")
         b.set_title(f"(b) position error {name} - {name}_d")
-        finish(a, f"{name} [m]")
-        finish(b, "error [m]", xlabel=True)
-        save(fig, out / f"compare_position_{name}.png", written)
+        finish(a, f"{name} [{unit}]")
+        finish(b, f"error [{unit}]", xlabel=True)
+        o.save(fig, f"position_{name}")
 
 
-def _cmp_impedance(results, col, out, written) -> None:
-    have = {k: r for k, r in results.items() if has_gen(r.signals)}
-    if not have:
-        return
+def _cmp_impedance(curves, o: _Out) -> None:
+    have = [c for c in curves if has_gen(c.result.signals)]
     rows, seen = [], set()
-    for r in have.values():
-        for spec in impedance_panels(r.signals):
+    for c in have:
+        for spec in impedance_panels(c.result.signals):
             if spec[0] not in seen:
                 seen.add(spec[0])
                 rows.append(spec)
@@ -100,90 +109,93 @@ def _cmp_impedance(results, col, out, written) -> None:
     if not rows:
         return
     fig, axs = figure(len(rows), height=2.1)
-    online_any = any(sp[1] in r.signals for r in have.values() for sp in rows
+    online_any = any(sp[1] in c.result.signals for c in have for sp in rows
                      if sp[1] is not None)
-    if online_any:
-        fig.suptitle("Impedance parameters: solid in use, dashed online M_d(t), B_d(t), K_d(t)\n"
-                     "(y axes of m, b, k clipped to the 1st-99th percentile: the online values "
-                     "blow up where their denominators cross zero)", fontsize=10)
-    else:
-        fig.suptitle("Impedance parameters in use")
-    first = next(iter(have.values()))
+    fig.suptitle(o.title("impedance", "Impedance parameters in use (left axis)"
+                         + (": dashed, right axis, the online Eq. (17) values M_d(t), B_d(t), "
+                            "K_d(t)\n(clipped to their 1st-99th percentile: they blow up where "
+                            "their denominators cross zero)" if online_any else "")),
+                 fontsize=10 if online_any else None)
+    first = have[0].result
     for k, (ax, (used, online, sym, osym, unit)) in enumerate(zip(axs, rows, strict=True)):
         shade(ax, first.t, contact_phase(first), label=k == 0)
-        arrays, has_online = [], False
-        for lab, r in have.items():
-            s = r.signals
+        lines, onl = [], []
+        for c in have:
+            s = c.result.signals
             if used in s:
-                ax.plot(r.t, s[used], color=col[lab], label=f"{lab}: {sym}")
-                arrays.append(s[used])
+                lines.append((c.result.t, s[used], {**c.style(), "label": f"{c.label}: {sym}"}))
             if online is not None and online in s:
-                ax.plot(r.t, s[online], color=col[lab], ls="--", lw=1.0,
-                        label=f"{lab}: {osym}")
-                arrays.append(s[online])
-                has_online = True
-        if has_online:
-            lim = robust_range(arrays)
-            if lim is not None:
-                ax.set_ylim(*lim)
-        ax.set_title(f"({chr(97 + k)}) {sym}" + (f" and {osym}" if has_online else ""),
-                     loc="left")
-        finish(ax, f"{sym} [{unit}]", xlabel=k == len(rows) - 1)
-    save(fig, out / "compare_impedance.png", written)
+                onl.append((c.result.t, s[online], {"color": c.colour,
+                                                    "label": f"{c.label}: {osym}"}))
+        twin = impedance_row(ax, lines, onl, sym, osym, unit)
+        ax.set_title(f"({chr(97 + k)}) {sym}" + (f" and {osym}" if onl else ""), loc="left")
+        finish(ax, f"{sym} [{unit}]", xlabel=k == len(rows) - 1,
+               extra=() if twin is None else (twin,))
+    o.save(fig, "impedance")
 
 
-def _cmp_fls(results, col, out, written) -> None:
-    have = {k: r for k, r in results.items() if "ctrl_theta_norm" in r.signals}
+def _cmp_fls(curves, o: _Out) -> None:
+    have = [c for c in curves if "ctrl_theta_norm" in c.result.signals]
     if not have:
         return
-    with_out = {k: r for k, r in have.items() if "ctrl_fls_output" in r.signals}
+    with_out = [c for c in have if "ctrl_fls_output" in c.result.signals]
     fig, axs = figure(2 if with_out else 1)
-    fig.suptitle("Adaptive parameters of the fuzzy logic system")
-    first = next(iter(have.values()))
+    fig.suptitle(o.title("fls", "Adaptive parameters of the fuzzy logic system"))
+    first = have[0].result
     shade(axs[0], first.t, contact_phase(first))
-    for lab, r in have.items():
-        axs[0].plot(r.t, r.signals["ctrl_theta_norm"], color=col[lab], label=lab)
+    for c in have:
+        axs[0].plot(c.result.t, c.result.signals["ctrl_theta_norm"], label=c.label,
+                    **c.style())
     axs[0].set_title("(a) Frobenius norm of the FLS weights ||Theta||")
     finish(axs[0], "||Theta|| [-]", xlabel=not with_out)
     if with_out:
         ax = axs[1]
         shade(ax, first.t, contact_phase(first), label=False)
         styles = ["-", "--", ":", "-."]
-        for lab, r in with_out.items():
-            a = np.asarray(r.signals["ctrl_fls_output"], float)
-            names = axes_names(r)
+        for c in with_out:
+            a = np.asarray(c.result.signals["ctrl_fls_output"], float)
+            names = axes_names(c.result)
             for j in range(a.shape[1] if a.ndim > 1 else 1):
                 nm = names[j] if j < len(names) else str(j)
-                ax.plot(r.t, column(a, j), color=col[lab], ls=styles[j % len(styles)],
-                        label=f"{lab}: {nm}")
-        ax.axhline(0.0, color="k", lw=0.6)
+                ax.plot(c.result.t, column(a, j), label=f"{c.label}: {nm}",
+                        **{**c.style(), "ls": styles[j % len(styles)]})
+        ax.axhline(0.0, **LINE["zero"])
         ax.set_title("(b) FLS output per axis (line style = axis)")
         finish(ax, "FLS output [N]", xlabel=True)
-    save(fig, out / "compare_fls.png", written)
+    o.save(fig, "fls")
 
 
-def plot_compare(results: dict, out_dir) -> list[Path]:
-    """Overlay several runs (one colour per label) into ``out_dir`` (created if needed).
+def plot_compare(results: dict, out_dir, dpi: float = DPI,
+                 title: Mapping[str, str] | None = None) -> list[Path]:
+    """Overlay several runs into ``out_dir`` (created if needed): each method in its fixed
+    colour, the proposed method (FBAVIC, then PBAVITG) drawn last and thicker, ``f_d`` dashed
+    on top.
 
-    Writes ``compare_force.png``, ``compare_position_<axis>.png`` (axes of the first run),
-    ``compare_impedance.png`` when any run has ``gen_*`` signals and ``compare_fls.png`` when
-    any has ``ctrl_theta_norm``. The contact phases of the first run are shaded grey.
+    Writes ``compare_force.png``, ``compare_position_<axis>.png`` (axes of the first run, in
+    mm), ``compare_impedance.png`` when any run has ``gen_*`` signals, ``compare_fls.png``
+    when any has ``ctrl_theta_norm`` and ``compare_torque.png`` when any has ``tau_applied``.
+    The contact phases of the first run drawn are shaded grey.
 
     Args:
         results: Label to :class:`~vicontrol.simulation.result.SimulationResult`.
         out_dir: Folder to write into.
+        dpi: Resolution of the PNGs [dots per inch].
+        title: The paper figure each figure reproduces, by figure name without the
+            ``compare_`` prefix (``{"force": "Fig. 6"}``), shown first in its title.
 
     Returns:
         The paths written, in that order.
     """
-    out = prepare(out_dir)
-    written: list[Path] = []
+    o = _Out(prepare(out_dir), dpi, title)
     if not results:
-        return written
-    col = _colours(results)
+        return o.written
+    curves = ordered_runs(results)
     with matplotlib.rc_context(RC):
-        _cmp_force(results, col, out, written)
-        _cmp_position(results, col, out, written)
-        _cmp_impedance(results, col, out, written)
-        _cmp_fls(results, col, out, written)
-    return written
+        _cmp_force(curves, o)
+        _cmp_position(curves, o)
+        _cmp_impedance(curves, o)
+        _cmp_fls(curves, o)
+        fig = torque(results, lambda base: o.title("torque", base))
+        if fig is not None:
+            o.save(fig, "torque")
+    return o.written

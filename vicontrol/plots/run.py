@@ -1,45 +1,57 @@
-"""The figures of one run, laid out like the paper's: force, position per axis, impedance, FLS
-and torque (:func:`plot_run`)."""
+"""The figures of one run, laid out like the paper's: force, position per axis, impedance, FLS,
+and the run's joint angles, torques and force-penetration curve (:func:`plot_run`)."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import matplotlib
 import numpy as np
 
+from vicontrol.plots.contact import force_penetration
+from vicontrol.plots.panels import force_error_axis, impedance_row, ordered_runs
+from vicontrol.plots.robot import joint_angles, torque
 from vicontrol.plots.series import (
     axes_names,
+    axis_unit,
     column,
     contact_phase,
     force_error,
     has_gen,
     impedance_panels,
 )
-from vicontrol.plots.style import (
-    RC,
-    REF,
-    figure,
-    finish,
-    prepare,
-    robust_range,
-    save,
-    shade,
-    title,
-)
+from vicontrol.plots.style import DPI, LINE, RC, REF, figure, finish, prepare, save, shade, title
 
 __all__ = ["plot_run"]
 
 
-def _run_force(result, out: Path, label, written) -> None:
+class _Out:
+    """Where and how the figures of one call are written: folder, list written, dpi, the
+    method's label and colour, and the paper figure each one reproduces."""
+
+    def __init__(self, out: Path, label, dpi, paper: Mapping[str, str] | None, colour: str):
+        self.out, self.label, self.dpi, self.written = out, label, dpi, []
+        self.paper, self.colour = dict(paper or {}), colour
+
+    def title(self, name: str, base: str) -> str:
+        """The suptitle of figure ``name``: ``base``, the label, the paper figure."""
+        return title(base, self.label, self.paper.get(name))
+
+    def save(self, fig, name: str) -> None:
+        """Write ``fig`` as ``<name>.png``."""
+        save(fig, self.out / f"{name}.png", self.written, self.dpi)
+
+
+def _run_force(result, o: _Out) -> None:
     s, t, phase = result.signals, result.t, contact_phase(result)
     fig, (a, b) = figure(2)
-    fig.suptitle(title("Force tracking and force error", label))
+    fig.suptitle(o.title("force", "Force tracking and force error"))
     shade(a, t, phase)
-    a.plot(t, s["force_normal"], color="C0", label="f (actual)")
+    a.plot(t, s["force_normal"], color=o.colour, label="f (actual)", **LINE["single"])
     if "force_normal_measured" in s and not np.allclose(s["force_normal_measured"],
                                                         s["force_normal"], equal_nan=True):
-        a.plot(t, s["force_normal_measured"], color="C1", lw=0.8, alpha=0.7, label="f_meas")
+        a.plot(t, s["force_normal_measured"], color="C1", label="f_meas", **LINE["secondary"])
     if "force_normal_desired" in s:
         a.plot(t, s["force_normal_desired"], label="f_d (desired)", **REF)
     a.set_title("(a) normal contact force")
@@ -47,76 +59,75 @@ def _run_force(result, out: Path, label, written) -> None:
     shade(b, t, phase)
     e = force_error(result)
     if e is not None:
-        b.plot(t, e, color="C3", label="f - f_d")
-        b.axhline(0.0, color="k", lw=0.6)
+        b.plot(t, e, color=o.colour, label="f - f_d", **LINE["single"])
+        b.axhline(0.0, **LINE["zero"])
+        force_error_axis(b, [result], [e])
     b.set_title("(b) force error during contact phases")
     finish(b, "force error [N]", xlabel=True)
-    save(fig, out / "force.png", written)
+    o.save(fig, "force")
 
 
-def _run_position(result, out: Path, label, written) -> None:
+def _run_position(result, o: _Out) -> None:
     s, t, phase = result.signals, result.t, contact_phase(result)
     for j, name in enumerate(axes_names(result)):
+        k, unit = axis_unit(name)
         fig, (a, b) = figure(2)
-        fig.suptitle(title(f"Position in the {name} axis and position error", label))
+        fig.suptitle(o.title(f"position_{name}",
+                             f"Position in the {name} axis and position error"))
         shade(a, t, phase)
-        a.plot(t, column(s["X"], j), color="C0", label=f"{name} (actual)")
-        if "X_d" in s:
-            a.plot(t, column(s["X_d"], j), label=f"{name}_d (desired)", **REF)
+        a.plot(t, k * column(s["X"], j), color=o.colour, label=f"{name} (actual)",
+               **LINE["single"])
         if "X_r" in s:
-            a.plot(t, column(s["X_r"], j), color="C2", ls=":", lw=1.6,
-                   label=f"{name}_r (reference)")
+            a.plot(t, k * column(s["X_r"], j), color="C2", label=f"{name}_r (reference)",
+                   **LINE["reference"])
+        if "X_d" in s:
+            a.plot(t, k * column(s["X_d"], j), label=f"{name}_d (desired)", **REF)
         a.set_title(f"(a) actual, desired and reference position, {name} axis")
-        finish(a, f"{name} [m]")
+        finish(a, f"{name} [{unit}]")
         shade(b, t, phase)
         if "X_d" in s:
-            b.plot(t, column(s["X"], j) - column(s["X_d"], j), color="C3",
-                   label=f"{name} - {name}_d")
-            b.axhline(0.0, color="k", lw=0.6)
+            b.plot(t, k * (column(s["X"], j) - column(s["X_d"], j)), color=o.colour,
+                   label=f"{name} - {name}_d", **LINE["single"])
+            b.axhline(0.0, **LINE["zero"])
         b.set_title(f"(b) position error, {name} axis")
-        finish(b, "error [m]", xlabel=True)
-        save(fig, out / f"position_{name}.png", written)
+        finish(b, f"error [{unit}]", xlabel=True)
+        o.save(fig, f"position_{name}")
 
 
-def _run_impedance(result, out: Path, label, written) -> None:
+def _run_impedance(result, o: _Out) -> None:
     s, t, phase = result.signals, result.t, contact_phase(result)
     rows = impedance_panels(s)
     if not rows:
         return
     fig, axs = figure(len(rows), height=2.1)
     online_any = any(sp[1] in s for sp in rows if sp[1] is not None)
-    note = ("\n(y axes of m, b, k clipped to the 1st-99th percentile: the online values blow "
-            "up where their denominators cross zero)") if online_any else ""
-    fig.suptitle(title("Impedance parameters", label) + note, fontsize=10 if note else None)
+    note = ("\n(left axis: the values in use; right axis, dashed: the online Eq. (17) values, "
+            "clipped to their 1st-99th percentile)") if online_any else ""
+    fig.suptitle(o.title("impedance", "Impedance parameters") + note,
+                 fontsize=10 if note else None)
     for k, (ax, (used, online, sym, osym, unit)) in enumerate(zip(axs, rows, strict=True)):
         shade(ax, t, phase, label=k == 0)
-        arrays = []
-        if used in s:
-            ax.plot(t, s[used], color="C0", label=f"{sym} (in use)" if osym else sym)
-            arrays.append(s[used])
-        has_online = online is not None and online in s
-        if has_online:
-            ax.plot(t, s[online], color="C1", lw=1.0, label=f"{osym} (online)")
-            arrays.append(s[online])
-            lim = robust_range(arrays)
-            if lim is not None:
-                ax.set_ylim(*lim)
-        ax.set_title(f"({chr(97 + k)}) {sym}" + (f" and {osym}" if has_online else ""),
-                     loc="left")
-        finish(ax, f"{sym} [{unit}]", xlabel=k == len(rows) - 1)
-    save(fig, out / "impedance.png", written)
+        style = {"color": o.colour, **LINE["single"]}
+        lines = [(t, s[used], {**style, "label": f"{sym} (in use)"})] if used in s else []
+        onl = ([(t, s[online], {"color": "C1", "label": f"{osym} (online, right axis)"})]
+               if online is not None and online in s else [])
+        twin = impedance_row(ax, lines, onl, sym, osym, unit)
+        ax.set_title(f"({chr(97 + k)}) {sym}" + (f" and {osym}" if onl else ""), loc="left")
+        finish(ax, f"{sym} [{unit}]", xlabel=k == len(rows) - 1,
+               extra=() if twin is None else (twin,))
+    o.save(fig, "impedance")
 
 
-def _run_fls(result, out: Path, label, written) -> None:
+def _run_fls(result, o: _Out) -> None:
     s, t, phase = result.signals, result.t, contact_phase(result)
     if "ctrl_theta_norm" not in s:
         return
     names = axes_names(result)
     extra = [k for k in ("ctrl_fls_output", "ctrl_s") if k in s]
     fig, axs = figure(1 + len(extra))
-    fig.suptitle(title("Adaptive parameters of the fuzzy logic system", label))
+    fig.suptitle(o.title("fls", "Adaptive parameters of the fuzzy logic system"))
     shade(axs[0], t, phase)
-    axs[0].plot(t, s["ctrl_theta_norm"], color="C0", label="||Theta||_F")
+    axs[0].plot(t, s["ctrl_theta_norm"], color=o.colour, label="||Theta||_F", **LINE["single"])
     axs[0].set_title("(a) Frobenius norm of the FLS weights")
     finish(axs[0], "||Theta|| [-]", xlabel=not extra)
     titles = {"ctrl_fls_output": ("FLS output", "FLS output [N]"),
@@ -127,60 +138,45 @@ def _run_fls(result, out: Path, label, written) -> None:
         for j in range(a.shape[1] if a.ndim > 1 else 1):
             nm = names[j] if j < len(names) else str(j)
             ax.plot(t, column(a, j), color=f"C{j}", label=f"{titles[key][0]}, {nm}")
-        ax.axhline(0.0, color="k", lw=0.6)
+        ax.axhline(0.0, **LINE["zero"])
         ax.set_title(f"({chr(97 + k)}) {titles[key][0]} per axis")
         finish(ax, titles[key][1], xlabel=k == len(extra))
-    save(fig, out / "fls.png", written)
+    o.save(fig, "fls")
 
 
-def _run_torque(result, out: Path, label, written) -> None:
-    s, t, phase = result.signals, result.t, contact_phase(result)
-    if "tau_applied" not in s:
-        return
-    tau = np.asarray(s["tau_applied"], float)
-    tau = tau[:, None] if tau.ndim == 1 else tau
-    sat = s.get("saturated")
-    sat = None if sat is None else np.asarray(sat, bool).reshape(tau.shape[0], -1)
-    joints = list(result.meta.get("joint_names") or [])
-    if len(joints) != tau.shape[1]:
-        joints = [f"joint{j + 1}" for j in range(tau.shape[1])]
-    fig, axs = figure(tau.shape[1], height=2.3)
-    frac = f", saturated {100 * sat.any(axis=1).mean():.1f}% of steps" if sat is not None else ""
-    fig.suptitle(title(f"Applied joint torque{frac}", label))
-    for j, ax in enumerate(axs):
-        shade(ax, t, phase, label=j == 0)
-        ax.plot(t, tau[:, j], color=f"C{j}", label=f"tau ({joints[j]})")
-        if sat is not None and sat[:, j].any():
-            idx = sat[:, j]
-            ax.plot(t[idx], tau[idx, j], ls="none", marker="|", ms=6, color="red",
-                    label=f"saturated ({int(idx.sum())} steps)")
-        ax.set_title(f"({chr(97 + j)}) {joints[j]}", loc="left")
-        finish(ax, "torque [N m]", xlabel=j == len(axs) - 1)
-    save(fig, out / "torque.png", written)
-
-
-def plot_run(result, out_dir, label: str | None = None) -> list[Path]:
+def plot_run(result, out_dir, label: str | None = None, dpi: float = DPI,
+             title: Mapping[str, str] | None = None) -> list[Path]:
     """Draw the figures of one run into ``out_dir`` (created if needed).
 
     Writes ``force.png`` (paper Fig. 3/6), ``position_<axis>.png`` for each task axis (Figs.
-    4/5/7/8), ``impedance.png`` when the run has ``gen_*`` signals (Fig. 9), ``fls.png`` when it
-    has ``ctrl_theta_norm`` (Fig. 10) and ``torque.png``. Contact phases are shaded grey.
+    4/5/7/8, in mm), ``impedance.png`` when the run has ``gen_*`` signals (Fig. 9),
+    ``fls.png`` when it has ``ctrl_theta_norm`` (Fig. 10), ``torque.png`` (commanded and
+    applied, saturated samples shaded, effort limit drawn), ``joints.png`` (joint angles, the
+    limits shaded) and ``force_penetration.png`` when the run touched the surface. Contact
+    phases are shaded grey.
 
     Args:
         result: A :class:`~vicontrol.simulation.result.SimulationResult`.
         out_dir: Folder to write into.
         label: Name of the method, shown in the titles.
+        dpi: Resolution of the PNGs [dots per inch].
+        title: The paper figure each figure reproduces, by figure name (``{"force": "Fig.
+            6"}``), shown first in its title.
 
     Returns:
         The paths written, in that order.
     """
-    out = prepare(out_dir)
-    written: list[Path] = []
+    colour = ordered_runs({label or "": result})[0].colour
+    o = _Out(prepare(out_dir), label, dpi, title, colour)
     with matplotlib.rc_context(RC):
-        _run_force(result, out, label, written)
-        _run_position(result, out, label, written)
+        _run_force(result, o)
+        _run_position(result, o)
         if has_gen(result.signals):
-            _run_impedance(result, out, label, written)
-        _run_fls(result, out, label, written)
-        _run_torque(result, out, label, written)
-    return written
+            _run_impedance(result, o)
+        _run_fls(result, o)
+        for name, draw in (("torque", torque), ("joints", joint_angles),
+                           ("force_penetration", force_penetration)):
+            fig = draw({label or "run": result}, lambda base, n=name: o.title(n, base))
+            if fig is not None:
+                o.save(fig, name)
+    return o.written

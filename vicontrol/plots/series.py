@@ -1,11 +1,19 @@
-"""What the figures read from a run: contact phases, axis names, columns, impedance panels."""
+"""What the figures read from a run: contact phases, axis names and units, columns, impedance
+panels, the entry transients, the joint limits and the contact model's curve."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["IMPEDANCE", "axes_names", "column", "contact_phase", "force_error", "has_gen",
-           "impedance_panels"]
+__all__ = ["ENTRY_TRANSIENT", "IMPEDANCE", "axes_names", "axis_unit", "column",
+           "contact_model_force",
+           "contact_phase", "entry_transient", "force_error", "has_gen", "impedance_panels",
+           "position_limits"]
+
+#: Time after the start of each contact phase left out of the force-error axis range [s].
+ENTRY_TRANSIENT = 0.05
+#: Task axes measured in metres (drawn in millimetres).
+_LENGTH_AXES = ("x", "y", "z")
 
 #: (signal in use, online signal, symbol, online symbol, unit) for each impedance parameter.
 IMPEDANCE = (("gen_m_d", "gen_M_d_t", "m_d", "M_d(t)", "kg"),
@@ -56,3 +64,52 @@ def impedance_panels(signals: dict) -> list[tuple]:
     if "gen_f_r" in signals:
         rows.append(("gen_f_r", None, "f_r", None, "N"))
     return rows
+
+
+def axis_unit(name: str) -> tuple[float, str]:
+    """(scale, unit) to draw the positions of task axis ``name``: metres are drawn in mm."""
+    return (1e3, "mm") if name in _LENGTH_AXES else (1.0, "rad")
+
+
+def entry_transient(result, duration: float = ENTRY_TRANSIENT) -> np.ndarray | None:
+    """True during the first ``duration`` [s] of each contact phase; ``None`` without phases."""
+    from vicontrol.simulation.metrics import contact_phases
+
+    phase, t = contact_phase(result), np.asarray(result.t, float)
+    if phase is None:
+        return None
+    mask = np.zeros(t.size, bool)
+    for start, stop in contact_phases(phase):
+        mask[start:stop] = t[start:stop] < t[start] + duration
+    return mask
+
+
+def position_limits(meta: dict, n: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """(lower, upper) joint position limits of a run's meta [rad or m] (non-finite or beyond
+    1e6 as nan), or ``None`` when the meta has none for ``n`` joints."""
+    lim = meta.get("position_limit")
+    if not lim or len(lim) != 2 or len(lim[0]) != n or len(lim[1]) != n:
+        return None
+    lo, hi = (np.asarray(v, float) for v in lim)
+    lo[~(np.abs(lo) < 1e6)] = np.nan
+    hi[~(np.abs(hi) < 1e6)] = np.nan
+    return lo, hi
+
+
+def contact_model_force(meta: dict, depth: np.ndarray) -> np.ndarray | None:
+    """The static force [N] of the run's contact model at penetration ``depth`` [m] (depth
+    rate 0), rebuilt from the name and coefficients the simulator records in
+    ``meta["contact_model"]``; ``None`` when the meta has no (known) model."""
+    from vicontrol.environment import CONTACT_MODELS
+
+    spec = dict(meta.get("contact_model") or {})
+    cls = CONTACT_MODELS.get(spec.pop("name", None))
+    if cls is None:
+        return None
+    model = cls.__new__(cls)  # the coefficients are the model's attributes, as recorded
+    try:
+        for key, value in spec.items():
+            setattr(model, key, value)
+        return np.array([model.force(float(d)) for d in depth])
+    except (AttributeError, TypeError, ValueError):
+        return None

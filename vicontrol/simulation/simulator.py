@@ -101,6 +101,14 @@ class Simulator:
                 f"{lo[j]:g} <= q <= {hi[j]:g} rad", key_path=f"q[{j}]")
         return q0, v0
 
+    def _contact_model_meta(self) -> dict | None:
+        """The contact model's name and coefficients (its slots), for the figures."""
+        if self.environment is None:
+            return None
+        model = self.environment.model
+        return {"name": model.name, **{k: getattr(model, k) for c in type(model).__mro__
+                                        for k in getattr(c, "__slots__", ())}}
+
     def _effort_limit(self):
         """The effort limit the controller applies, per joint [N m], or ``"unlimited"``."""
         for limit in getattr(self.controller, "limits", []):
@@ -214,6 +222,8 @@ class Simulator:
             "task_frame": plant.task_frame,
             "velocity_limit": plant.limits.velocity.tolist(),
             "effort_limit": self._effort_limit(),
+            "position_limit": [plant.limits.lower.tolist(), plant.limits.upper.tolist()],
+            "contact_model": self._contact_model_meta(),
             "summary_signals": {name: f"ctrl_{name}" for name in getattr(
                 getattr(self.controller, "law", None), "summary_signals", {})},
         }
