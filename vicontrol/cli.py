@@ -150,6 +150,7 @@ def _open_viewer(args, sc, sim):
 
 def cmd_compare(args) -> int:
     from vicontrol.plots import plot_compare
+    from vicontrol.report import write_collection_report
     from vicontrol.runner import prepare
     from vicontrol.tables import metrics_table
 
@@ -173,6 +174,8 @@ def cmd_compare(args) -> int:
     write_text_atomic(out / "metrics.csv", csv_text)
     if not args.no_plots:
         plot_compare(results, out / "figures")
+    write_collection_report(out, "Comparison", {n: (d, r.status) for n, r, (_, _, d) in zip(
+        results, results.values(), built, strict=True)}, "metrics.csv")
     print(md, end="")
     print(f"wrote {out}")
     return _exit_code(results.values())

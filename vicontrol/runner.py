@@ -12,6 +12,7 @@ import yaml
 from vicontrol.config.scenario import Scenario, load_scenario
 from vicontrol.exceptions import ConfigError
 from vicontrol.io import copy_atomic, files_atomic, folder_atomic, write_text_atomic
+from vicontrol.report import write_run_report
 from vicontrol.simulation.result import SimulationResult
 from vicontrol.tables import metrics_table, render_table
 
@@ -122,6 +123,7 @@ def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
             result.warnings.append(f"figures not written: {type(exc).__name__}: {exc}")
     # the record last: run.json (with any warning above) marks a complete folder
     result.save(out, csv_signals=scenario.config["outputs"]["csv"])
+    write_run_report(out, replay=plots and scenario.config["outputs"]["plots"])
 
 
 def write_run(result: SimulationResult, scenario: Scenario, out_dir, plots: bool = True,

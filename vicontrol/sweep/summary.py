@@ -12,6 +12,7 @@ import numpy as np
 
 from vicontrol.config.engine import show
 from vicontrol.io import write_text_atomic
+from vicontrol.report import write_collection_report
 from vicontrol.simulation.result import json_clean, reached_end
 from vicontrol.sweep.plan import Sample, finished, read_json
 from vicontrol.tables import (
@@ -175,6 +176,8 @@ def write_summary(out: Path, records: list[SampleRecord], params: list[str], kin
                          "metrics": {c: metric_value(r.metrics, c) for c in summary["columns"]}}
                         for r in records]}
     write_text_atomic(out / "summary.json", json.dumps(json_clean(data), indent=2) + "\n")
+    write_collection_report(out, f"Sweep: {title}", {r.name: (r.folder, r.status)
+                                                     for r in records}, "summary.csv", ".")
     return [out / "summary.md", out / "summary.csv", out / "summary.json"]
 
 
