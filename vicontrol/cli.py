@@ -91,13 +91,15 @@ def _run_one(sc, sim, out: Path, plots: bool, viewer=None, realtime: bool = Fals
 
     callback = None if viewer is None else _live_view(viewer, sim, realtime)
     t0 = time.perf_counter()
-    result = simulate(sc, progress=None if quiet else RunProgress(sc.name), callback=callback,
-                      simulator=sim)
+    progress = None if quiet else RunProgress(sc.name)
+    result = simulate(sc, progress=progress, callback=callback, simulator=sim)
     wall = time.perf_counter() - t0
     if callback is not None and callback.error is not None:
         result.warnings.append(f"viewer lost during the run: {callback.error}")
     result.meta["wall_time_s"] = wall
     write_run(result, sc, out, plots=plots, overwrite=True)
+    if progress is not None:
+        progress.written()
     return result, wall
 
 
@@ -116,6 +118,7 @@ def cmd_run(args) -> int:
     finally:
         if viewer is not None:
             viewer.close()
+            print(f"replay this run: vicontrol view {out}", file=sys.stderr)
     print(metrics_table({sc.name: result.metrics}), end="")
     sim_t = float(result.t[-1]) if result.n_samples else 0.0
     print(f"{result.status}: {sim_t:.2f} s simulated in {wall:.2f} s "

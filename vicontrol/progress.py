@@ -45,10 +45,22 @@ class RunProgress(_ProgressLine):
         super().__init__(False, stream)
         self.enabled = self.tty if enabled is None else enabled
         self.label = label
+        self.t_written: float | None = None  # start of the second stage [s, perf_counter]
+
+    #: What the second stage writes, shown once the simulation reaches 100 %.
+    WRITING = "writing signals.csv, figures, replay and index.html"
 
     def __call__(self, frac: float) -> None:
         self.write(f"\r{self.label} {progress_bar(frac, 1.0, 30)} {100 * frac:5.1f}% "
                    f"{self.elapsed():5.1f} s" + ("\n" if frac >= 1.0 else ""))
+        if frac >= 1.0:  # second stage: the run folder (it can take longer than the run)
+            self.t_written = time.perf_counter()
+            self.write(f"{self.label} {self.WRITING} ...")
+
+    def written(self) -> None:
+        """End the second stage: the run folder is written (with the time it took)."""
+        if self.t_written is not None:
+            self.write(f" done in {time.perf_counter() - self.t_written:.1f} s\n")
 
 
 class SweepProgress(_ProgressLine):

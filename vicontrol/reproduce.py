@@ -124,6 +124,16 @@ TABLE_COLUMNS = (
     ("sat", _label("saturated_fraction")))
 
 
+#: The paper figure each overlay reproduces, by example (figure names of ``plot_compare``).
+PAPER_FIGURES = {
+    "example1": {"force": "Paper Fig. 3", "position_x": "Paper Fig. 4",
+                 "position_y": "Paper Fig. 5"},
+    "example2": {"force": "Paper Fig. 6", "position_x": "Paper Fig. 7",
+                 "position_y": "Paper Fig. 8", "impedance": "Paper Fig. 9",
+                 "fls": "Paper Fig. 10"},
+}
+
+
 def write_reproduction(out_dir: Path = DOCS) -> Path:
     """Run the paper's scenarios and write ``reproduction.md`` and its figures
     (``img/reproduction/``) into ``out_dir``; return the page's path."""
@@ -140,7 +150,8 @@ def write_reproduction(out_dir: Path = DOCS) -> Path:
 
     def pair_fig(a, b, name):
         files = plot_compare({res[a].meta["scenario_name"]: res[a],
-                              res[b].meta["scenario_name"]: res[b]}, img / name)
+                              res[b].meta["scenario_name"]: res[b]}, img / name,
+                             title=PAPER_FIGURES[name.split("_")[0]])
         return [f.relative_to(out.parent).as_posix() for f in files]
 
     figs = {
