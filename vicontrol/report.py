@@ -40,7 +40,7 @@ th { background: #f2f2f2; } td:first-child, th:first-child { text-align: left; }
 figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
 pre { background: #f6f6f6; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
 iframe { width: 100%; height: 560px; border: 1px solid #ccc; }
-.warn li { color: #8a4b00; }
+.warn li { color: #8a4b00; } .scroll { overflow-x: auto; }
 """
 
 
@@ -58,12 +58,26 @@ def _csv_table(text: str) -> str:
     head = "".join(f"<th>{html.escape(c)}</th>" for c in rows[0])
     body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>"
                    for r in rows[1:])
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+    return (f'<div class="scroll"><table><thead><tr>{head}</tr></thead><tbody>{body}</tbody>'
+            "</table></div>")
+
+
+#: Figures in the order of the paper (then the others by name); ``compare_`` prefix ignored.
+_FIGURE_ORDER = ("force", "position", "impedance", "fls", "torque", "joints",
+                 "force_penetration")
+
+
+def _figure_order(path: Path) -> tuple:
+    stem = path.stem.removeprefix("compare_")
+    key = "position" if stem.startswith("position_") else stem
+    rank = _FIGURE_ORDER.index(key) if key in _FIGURE_ORDER else len(_FIGURE_ORDER)
+    return rank, stem
 
 
 def _figures(folder: Path, sub: str = "figures") -> list[str]:
-    """``<figure>`` elements of the PNGs in ``folder/sub``, by name."""
-    pngs = sorted((folder / sub).glob("*.png")) if (folder / sub).is_dir() else []
+    """``<figure>`` elements of the PNGs in ``folder/sub``, in the paper's order."""
+    found = (folder / sub).glob("*.png") if (folder / sub).is_dir() else []
+    pngs = sorted(found, key=_figure_order)
     if not pngs:
         return ["<p>No figures (written with --no-plots, or the run has too few samples).</p>"]
     return [f'<figure><img src="{sub}/{html.escape(p.name)}" alt="{html.escape(p.stem)}">'

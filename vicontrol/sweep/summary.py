@@ -177,7 +177,7 @@ def write_summary(out: Path, records: list[SampleRecord], params: list[str], kin
                         for r in records]}
     write_text_atomic(out / "summary.json", json.dumps(json_clean(data), indent=2) + "\n")
     write_collection_report(out, f"Sweep: {title}", {r.name: (r.folder, r.status)
-                                                     for r in records}, "summary.csv", ".")
+                                                     for r in records}, "summary.csv")
     return [out / "summary.md", out / "summary.csv", out / "summary.json"]
 
 

@@ -1,0 +1,117 @@
+"""The report pages (``index.html``) of a run folder and of a compare folder, opened from disk in
+the real headless Chromium with the network blocked: every image loads, the embedded 3D replay
+renders, the links resolve, no console error."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("meshcat")
+
+from vicontrol.config.scenario import load_scenario  # noqa: E402
+from vicontrol.report import REPLAY_FILE, REPORT_FILE, write_collection_report  # noqa: E402
+from vicontrol.runner import simulate, write_run  # noqa: E402
+
+from . import test_viz  # noqa: E402
+from .helpers import shortened  # noqa: E402
+
+Page = test_viz.Page
+browser = test_viz.browser  # the headless Chromium fixture of the viewer tests
+
+PAPER = Path(__file__).resolve().parent.parent / "configs" / "paper"
+
+
+@pytest.fixture(scope="module")
+def run_folder(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("report")
+    sc = load_scenario(shortened(tmp, PAPER / "example2_fbavic.yaml", 0.6))
+    result = simulate(sc)
+    assert result.ok
+    return write_run(result, sc, tmp / "runs" / "fbavic"), sc
+
+
+def _images(pg: Page) -> list[dict]:
+    pg.page.wait_for_function("() => [...document.images].every(i => i.complete)")
+    return pg.page.evaluate("() => [...document.images].map(i => ({src: i.getAttribute('src'),"
+                            " w: i.naturalWidth}))")
+
+
+def test_run_folder_has_its_page(run_folder, capsys):
+    folder, sc = run_folder
+    page = (folder / REPORT_FILE).read_text(encoding="utf-8")
+    record = json.loads((folder / "run.json").read_text(encoding="utf-8"))
+    assert record["status"] in page and "Example 2: FBAVIC" in page
+    assert "force_overshoot_pct" not in page  # the table shows the labels, not the keys
+    for png in (folder / "figures").glob("*.png"):
+        assert f'src="figures/{png.name}"' in page
+    assert "scenario.yaml" in page and "controller:" in page  # the scenario as run
+    assert f'<iframe src="{REPLAY_FILE}"' in page and (folder / REPLAY_FILE).is_file()
+    # offline: no link or source on another host
+    assert "http://" not in page and "https://" not in page
+    assert not list(folder.parent.glob(".*"))  # nothing left of the atomic write
+
+
+def test_run_page_without_plots_has_no_replay(run_folder, tmp_path):
+    _, sc = run_folder
+    result = simulate(sc)
+    folder = write_run(result, sc, tmp_path / "bare", plots=False)
+    page = (folder / REPORT_FILE).read_text(encoding="utf-8")
+    assert not (folder / REPLAY_FILE).exists() and "No replay" in page
+    assert "No figures" in page
+
+
+def test_run_page_in_browser(browser, run_folder):
+    folder, _ = run_folder
+    pg = Page(browser, block_network=True)
+    try:
+        pg.page.goto((folder / REPORT_FILE).as_uri())
+        images = _images(pg)
+        assert len(images) == len(list((folder / "figures").glob("*.png"))) > 5
+        assert all(i["w"] > 0 for i in images), images
+        frame = pg.page.locator("iframe").element_handle().content_frame()
+        frame.wait_for_function("() => window.viewer && viewer.renderer && "
+                                "viewer.animator.actions.length > 0", timeout=20000)
+        size = frame.evaluate("() => [viewer.renderer.domElement.width, "
+                              "viewer.renderer.domElement.height]")
+        assert size[0] > 100 and size[1] > 100
+        pg.wait_frames()
+        from io import BytesIO
+
+        from PIL import Image
+
+        shot = np.asarray(Image.open(BytesIO(pg.page.locator("iframe").screenshot()))
+                          .convert("RGB")).astype(int)
+        # the scene is drawn: far from one flat colour
+        assert shot.reshape(-1, 3).std(axis=0).sum() > 10
+        assert not pg.blocked, pg.blocked
+        assert not pg.errors, pg.errors
+    finally:
+        pg.close()
+
+
+def test_compare_page_links_its_runs(browser, run_folder):
+    from vicontrol.plots import plot_compare
+    from vicontrol.simulation.result import SimulationResult
+
+    folder, _ = run_folder
+    top = folder.parent
+    plot_compare({"FBAVIC": SimulationResult.load(folder)}, top / "figures", dpi=40)
+    out = write_collection_report(top, "Comparison", {"FBAVIC": (folder, "completed")})
+    page = out.read_text(encoding="utf-8")
+    assert f'href="fbavic/{REPORT_FILE}"' in page
+    pg = Page(browser, block_network=True)
+    try:
+        pg.page.goto(out.as_uri())
+        images = _images(pg)
+        assert images and all(i["w"] > 0 for i in images), images
+        pg.page.click("text=FBAVIC")
+        pg.page.wait_for_load_state()
+        assert pg.page.url == (folder / REPORT_FILE).as_uri()
+        assert all(i["w"] > 0 for i in _images(pg))
+        assert not pg.blocked and not pg.errors, (pg.blocked, pg.errors)
+    finally:
+        pg.close()
