@@ -115,3 +115,17 @@ def test_compare_page_links_its_runs(browser, run_folder):
         assert not pg.blocked and not pg.errors, (pg.blocked, pg.errors)
     finally:
         pg.close()
+
+
+def test_progress_covers_writing_the_folder():
+    import io
+
+    from vicontrol.progress import RunProgress
+
+    stream = io.StringIO()
+    progress = RunProgress("e2", enabled=True, stream=stream)
+    progress(0.5)
+    progress(1.0)
+    assert stream.getvalue().endswith("100.0%   0.0 s\ne2 " + RunProgress.WRITING + " ...")
+    progress.written()
+    assert stream.getvalue().endswith(" done in 0.0 s\n")
