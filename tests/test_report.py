@@ -5,6 +5,7 @@ renders, the links resolve, no console error."""
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -126,6 +127,7 @@ def test_progress_covers_writing_the_folder():
     progress = RunProgress("e2", enabled=True, stream=stream)
     progress(0.5)
     progress(1.0)
-    assert stream.getvalue().endswith("100.0%   0.0 s\ne2 " + RunProgress.WRITING + " ...")
+    assert re.search(r"100\.0% +[0-9.]+ s\ne2 " + RunProgress.WRITING + r" \.\.\.$",
+                     stream.getvalue())
     progress.written()
-    assert stream.getvalue().endswith(" done in 0.0 s\n")
+    assert re.search(r" \.\.\. done in [0-9.]+ s\n$", stream.getvalue())
