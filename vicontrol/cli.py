@@ -95,13 +95,15 @@ def _run_one(sc, sim, out: Path, plots: bool, viewer=None, realtime: bool = Fals
 
     callback = None if viewer is None else _live_view(viewer, sim, realtime)
     t0 = time.perf_counter()
-    result = simulate(sc, progress=None if quiet else RunProgress(sc.name), callback=callback,
-                      simulator=sim)
+    progress = None if quiet else RunProgress(sc.name)
+    result = simulate(sc, progress=progress, callback=callback, simulator=sim)
     wall = time.perf_counter() - t0
     if callback is not None and callback.error is not None:
         result.warnings.append(f"viewer lost during the run: {callback.error}")
     result.meta["wall_time_s"] = wall
     write_run(result, sc, out, plots=plots, overwrite=True)
+    if progress is not None:
+        progress.written()
     return result, wall
 
 
@@ -134,6 +136,7 @@ def _cmd_run(args) -> int:
         finally:
             if viewer is not None:
                 viewer.close()
+                print(f"replay this run: vicontrol view {out}", file=sys.stderr)
     print(metrics_table({sc.name: result.metrics}), end="")
     sim_t = float(result.t[-1]) if result.n_samples else 0.0
     print(f"{result.status}: {sim_t:.2f} s simulated in {wall:.2f} s "
@@ -168,6 +171,7 @@ def _open_viewer(args, sc, sim):
 
 def cmd_compare(args) -> int:
     from vicontrol.plots import plot_compare
+    from vicontrol.report import write_collection_report
     from vicontrol.runner import prepare, run_folder_names
     from vicontrol.tables import metrics_table
 
@@ -191,6 +195,8 @@ def cmd_compare(args) -> int:
     write_text_atomic(out / "metrics.csv", csv_text)
     if not args.no_plots:
         plot_compare(results, out / "figures")
+    write_collection_report(out, "Comparison", {n: (d, r.status) for n, r, (_, _, d) in zip(
+        results, results.values(), built, strict=True)}, "metrics.csv")
     print(md, end="")
     print(f"wrote {out}")
     return _exit_code(results.values())

@@ -150,6 +150,16 @@ HARD_GOAL = (("overshoot", 5.0, "force overshoot <= 5 %"),
              ("sat", 0.0, "no saturated sample"))
 
 
+#: The paper figure each overlay reproduces, by example (figure names of ``plot_compare``).
+PAPER_FIGURES = {
+    "example1": {"force": "Paper Fig. 3", "position_x": "Paper Fig. 4",
+                 "position_y": "Paper Fig. 5"},
+    "example2": {"force": "Paper Fig. 6", "position_x": "Paper Fig. 7",
+                 "position_y": "Paper Fig. 8", "impedance": "Paper Fig. 9",
+                 "fls": "Paper Fig. 10"},
+}
+
+
 def _hard_monte_carlo(n: int, work: Path) -> dict | None:
     """The hard case's Monte Carlo of ``n`` samples (a local sweep); its summary statistics."""
     if n <= 0:
@@ -188,7 +198,8 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
 
     def pair_fig(a, b, name):
         files = plot_compare({res[a].meta["scenario_name"]: res[a],
-                              res[b].meta["scenario_name"]: res[b]}, img / name)
+                              res[b].meta["scenario_name"]: res[b]}, img / name,
+                             title=PAPER_FIGURES[name.split("_")[0]])
         return [f.relative_to(out.parent).as_posix() for f in files]
 
     figs = {

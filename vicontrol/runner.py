@@ -22,6 +22,7 @@ from vicontrol.io import (
     probe_writable,
     write_text_atomic,
 )
+from vicontrol.report import write_run_report
 from vicontrol.simulation.result import SIGNALS, SimulationResult
 from vicontrol.tables import metrics_table, render_table
 
@@ -266,6 +267,7 @@ def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
             result.warnings.append(f"figures not written: {type(exc).__name__}: {exc}")
     # the record last: run.json (with any warning above) marks a complete folder
     result.save(out, csv_signals=scenario.config["outputs"]["csv"])
+    write_run_report(out, replay=plots and scenario.config["outputs"]["plots"])
 
 
 def write_run(result: SimulationResult, scenario: Scenario, out_dir, plots: bool = True,
