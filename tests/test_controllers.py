@@ -32,9 +32,12 @@ def test_fbavic_with_uncertainty_theta_bounded_force_converges(example2_fbavic_r
     r = example2_fbavic_result
     assert r.ok
     th = r["ctrl_theta_norm"]
-    # sigma modification keeps ||Theta|| bounded: it peaks (about 28; 32 without anti-windup)
-    # while the path is out of reach (t = 8-11 s, large s) and decays again
-    assert np.all(np.isfinite(th)) and th.max() < 50.0
+    # sigma modification bounds ||Theta||: with xi a normalised basis (|xi| <= 1), Eq. (41)
+    # gives d|Theta|/dt <= Gamma (|s| - eta |Theta|), so |Theta| <= max |s| / eta from 0
+    eta = vc.load_scenario(PAPER / "example2_fbavic.yaml").config["controller"]["adaptive"]["eta"]
+    s_max = float(np.max(np.linalg.norm(r["ctrl_s"], axis=1)))
+    assert np.all(np.isfinite(th)) and th.max() <= s_max / eta * (1 + 1e-6)
+    # and it decays once s is small again (it peaks where the path is out of reach)
     assert th[-1] < 0.1 * th.max()
     m = r.metrics
     assert m["n_contact_phases"] == 2
@@ -43,9 +46,13 @@ def test_fbavic_with_uncertainty_theta_bounded_force_converges(example2_fbavic_r
 
 
 @pytest.mark.slow
-def test_fbavic_beats_fbic_in_example2(example2_fbavic_result, example2_fbic_result):
-    """The paper's Example 2 claim with its printed parameters, as measured here."""
-    a, b = example2_fbavic_result.metrics, example2_fbic_result.metrics
+def test_fbavic_beats_fbic_in_example2_within_the_actuator(full_run):
+    """The paper's Example 2 claim, judged only on runs that stay inside the 200 N m actuator:
+    the tuned pair (the printed step saturates both at contact entry, see
+    test_actuator_verdict.py); smaller overshoot and smaller RMS force error."""
+    runs = [full_run(PAPER / "tuned" / f"example2_{m}.yaml") for m in ("fbavic", "fbic")]
+    assert [r.status for r in runs] == ["completed", "completed"]
+    a, b = (r.metrics for r in runs)
     assert a["force_overshoot_pct"] < b["force_overshoot_pct"]
     assert a["force_rms_error_n"] < b["force_rms_error_n"]
 
@@ -91,23 +98,35 @@ def test_robust_term_options():
 
 
 @pytest.mark.slow
-def test_reproduction_doc_agrees_with_this_run(example2_fbavic_result, example2_fbic_result):
+@pytest.fixture(scope="session")
+def reproduction_runs(full_run):
+    """Every run of docs/reproduction.md's run tables, fresh: the session's shared full runs of
+    the shipped files, and the printed runs again with an unlimited actuator."""
+    from vicontrol import reproduce
+
+    runs = {key: full_run(path) for key, path in {**reproduce.RUNS, **reproduce.HARD}.items()}
+    for key in reproduce.UNLIMITED:
+        sc = vc.load_scenario(reproduce.RUNS[key])
+        runs[f"{key}_unlimited"] = vc.simulate(
+            sc.with_overrides({"controller.effort_limit": "unlimited"}))
+    return runs
+
+
+@pytest.mark.slow
+def test_reproduction_doc_agrees_with_this_run(reproduction_runs):
     """docs/reproduction.md was generated from the code as it is (python -m vicontrol.reproduce):
-    its rows of Example 2 with the paper's parameters, FBAVIC and FBIC."""
-    from vicontrol.reproduce import fmt, summarize
+    every line of every run table, every cell, equals the line made from a fresh run."""
+    from vicontrol.reproduce import ROW_LABELS, summarize, table_header, table_row
 
     from .helpers import ROOT
 
-    text = (ROOT / "docs" / "reproduction.md").read_text(encoding="utf-8")
-    for label, run in (("FBAVIC, paper", example2_fbavic_result),
-                       ("FBIC, paper", example2_fbic_result)):
-        row = next(line for line in text.splitlines() if line.startswith(f"| {label} |"))
-        cells = [c.strip() for c in row.strip("|").split("|")]
-        S = summarize(run)
-        assert cells[1] == S["status"], label
-        assert cells[2] == fmt(S["overshoot"]), label
-        assert cells[6] == fmt(S["rms_f"]), label
-        assert cells[13] == fmt(S["theta_max"]), label
+    lines = (ROOT / "docs" / "reproduction.md").read_text(encoding="utf-8").splitlines()
+    assert table_header() in lines
+    for key, run in reproduction_runs.items():
+        label = ROW_LABELS[key]
+        rows = [ln for ln in lines if ln.startswith(f"| {label} |")]
+        assert len(rows) == 1, label
+        assert rows[0] == table_row(label, summarize(run)), label
 
 
 # ------------------------------------------------------------------ anti-windup (Eq. 41)

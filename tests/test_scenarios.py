@@ -22,7 +22,10 @@ def _check_validates_and_runs(sc, r, duration):
     assert r.ok, r.stop_message
     assert r.t[-1] == pytest.approx(duration)
     m = r.metrics
-    assert np.isfinite(m["torque_peak_nm"])
+    # the applied torque stays inside the limits the controller applies (its meta names them)
+    limit = np.asarray(r.meta["effort_limit"], float)
+    assert np.all(np.abs(r["tau_applied"]) <= limit + 1e-9)
+    assert m["torque_applied_peak_nm"] <= m["torque_commanded_peak_nm"] + 1e-9
     assert set(m["position_rms_error_m"]) == set(sim.plant.task_axes)
 
 

@@ -136,6 +136,18 @@ TABLE_COLUMNS = (
     ("tau_peak", _label("torque_peak_nm")), ("sat", _label("saturated_time_pct")),
     ("vel", _label("velocity_limit_breaches")))
 
+
+def table_header() -> str:
+    """The header line of a run table (``|`` in cells escaped)."""
+    return "| run | " + " | ".join(c[1].replace("|", "\\|") for c in TABLE_COLUMNS) + " |"
+
+
+def table_row(label: str, summary: dict) -> str:
+    """One run's line of a run table, from :func:`summarize`."""
+    return f"| {label} | " + " | ".join(
+        fmt(summary[c]) if c != "status" else summary[c] for c, _ in TABLE_COLUMNS) + " |"
+
+
 #: The printed parameters again, with no actuator limit at all: not results (no arm has such an
 #: actuator), only what the 200 N m limit changes.
 UNLIMITED = ("e1_pbavitg", "e1_avitg", "e2_fbavic", "e2_fbic")
@@ -143,6 +155,17 @@ UNLIMITED = ("e1_pbavitg", "e1_avitg", "e2_fbavic", "e2_fbic")
 HARD = {"hard_low": PAPER / "hard" / "model_low.yaml",
         "hard_high": PAPER / "hard" / "model_high.yaml"}
 HARD_MONTE_CARLO = PAPER / "hard" / "montecarlo.yaml"
+#: The label of each run in the tables.
+ROW_LABELS = {
+    "e1_pbavitg": "PBAVITG, paper", "e1_avitg": "AVITG, paper",
+    "e1_pbavitg_tuned": "PBAVITG, tuned", "e1_avitg_tuned": "AVITG, tuned",
+    "e2_fbavic": "FBAVIC, paper", "e2_fbic": "FBIC, paper",
+    "e2_fbavic_tuned": "FBAVIC, tuned", "e2_fbic_tuned": "FBIC, tuned",
+    "hard_low": "model x0.7", "hard_high": "model x1.3",
+    **{f"{k}_unlimited": f"{lab}, paper, unlimited" for k, lab in (
+        ("e1_pbavitg", "PBAVITG"), ("e1_avitg", "AVITG"), ("e2_fbavic", "FBAVIC"),
+        ("e2_fbic", "FBIC"))},
+}
 #: The hard case's goal: (summary key, bound, what).
 HARD_GOAL = (("overshoot", 5.0, "force overshoot <= 5 %"),
              ("settle2", 0.5, "settling into +-2 % of F_d within 0.5 s"),
@@ -254,13 +277,11 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
       "`X - X_d` in free space (all axes) and in contact (motion axis y only).")
     w("")
 
-    def table(keys, labels):
-        cols = TABLE_COLUMNS
-        w("| run | " + " | ".join(c[1].replace("|", "\\|") for c in cols) + " |")
-        w("|---" * (len(cols) + 1) + "|")
-        for k, lab in zip(keys, labels, strict=True):
-            w(f"| {lab} | " + " | ".join(fmt(S[k][c]) if c != "status" else S[k][c]
-                                         for c, _ in cols) + " |")
+    def table(keys):
+        w(table_header())
+        w("|---" * (len(TABLE_COLUMNS) + 1) + "|")
+        for k in keys:
+            w(table_row(ROW_LABELS[k], S[k]))
         w("")
 
     # ---------------------------------------------------------------- Example 1
@@ -271,8 +292,7 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
       "gives none). The fuzzy controller tracks the reference position on every axis "
       "(`contact_error: position`), so the generator sets the force.")
     w("")
-    table(["e1_pbavitg", "e1_avitg", "e1_pbavitg_tuned", "e1_avitg_tuned"],
-          ["PBAVITG, paper", "AVITG, paper", "PBAVITG, tuned", "AVITG, tuned"])
+    table(["e1_pbavitg", "e1_avitg", "e1_pbavitg_tuned", "e1_avitg_tuned"])
     claims1 = []
     for name, key, better in [
         ("smaller force overshoot", "overshoot", "lt"),
@@ -372,8 +392,7 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
       "(`contact_error: force`); FBAVIC takes its reference from PBAVITG, FBIC from a "
       "constant-impedance generator with the same contact parameters.")
     w("")
-    table(["e2_fbavic", "e2_fbic", "e2_fbavic_tuned", "e2_fbic_tuned"],
-          ["FBAVIC, paper", "FBIC, paper", "FBAVIC, tuned", "FBIC, tuned"])
+    table(["e2_fbavic", "e2_fbic", "e2_fbavic_tuned", "e2_fbic_tuned"])
     w("| claim (FBAVIC vs FBIC) | paper parameters | tuned | verdict |")
     w("|---|---|---|---|")
     pairs = (("e2_fbavic", "e2_fbic"), ("e2_fbavic_tuned", "e2_fbic_tuned"))
@@ -427,7 +446,7 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
       "ramp the error stays small and the peak commanded torque is near the static torque of "
       "50 N (about 130 N m).")
     w("")
-    table(list(HARD), ["model x0.7", "model x1.3"])
+    table(list(HARD))
     w("| goal | model x0.7 | model x1.3 | met |")
     w("|---|---|---|---|")
     for key, bound, what in HARD_GOAL:
@@ -451,9 +470,7 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
       "200 N m limit changes. No arm of this size has such an actuator; the numbers are here "
       "only because earlier versions of this page reported them (with a 1000 N m clip).")
     w("")
-    table([f"{k}_unlimited" for k in UNLIMITED],
-          ["PBAVITG, paper, unlimited", "AVITG, paper, unlimited", "FBAVIC, paper, unlimited",
-           "FBIC, paper, unlimited"])
+    table([f"{k}_unlimited" for k in UNLIMITED])
     w("## What else the runs show")
     w("")
     w("- The paper's path leaves the arm's reach (|X_d| up to 2.19 m against a 2 m reach) in "
