@@ -1,14 +1,18 @@
 """The ``vicontrol`` command line: thin, calls the library only.
 
 Exit codes: 0 success; 1 a run that did not complete (its record is still written);
-2 bad input (one line on stderr, no traceback).
+2 bad input (one line on stderr, no traceback); 3 a degraded run (see :data:`EXIT_DEGRADED`);
+130 Ctrl-C; 128 + the signal's number (143 SIGTERM, 129 SIGHUP) when ``vicontrol view`` or a
+live run (``run --viz``) is stopped by that signal, after its meshcat server is shut down.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +37,53 @@ def _exit_code(results) -> int:
     if any(s not in ("completed", "completed_degraded") for s in statuses):
         return EXIT_RUN_FAILED
     return EXIT_DEGRADED if "completed_degraded" in statuses else EXIT_OK
+
+
+#: Signals that stop ``vicontrol view`` and a live run cleanly (the meshcat server shut down).
+SHUTDOWN_SIGNALS = ("SIGTERM", "SIGHUP")
+
+
+class _Terminated(KeyboardInterrupt):
+    """Raised by the handler of :data:`SHUTDOWN_SIGNALS`: unwinds like Ctrl-C (a run records
+    itself as interrupted), so every ``with``/``finally`` closes its viewer and server."""
+
+    def __init__(self, signum: int):
+        super().__init__(f"stopped by signal {signum}")
+        self.signum = signum
+
+
+@contextmanager
+def _servers_closed_on_signals(active: bool = True):
+    """While inside, SIGTERM and SIGHUP raise :class:`_Terminated` (the first one; later ones
+    are only recorded, so closing is not cut short). Yields the list of signal numbers
+    received; give it to :func:`_signal_exit`."""
+    received: list[int] = []
+
+    def handler(signum, frame):
+        received.append(signum)
+        if len(received) == 1:
+            raise _Terminated(signum)
+
+    previous = {}
+    for name in SHUTDOWN_SIGNALS if active else ():
+        sig = getattr(signal, name, None)
+        if sig is not None:
+            previous[sig] = signal.signal(sig, handler)
+    try:
+        yield received
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+
+
+def _signal_exit(received: list[int], code: int) -> int:
+    """``code``, or 128 + the number of the first shutdown signal received (with a line on
+    stderr)."""
+    if not received:
+        return code
+    name = signal.Signals(received[0]).name
+    print(f"stopped by {name}; the meshcat server is shut down", file=sys.stderr)
+    return 128 + received[0]
 
 
 class _ViewerGuard:
@@ -110,12 +161,20 @@ def cmd_run(args) -> int:
     out = (Path(args.out) if args.out else
            Path("runs") / f"{slug(Path(path).stem)}-{time.strftime('%Y%m%d-%H%M%S')}")
     _check_out_dir(out, args.overwrite)  # before the run, not after it
-    viewer = _open_viewer(args, sc, sim) if args.viz else None
-    try:
-        result, wall = _run_one(sc, sim, out, not args.no_plots, viewer, args.realtime)
-    finally:
-        if viewer is not None:
-            viewer.close()
+    viewer = result = None
+    with _servers_closed_on_signals(args.viz) as received:
+        try:
+            viewer = _open_viewer(args, sc, sim) if args.viz else None
+            result, wall = _run_one(sc, sim, out, not args.no_plots, viewer, args.realtime)
+            if viewer is not None:
+                _show_end(viewer, result, sc)
+        except _Terminated:
+            pass
+        finally:
+            if viewer is not None:
+                viewer.close()
+    if result is None:  # stopped by a signal before the run folder was written
+        return _signal_exit(received, EXIT_RUN_FAILED)
     print(metrics_table({sc.name: result.metrics}), end="")
     sim_t = float(result.t[-1]) if result.n_samples else 0.0
     print(f"{result.status}: {sim_t:.2f} s simulated in {wall:.2f} s "
@@ -125,7 +184,21 @@ def cmd_run(args) -> int:
     for w in result.warnings:
         print(f"warning: {w}", file=sys.stderr)
     print(f"wrote {out}")
-    return _exit_code([result])
+    if viewer is not None:
+        print(f"replay it: vicontrol view {out}")
+    return _signal_exit(received, _exit_code([result]))
+
+
+def _show_end(viewer, result, sc) -> None:
+    """Show the run's end state in the live view's overlay (best effort: the run is done)."""
+    try:
+        last = result.n_samples - 1
+        f = result["force_normal"][last] if last >= 0 else 0.0
+        contact = bool(result["in_contact"][last]) if last >= 0 else False
+        viewer.set_readout(float(result.t[last]) if last >= 0 else 0.0, f,
+                           sc.config["desired"]["force"], contact, result.status)
+    except Exception:  # noqa: BLE001 - a viewer that went away, a fake one
+        pass
 
 
 def _open_viewer(args, sc, sim):
@@ -133,13 +206,14 @@ def _open_viewer(args, sc, sim):
     state), or None when none can start (the run never depends on the viewer)."""
     try:
         from vicontrol.viz import Viewer, ViewerUnavailable
+        from vicontrol.viz.replay import viewer_options
     except ImportError as exc:  # pragma: no cover - meshcat is a dependency
         print(f"no viewer: {exc} (pip install meshcat)", file=sys.stderr)
         return None
     surface = sim.environment.surface if sim.environment is not None else None
     try:
         viewer = Viewer(sim.plant, surface, zmq_url=args.zmq_url, timeout=args.viz_timeout,
-                        q0=sim.q0)
+                        q0=sim.q0, **viewer_options(sc.config))
     except (ViewerUnavailable, VicontrolError, OSError) as exc:
         # no meshcat, no server, no visual geometry: the run never depends on the viewer
         print(f"no viewer: {exc}; the run goes on without it", file=sys.stderr)
@@ -194,10 +268,19 @@ def cmd_validate(args) -> int:
 
 
 def cmd_view(args) -> int:
+    """Replay a run folder; SIGTERM and SIGHUP shut its meshcat server down (exit 128 + the
+    signal's number), like Ctrl-C does (exit 0)."""
     from vicontrol.viz import replay
 
-    return replay(args.run_dir, html=args.html, speed=args.speed, zmq_url=args.zmq_url,
-                  timeout=args.viz_timeout, wait=not args.no_wait)
+    code = EXIT_RUN_FAILED
+    with _servers_closed_on_signals() as received:
+        try:
+            code = replay(args.run_dir, html=args.html, speed=args.speed,
+                          zmq_url=args.zmq_url, timeout=args.viz_timeout,
+                          wait=not args.no_wait)
+        except _Terminated:
+            pass
+    return _signal_exit(received, code)
 
 
 def cmd_sweep(args) -> int:

@@ -2,8 +2,9 @@
 
 A scenario is a YAML mapping with the sections ``robot``, ``nominal``, ``environment``,
 ``desired``, ``generator``, ``controller``, ``disturbance``, ``sensing``, ``simulation``,
-``initial``, ``outputs`` and ``sweep`` (read by ``vicontrol sweep`` only; a single run ignores
-it). ``extends:`` includes other files (see :func:`vicontrol.config.loader.load_document`).
+``initial``, ``outputs``, ``sweep`` (read by ``vicontrol sweep`` only; a single run ignores
+it) and ``viz`` (the 3D view only). ``extends:`` includes other files (see
+:func:`vicontrol.config.loader.load_document`).
 Every key, its unit and its default are in ``docs/config.md``, generated from :data:`SCENARIO`
 by ``python -m vicontrol.config.docs``.
 """
@@ -151,6 +152,19 @@ SWEEP = Section({
                            default={}),
 }, "parameter sweeps (`vicontrol sweep`); ignored by a single run", default=None)
 
+VIZ = Section({
+    "camera": Section({
+        "position": Vector("camera position in world axes; null: automatic (at a distance that "
+                           "frames the robot, the paths and the surface)", unit="m", length=3,
+                           default=None),
+        "target": Vector("point the camera looks at, world axes; null: the middle of the "
+                         "robot, the paths and the surface", unit="m", length=3, default=None),
+    }, "a fixed camera of the 3D view; null: the automatic framing", default=None),
+    "force_scale": Float("length of the force arrow per newton; null: the arrow at F_d is 20 % "
+                         "of the robot's reach long", unit="m/N", default=None, **POS),
+}, "the 3D view (`vicontrol run --viz`, `vicontrol view`); no effect on the run",
+    default={})
+
 SCENARIO = Section({
     "name": Str("a short name (used in tables and folder names)", default=None),
     "description": Str("free text", default=None),
@@ -166,6 +180,7 @@ SCENARIO = Section({
     "initial": INITIAL,
     "outputs": OUTPUTS,
     "sweep": SWEEP,
+    "viz": VIZ,
 }, "a vicontrol scenario")
 
 

@@ -26,6 +26,10 @@ class LiveView:
         environment: The :class:`~vicontrol.environment.base.Environment`; when given, the force
             arrow shows its force (velocity from consecutive calls). Without it, the arrow only
             turns red while the task frame is behind ``viewer.surface``.
+        desired_force: F_d [N] shown in the overlay (default the viewer's ``desired_force``).
+
+    Each redraw also sets the page's overlay (time, normal force, F_d, status "running") when
+    the viewer has one (:meth:`~vicontrol.viz.scene.Scene.set_readout_nowait`).
 
     Attributes:
         n_calls: Calls so far. ``n_draws``: redraws so far. ``last_q``: the configuration drawn
@@ -34,7 +38,7 @@ class LiveView:
     """
 
     def __init__(self, viewer: Scene, rate_hz: float = 30.0, realtime: bool = False,
-                 environment=None):
+                 environment=None, desired_force: float | None = None):
         if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz) and rate_hz > 0):
             raise ParameterError("rate_hz", rate_hz, "a positive rate [Hz]")
         self.viewer = viewer
@@ -42,6 +46,8 @@ class LiveView:
         self.period = 1.0 / self.rate_hz
         self.realtime = bool(realtime)
         self.environment = environment
+        self.desired_force = (getattr(viewer, "desired_force", 0.0) if desired_force is None
+                              else float(desired_force))
         self.reset()
 
     def reset(self) -> None:
@@ -80,7 +86,7 @@ class LiveView:
 
     def _draw(self, t, q) -> None:
         v = self.viewer
-        force, in_contact = None, False
+        force, in_contact, f_normal = None, False, 0.0
         if self.environment is not None:
             p = v._frame_position(q)
             vel = np.zeros(3)
@@ -88,6 +94,10 @@ class LiveView:
                 vel = (p - v._frame_position(self._prev[1])) / (t - self._prev[0])
             c = self.environment.contact(p, vel)
             force, in_contact = -np.asarray(c.force_on_robot, float), bool(c.in_contact)
+            f_normal = float(c.force)
         elif v.surface is not None:
             in_contact = v.surface.penetration(v._frame_position(q)) > 0.0
         v.display(q, force, in_contact)
+        readout = getattr(v, "set_readout_nowait", None)
+        if readout is not None:
+            readout(t, f_normal, self.desired_force, in_contact, "running")

@@ -38,9 +38,10 @@ class Viewer(Scene):
         """Load the whole run as a meshcat animation (robot, marker, arrow), paused at t = 0.
 
         The browser's animation controls (play, pause, reset, time) replay it; it is part of
-        :meth:`static_html`. The still scene is set to the first sample. (meshcat's time slider
-        only moves the scene once "play" has been pressed; from JavaScript:
-        ``viewer.animator.play(); viewer.animator.pause(); viewer.animator.seek(t)``.)
+        :meth:`static_html`. The still scene is set to the first sample. The time slider works
+        before "play" is pressed (the overlay script activates the animation, see
+        :mod:`~vicontrol.viz.overlay`); the overlay reads the time, the normal force, F_d and
+        the run's status. The slab covers the recorded task positions in contact.
 
         Args:
             result: A :class:`~vicontrol.simulation.result.SimulationResult`.
@@ -93,10 +94,18 @@ class Viewer(Scene):
             viz.viewer = live
         self._frame_qs = [q[i] for i in idx[np.linspace(0, len(idx) - 1, min(len(idx), 12))
                                              .round().astype(int)]]
+        if "X" in s and contact.any():
+            self.set_contact_points(np.asarray(s["X"], float)[contact])
         if paths and "X_d" in s:
             self.set_paths(s["X_d"], s.get("X_r"))
         else:
             self.frame_camera()
+        nan = np.full(t.size, np.nan)
+        f_n = np.asarray(s["force_normal"], float) if "force_normal" in s else nan
+        f_d = (np.asarray(s["force_normal_desired"], float) if "force_normal_desired" in s
+               else np.full(t.size, self.desired_force))
+        self.set_readout(t[idx], f_n[idx], f_d[idx], contact[idx],
+                         getattr(result, "status", "") or "recorded", speed=speed)
         # the still scene (what the page shows before "play") is the run's first sample
         self.display(q[idx[0]], self._force_world(F[idx[0]]), bool(contact[idx[0]]))
         self._vis.set_animation(anim, play=False)
@@ -114,6 +123,14 @@ class Viewer(Scene):
         return path
 
 
+def viewer_options(config: dict) -> dict:
+    """The :class:`Viewer` keywords a validated scenario sets: ``desired_force`` (F_d,
+    ``desired.force``), ``force_scale`` and ``camera`` (section ``viz``)."""
+    viz = config.get("viz") or {}
+    return {"desired_force": float((config.get("desired") or {}).get("force") or 0.0),
+            "force_scale": viz.get("force_scale"), "camera": viz.get("camera")}
+
+
 def load_run_scene(run_dir):
     """The result, the robot and the surface of a run folder written by ``vicontrol run``.
 
@@ -126,6 +143,12 @@ def load_run_scene(run_dir):
     Raises:
         VicontrolError: ``run_dir`` is not a run folder, or its scenario is invalid.
     """
+    return load_run_view(run_dir)[:3]
+
+
+def load_run_view(run_dir):
+    """:func:`load_run_scene` and the run scenario's :func:`viewer_options`: ``(result, robot,
+    surface, options)``."""
     from vicontrol.config.engine import validate
     from vicontrol.config.scenario import SCENARIO, build_robot
     from vicontrol.simulation.result import SimulationResult
@@ -142,7 +165,7 @@ def load_run_scene(run_dir):
     surface = None
     if cfg["environment"] is not None:
         surface = Surface.from_config(cfg["environment"]["surface"])
-    return result, robot, surface
+    return result, robot, surface, viewer_options(cfg)
 
 
 def replay(run_dir, html=None, speed: float = 1.0, zmq_url=None, timeout: float = 5.0,
@@ -165,12 +188,13 @@ def replay(run_dir, html=None, speed: float = 1.0, zmq_url=None, timeout: float 
     """
     if not speed > 0:
         raise VicontrolError(f"--speed = {speed!r} is invalid: expected a positive factor")
-    result, robot, surface = load_run_scene(run_dir)
+    result, robot, surface, options = load_run_view(run_dir)
     if result.n_samples < 2:
         raise VicontrolError(f"{run_dir}: the run has {result.n_samples} sample(s), nothing to "
                              "replay")
     try:
-        viewer = Viewer(robot, surface, zmq_url=zmq_url, timeout=timeout, q0=result["q"][0])
+        viewer = Viewer(robot, surface, zmq_url=zmq_url, timeout=timeout, q0=result["q"][0],
+                        **options)
     except ViewerUnavailable as exc:
         print(f"no viewer: {exc}", file=sys.stderr)
         return 1

@@ -28,87 +28,59 @@ from __future__ import annotations
 import math
 import subprocess
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from vicontrol.environment.surface import Surface
-from vicontrol.exceptions import ParameterError, RobotLoadError
+from vicontrol.exceptions import ParameterError
 from vicontrol.robot.model import RobotModel
-from vicontrol.viz.geometry import (
-    UNIT_Y,
-    default_view,
-    framing,
-    homogeneous,
-    rotation_from_to,
-    up_from_gravity,
-)
+from vicontrol.viz.camera import CAMERA_FOV_DEG, CameraFraming, checked_camera
+from vicontrol.viz.geometry import UNIT_Y, homogeneous, rotation_from_to
+from vicontrol.viz.overlay import OVERLAY_NODE, OVERLAY_SCRIPT_NODE, overlay_command, overlay_data
 from vicontrol.viz.server import Connection, import_meshcat, locked, synced
+from vicontrol.viz.slab import COLOR_SURFACE, SURFACE_NODE, SurfaceSlab
+from vicontrol.viz.visuals import robot_reach, visual_model, without_missing_meshes
 
-#: Vertical field of view of meshcat's default camera [deg] (``PerspectiveCamera(75, ...)``).
-CAMERA_FOV_DEG = 75.0
-#: Colours (0xRRGGBB).
+__all__ = ["CAMERA_FOV_DEG", "SURFACE_NODE", "Scene", "robot_reach", "visual_model",
+           "without_missing_meshes"]
+
+#: Colours (0xRRGGBB); the surface's is :data:`vicontrol.viz.slab.COLOR_SURFACE`.
 COLOR_FORCE_FREE = 0x8C8C8C
 COLOR_FORCE_CONTACT = 0xFF1A1A
-COLOR_SURFACE = 0x4F8FD0
 COLOR_MARKER = 0x2CA02C
 COLOR_DESIRED = 0x202020
 COLOR_REFERENCE = 0xC2185B
 #: Background gradient (top, bottom), RGB in [0, 1].
 BACKGROUND = ([0.98, 0.98, 0.99], [0.74, 0.77, 0.82])
 
+#: The colour key shown in the page's overlay.
+COLOR_KEY = [(COLOR_SURFACE, "contact surface"), (COLOR_MARKER, "end effector"),
+             (COLOR_FORCE_CONTACT, "contact force"), (COLOR_FORCE_FREE, "force (no contact)"),
+             (COLOR_DESIRED, "desired path X_d"), (COLOR_REFERENCE, "reference path X_r")]
+#: Drawn sizes as fractions of the robot's reach (:func:`robot_reach`) [-].
+MARKER_PER_REACH = 0.015
+SHAFT_PER_REACH = 0.006
+HEAD_PER_REACH = 0.0175
+THICKNESS_PER_REACH = 0.005
+MARGIN_PER_REACH = 0.1
+#: Automatic force scale: the arrow at F_d is this fraction of the reach long [-].
+ARROW_AT_FD_PER_REACH = 0.2
+#: Force drawn at that length without an F_d (free space, F_d = 0) [N].
+ARROW_REFERENCE_FORCE = 10.0
+
 #: Scene paths (under meshcat's root ``/meshcat``).
 ROBOT_NODE = "robot"
-SURFACE_NODE = "surface"
 MARKER_NODE = "ee_marker"
 FORCE_NODE = "force"
 PATHS_NODE = "paths"
 
 
-def without_missing_meshes(robot: RobotModel) -> str:
-    """The robot's URDF without the visuals whose mesh cannot be found (each one is a warning
-    of the robot already, see :func:`vicontrol.robot.urdf_checks.check_urdf`)."""
-    import xml.etree.ElementTree as ET
-
-    from vicontrol.robot.urdf_checks import resolve_mesh
-
-    root = ET.fromstring(robot.urdf_xml)
-    src = Path(robot.source)
-    base_dir = src.parent if src.is_file() else None
-    dropped = False
-    for link in root.findall("link"):
-        for visual in link.findall("visual"):
-            mesh = visual.find("geometry/mesh")
-            if mesh is None:
-                continue
-            name = (mesh.get("filename") or "").strip()
-            if resolve_mesh(name, robot.package_dirs, base_dir)[0] is None:
-                link.remove(visual)
-                dropped = True
-    return ET.tostring(root, encoding="unicode") if dropped else robot.urdf_xml
-
-
-def visual_model(robot: RobotModel) -> pin.GeometryModel:
-    """The visual geometry of ``robot`` (empty without URDF text; missing meshes left out).
-
-    Raises:
-        RobotLoadError: pinocchio cannot load the visual geometry.
-    """
-    if robot.urdf_xml is None:
-        return pin.GeometryModel()
-    try:
-        return pin.buildGeomFromUrdfString(robot.model, without_missing_meshes(robot),
-                                           pin.GeometryType.VISUAL,
-                                           package_dirs=list(robot.package_dirs))
-    except Exception as exc:  # pinocchio raises ValueError/RuntimeError with C++ text
-        raise RobotLoadError(
-            f"{robot.source}: could not load the visual geometry (searched "
-            f"{list(robot.package_dirs)} for package:// meshes): {exc}") from None
-
-
-class Scene:
+class Scene(SurfaceSlab, CameraFraming):
     """A meshcat scene of one robot (and optionally its contact surface).
+
+    Sizes default to fractions of the robot's reach (:func:`robot_reach`, the sum of its link
+    lengths): the marker radius 1.5 %, the slab's margin around the contact points 10 %.
 
     Args:
         robot: The robot to draw (its URDF visuals; a model without URDF text draws only the
@@ -118,12 +90,22 @@ class Scene:
             starts a server on localhost (stopped again by :meth:`close`).
         open_browser: Open the viewer's page in the default web browser.
         timeout: Seconds to wait for the server to start or answer.
-        force_scale: Arrow length per newton of contact force [m/N].
-        surface_size: Side of the square slab [m].
-        surface_thickness: Thickness of the slab [m]; it lies inside the environment.
-        marker_radius: Radius of the end-effector marker [m].
+        force_scale: Arrow length per newton of contact force [m/N]; ``None``: the arrow at
+            ``desired_force`` is 20 % of the reach long.
+        desired_force: F_d [N], for the automatic ``force_scale`` and the overlay.
+        surface_size: Side of the square slab drawn before any contact point is known [m]
+            (default the reach).
+        surface_thickness: Thickness of the slab [m] (default 0.5 % of the reach); it lies
+            inside the environment.
+        surface_margin: Margin of the slab around the contact points [m] (default 10 % of
+            the reach).
+        marker_radius: Radius of the end-effector marker [m] (default 1.5 % of the reach).
         camera_direction: Direction from the scene's centre to the camera (world axes);
-            ``None`` chooses one (perpendicular to the plane of motion of a planar arm).
+            ``None`` chooses one (perpendicular to the plane of motion of a planar arm,
+            across the slide of a 3D one).
+        camera: ``{"position": (3,), "target": (3,)}`` in world axes [m] (either may be
+            ``None``): a fixed camera instead of the automatic framing (scenario key
+            ``viz.camera``).
         q0: Configuration drawn first and framed by the camera; it also gives the non-task
             coordinates of drawn paths. Default ``robot.q0`` (pass the run's initial ``q``).
 
@@ -134,13 +116,20 @@ class Scene:
 
     def __init__(self, robot: RobotModel, surface: Surface | None = None,
                  zmq_url: str | None = None, open_browser: bool = False, timeout: float = 5.0,
-                 *, force_scale: float = 0.01, surface_size: float = 2.0,
-                 surface_thickness: float = 0.01, marker_radius: float = 0.05,
-                 camera_direction=None, q0=None):
+                 *, force_scale: float | None = None, desired_force: float | None = None,
+                 surface_size: float | None = None, surface_thickness: float | None = None,
+                 surface_margin: float | None = None, marker_radius: float | None = None,
+                 camera_direction=None, camera: dict | None = None, q0=None):
+        self.reach = robot_reach(robot)
+        r = self.reach
+        fd = float(desired_force) if desired_force else 0.0
         for name, val in (("timeout", timeout), ("force_scale", force_scale),
                           ("surface_size", surface_size),
                           ("surface_thickness", surface_thickness),
+                          ("surface_margin", surface_margin),
                           ("marker_radius", marker_radius)):
+            if val is None and name != "timeout":
+                continue
             if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
                 raise ParameterError(name, val, "a positive number")
         self.robot = robot
@@ -148,12 +137,19 @@ class Scene:
         self.q0 = np.array(robot.q0 if q0 is None else q0, dtype=float)
         if self.q0.shape != (robot.nq,) or not np.all(np.isfinite(self.q0)):
             raise ParameterError("q0", q0, f"{robot.nq} finite joint positions")
-        self.force_scale = float(force_scale)
-        self.surface_size = float(surface_size)
-        self.surface_thickness = float(surface_thickness)
-        self.marker_radius = float(marker_radius)
+        self.desired_force = fd
+        self.force_scale = float(force_scale if force_scale is not None else
+                                 ARROW_AT_FD_PER_REACH * r / (fd if fd > 0 else
+                                                              ARROW_REFERENCE_FORCE))
+        self.surface_size = float(surface_size or r)
+        self.surface_thickness = float(surface_thickness or THICKNESS_PER_REACH * r)
+        self.surface_margin = float(surface_margin or MARGIN_PER_REACH * r)
+        self.marker_radius = float(marker_radius or MARKER_PER_REACH * r)
         self.camera_direction = (None if camera_direction is None
                                  else np.asarray(camera_direction, float))
+        self.camera = checked_camera(camera)
+        self.surface_rectangle: dict | None = None
+        self._contact_points = np.zeros((0, 3))
         self._conn: Connection | None = None
         meshcat, MeshcatVisualizer = import_meshcat()
         import meshcat.animation as mca
@@ -175,6 +171,7 @@ class Scene:
             self._grid_hidden = False
             self._contact_shown: bool | None = None
             self._path_points = np.zeros((0, 3))
+            self._desired_points = np.zeros((0, 3))
             self._build_scene()
             self.display(self.q0)
             self.frame_camera()
@@ -250,11 +247,7 @@ class Scene:
         mg, vis = self._mg, self._vis
         vis["/Background"].set_property("top_color", BACKGROUND[0])
         vis["/Background"].set_property("bottom_color", BACKGROUND[1])
-        if self.surface is not None:
-            vis[SURFACE_NODE].set_object(
-                mg.Box([self.surface_size, self.surface_size, self.surface_thickness]),
-                mg.MeshLambertMaterial(color=COLOR_SURFACE, opacity=0.25, transparent=True))
-            self._place_surface()
+        self._place_surface()
         vis[MARKER_NODE].set_object(mg.Sphere(self.marker_radius),
                                     mg.MeshLambertMaterial(color=COLOR_MARKER))
         # A unit arrow along +y (three.js convention for cylinders): shaft 0.8, head 0.2;
@@ -262,27 +255,33 @@ class Scene:
         for state, color in (("free", COLOR_FORCE_FREE), ("contact", COLOR_FORCE_CONTACT)):
             mat = mg.MeshLambertMaterial(color=color)
             base = f"{FORCE_NODE}/{state}"
-            vis[base + "/shaft"].set_object(mg.Cylinder(0.8, radius=0.012), mat)
+            vis[base + "/shaft"].set_object(
+                mg.Cylinder(0.8, radius=SHAFT_PER_REACH * self.reach), mat)
             vis[base + "/shaft"].set_transform(homogeneous(p=[0.0, 0.4, 0.0]))
             vis[base + "/head"].set_object(
-                mg.Cylinder(0.2, radiusTop=0.0, radiusBottom=0.035), mat)
+                mg.Cylinder(0.2, radiusTop=0.0, radiusBottom=HEAD_PER_REACH * self.reach), mat)
             vis[base + "/head"].set_transform(homogeneous(p=[0.0, 0.9, 0.0]))
         self._show_contact(False)
+        self._conn.send_as("set_property", overlay_command(
+            COLOR_KEY, self._vis[OVERLAY_SCRIPT_NODE].path.lower()))
+        self.set_readout(0.0, 0.0, self.desired_force, False, "not started")
 
-    def _place_surface(self) -> None:
-        """Put the slab's outer face on the plane, centred near the end effector and paths."""
-        s = self.surface
-        if s is None:
-            return
-        if self._path_points.size:
-            c = 0.5 * (self._path_points.min(axis=0) + self._path_points.max(axis=0))
-        else:
-            c = self._base3
-        c = c - s.signed_distance(c) * s.normal  # projection on the plane
-        R = rotation_from_to([0.0, 0.0, 1.0], s.normal)
-        self._surface_center = c
-        self._vis[SURFACE_NODE].set_transform(
-            homogeneous(R, c - 0.5 * self.surface_thickness * s.normal))
+    @synced
+    def set_readout(self, t, f, fd, in_contact, status: str, speed: float | None = None):
+        """Set the overlay's readout: one live sample, or a replayed run's series (``speed``
+        given: simulated seconds per second of playback). See
+        :func:`~vicontrol.viz.overlay.overlay_data` for the arguments."""
+        self._vis[OVERLAY_NODE].set_property(
+            "vicontrol", overlay_data(t, f, fd, in_contact, status, speed))
+
+    def set_readout_nowait(self, t, f, fd, in_contact, status: str) -> None:
+        """:meth:`set_readout` of one live sample, sent without waiting (like
+        :meth:`display`)."""
+        with self._conn.lock:
+            self._conn.send_nowait({"type": "set_property",
+                                    "path": self._vis[OVERLAY_NODE].path.lower(),
+                                    "property": "vicontrol",
+                                    "value": overlay_data(t, f, fd, in_contact, status)})
 
     def _show_contact(self, in_contact: bool) -> None:
         in_contact = bool(in_contact)
@@ -354,7 +353,9 @@ class Scene:
     def set_paths(self, X_d=None, X_r=None, max_points: int = 2000) -> None:
         """Draw the desired path ``X_d`` and the reference path ``X_r`` (arrays (N, m), task axes).
 
-        Long paths are subsampled to ``max_points``. The slab and the camera follow the paths.
+        Long paths are subsampled to ``max_points``. The camera follows the paths; so does the
+        slab, over the desired path's points on or behind the surface, until
+        :meth:`set_contact_points` gives the run's contact points.
         """
         mg = self._mg
         pts = []
@@ -372,55 +373,9 @@ class Scene:
                 mg.Line(mg.PointsGeometry(P.T.astype(np.float32)),
                         mg.LineBasicMaterial(color=color, linewidth=2)))
             pts.append(P)
+            if name == "desired":
+                self._desired_points = P
         if pts:
             self._path_points = np.vstack(pts)
             self._place_surface()
             self.frame_camera()
-
-    @synced
-    def frame_camera(self, direction=None) -> None:
-        """Place the camera to see the robot (at ``q0``, or along the run after an
-        animation is loaded), the contact region and the paths.
-
-        Args:
-            direction: Direction from the scene's centre to the camera, world axes; default the
-                constructor's ``camera_direction`` or an automatic choice.
-        """
-        m, d = self._viz.model, self._viz.data
-        pts = []
-        for q in self._frame_qs:
-            pts.append(self._frame_position(q))
-            pts.extend(np.array(d.oMi[j].translation) for j in range(m.njoints))
-        if self.surface is not None:
-            pts.append(self._surface_center)
-        if self._path_points.size:
-            pts.extend(self._path_points[:: max(1, len(self._path_points) // 200)])
-        center, dist = framing(np.array(pts), CAMERA_FOV_DEG)
-        up = up_from_gravity(m.gravity.linear)
-        if direction is None:
-            direction = self.camera_direction
-        if direction is None:
-            normal = None if self.surface is None else self.surface.normal
-            view = default_view(up, self.robot.task_axes, normal)
-        else:
-            view = np.asarray(direction, float) / np.linalg.norm(direction)
-        # meshcat's OrbitControls always look at the world origin with "up" world +z (three.js
-        # y, undone by the fixed quarter turn of /Cameras/default/rotated); so the content
-        # node /meshcat is turned ("up" against gravity onto +z) and shifted (the centre onto
-        # the origin), and the camera is placed at `dist` along the turned `view`, in three.js
-        # coordinates (x, z, -y).
-        R_up = rotation_from_to(up, [0.0, 0.0, 1.0])
-        scene_transform = homogeneous(R_up, -R_up @ center)
-        self._vis.set_transform(scene_transform)
-        cam = R_up @ (dist * view)
-        self._vis["/Cameras/default"].set_transform(np.eye(4))
-        self._vis["/Cameras/default/rotated/<object>"].set_property(
-            "position", [float(cam[0]), float(cam[2]), float(-cam[1])])
-        # meshcat's grid would lie at the scene's centre, not on a floor: hide it
-        if not self._grid_hidden:
-            self._vis["/Grid"].set_property("visible", False)
-            self._grid_hidden = True
-        # the axes at the robot's world origin
-        self._vis["/Axes"].set_transform(scene_transform)
-        self._camera = {"target": center, "position": center + dist * view, "up": up,
-                        "scene_transform": scene_transform}

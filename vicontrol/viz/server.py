@@ -10,7 +10,9 @@ timeout; ``Visualizer.close()`` raises, so the server process is terminated here
 from __future__ import annotations
 
 import atexit
+import contextlib
 import functools
+import io
 import subprocess
 import threading
 import time
@@ -152,7 +154,9 @@ def create_visualizer(meshcat, zmq_url: str | None, timeout: float):
 
     def work():
         try:
-            vis = meshcat.Visualizer(zmq_url=zmq_url)
+            # meshcat prints its URL; the callers print the real one once, when it lives on
+            with contextlib.redirect_stdout(io.StringIO()):
+                vis = meshcat.Visualizer(zmq_url=zmq_url)
         except BaseException as exc:  # noqa: BLE001 - reported to the caller
             with lock:
                 box["error"] = exc
@@ -167,7 +171,17 @@ def create_visualizer(meshcat, zmq_url: str | None, timeout: float):
 
     th = threading.Thread(target=work, name="vicontrol-meshcat-connect", daemon=True)
     th.start()
-    th.join(timeout)
+    try:
+        th.join(timeout)
+    except BaseException:  # a signal or Ctrl-C while waiting: leave no server behind
+        with lock:
+            box["abandoned"] = True
+            vis = box.get("vis")
+        if vis is not None:
+            close_socket(vis.window)
+            if zmq_url is None:
+                stop_server(getattr(vis.window, "server_proc", None))
+        raise
     with lock:
         if "vis" in box:
             return box["vis"]
@@ -282,13 +296,29 @@ class Connection:
 
     def set_transform_nowait(self, T, path: str) -> None:
         """Send ``SetTransform(T, path)`` without waiting for the reply (hold :attr:`lock`)."""
+        self.send_nowait(self._SetTransform(T, path).lower())
+
+    def send_nowait(self, data: dict) -> None:
+        """Send a lowered meshcat command (``{"type", "path", ...}``) without waiting for the
+        reply (hold :attr:`lock`)."""
         import umsgpack
 
-        data = self._SetTransform(T, path).lower()
         self._dealer.send_multipart([b"", data["type"].encode("utf-8"),
                                      data["path"].encode("utf-8"), umsgpack.packb(data)])
         self._outstanding += 1
         self._drain(block=self._outstanding > MAX_OUTSTANDING)  # back-pressure, slow server
+
+    def send_as(self, command: str, data: dict) -> None:
+        """Send the payload ``data`` under the server command name ``command`` and wait for the
+        reply (the server relays and stores it as that command; the page acts on
+        ``data["type"]``; hold :attr:`lock`)."""
+        import umsgpack
+
+        self.sync()
+        sock = self.visualizer.window.zmq_socket
+        sock.send_multipart([command.encode("utf-8"), data["path"].encode("utf-8"),
+                             umsgpack.packb(data)])
+        sock.recv()
 
     def _drain(self, block: bool = False) -> None:
         timeout = 1000 * self._timeout if block else 0
