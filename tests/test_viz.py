@@ -3,14 +3,18 @@
 Browser tests run headless Chromium (Debian's ``/usr/bin/chromium``) through playwright. They
 are skipped when either is missing, unless ``VICONTROL_REQUIRE_BROWSER`` is set (CI sets it to 1):
 then they fail and say what to install. ``VICONTROL_WRITE_DOC_IMAGES=1`` (re)writes
-``docs/img/meshcat_two_link.png`` from the live two-link scene.
+``docs/img/meshcat_two_link.png`` from what ``vicontrol view --html`` writes for the default run
+(at its peak force).
 """
 
 from __future__ import annotations
 
 import os
+import signal
 import socket
+import subprocess
 import sys
+import time
 import urllib.request
 from pathlib import Path
 
@@ -21,6 +25,7 @@ pytest.importorskip("meshcat")  # a dependency of the viewer; missing it is a se
 
 import vicontrol as vc  # noqa: E402
 import vicontrol.viz.live as live_module  # noqa: E402
+from vicontrol.cli import main  # noqa: E402
 from vicontrol.controllers import FBAVIC  # noqa: E402
 from vicontrol.disturbance import PaperDisturbance  # noqa: E402
 from vicontrol.environment import Duffing, Environment, Surface  # noqa: E402
@@ -30,9 +35,10 @@ from vicontrol.simulation import SimulationSettings, Simulator  # noqa: E402
 from vicontrol.trajectory import paper_sinusoid  # noqa: E402
 from vicontrol.viz import LiveView, Viewer, ViewerUnavailable  # noqa: E402
 from vicontrol.viz.geometry import framing, rotation_from_to  # noqa: E402
+from vicontrol.viz.replay import load_run_view  # noqa: E402
 from vicontrol.viz.server import default_ports  # noqa: E402
 
-from .helpers import taken_port  # noqa: E402
+from .helpers import ARMS, PAPER, ROOT, shortened, taken_port  # noqa: E402
 
 CHROMIUM = "/usr/bin/chromium"
 BROWSER_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
@@ -221,7 +227,7 @@ SCENE_PARTS = ["surface", "ee_marker", "force/contact/shaft", "force/contact/hea
 
 
 # ---------------------------------------------------------------------------- live
-def _check_live(browser, viewer: Viewer, doc_image: Path | None = None):
+def _check_live(browser, viewer: Viewer):
     pg = Page(browser)
     try:
         pg.page.goto(viewer.url)
@@ -238,9 +244,6 @@ def _check_live(browser, viewer: Viewer, doc_image: Path | None = None):
         assert n > MIN_ROBOT_PIXELS, (
             f"only {n} pixels of the robot region {box} differ from the empty scene "
             f"(need > {MIN_ROBOT_PIXELS})")
-        if doc_image is not None:
-            doc_image.parent.mkdir(parents=True, exist_ok=True)
-            pg.page.screenshot(path=str(doc_image))
         assert not pg.errors, pg.errors
         return pg.page.evaluate("() => [window.__vcNode('force/contact').object.visible, "
                                 "window.__vcNode('force/free').object.visible]")
@@ -256,8 +259,7 @@ def test_live_two_link(browser, example2):
         F = np.zeros(3)
         F[plant.rows] = r["force_task"][i]
         viewer.display(r["q"][i], F, bool(r["in_contact"][i]))
-        doc = DOC_IMAGE if _env_flag("VICONTROL_WRITE_DOC_IMAGES") else None
-        contact_visible, free_visible = _check_live(browser, viewer, doc)
+        contact_visible, free_visible = _check_live(browser, viewer)
         assert contact_visible and not free_visible  # red arrow at the peak force
 
 
@@ -314,9 +316,7 @@ def test_replay_html_offline(browser, example2, tmp_path):
         assert pg.page.evaluate("() => viewer.animator.playing") is False  # loaded paused
 
         def at(t):
-            # meshcat's slider moves the scene only after "play": play, pause, then seek
-            pg.page.evaluate("(t) => { viewer.animator.play(); viewer.animator.pause(); "
-                             "viewer.animator.seek(t); }", t)
+            _slide_to(pg, t)  # the time slider, "play" never pressed
             img = pg.screenshot()
             state = pg.page.evaluate("""() => {
               const V = viewer.camera.position.constructor;
@@ -345,6 +345,247 @@ def test_replay_html_offline(browser, example2, tmp_path):
         assert not pg.errors, pg.errors
     finally:
         pg.close()
+
+
+# ---------------------------------------------------------------------------- run folders
+def _run_folder(tmp_path_factory, scenario: Path, duration: float) -> Path:
+    tmp = tmp_path_factory.mktemp(scenario.stem)
+    sc = shortened(tmp, scenario, duration, outputs={"csv": False})
+    out = tmp / "run"
+    assert main(["run", str(sc), "--out", str(out), "--no-plots"]) in (0, 3)
+    return out
+
+
+@pytest.fixture(scope="module")
+def two_link_run(tmp_path_factory):
+    """The default run (the paper's Example 2, FBAVIC), its full 20 s: contact at y = 0.2-1.6."""
+    return _run_folder(tmp_path_factory, PAPER / "example2_fbavic.yaml", 20.0)
+
+
+@pytest.fixture(scope="module")
+def panda_run(tmp_path_factory):
+    """The Panda on the tilted wall, its full 5 s (a 20 cm slide along y)."""
+    return _run_folder(tmp_path_factory, ARMS / "panda" / "fbavic.yaml", 5.0)
+
+
+def _slide_to(pg: Page, t: float) -> None:
+    """Move meshcat's time slider to ``t`` [s] as a user does (its controller's setValue
+    runs the slider's onChange), then let the page draw."""
+    pg.page.evaluate("(t) => viewer.animator.time_scrubber.setValue(t)", t)
+    pg.wait_frames()
+
+
+def _surface_in_robot_world(pg: Page) -> dict:
+    """The drawn slab as sent: its box sides and its transform relative to /meshcat (robot
+    world coordinates), read from the page's three.js objects."""
+    return pg.page.evaluate("""() => {
+      viewer.scene.updateMatrixWorld(true);
+      const root = viewer.scene_tree.children["meshcat"].object;
+      let mesh = null;
+      window.__vcNode("surface").object.traverse(o => { if (o.isMesh) mesh = o; });
+      const M = root.matrixWorld.clone().invert().multiply(mesh.matrixWorld);
+      const g = mesh.geometry.parameters;
+      return {matrix: M.toArray(), size: [g.width, g.height, g.depth]};
+    }""")
+
+
+def _open_replay(browser, html: Path) -> Page:
+    pg = Page(browser, block_network=True)
+    pg.page.goto(html.as_uri())
+    _wait_scene(pg, ["surface", "ee_marker"])
+    pg.page.wait_for_function("() => viewer.animator.actions.length > 0 && "
+                              "document.getElementById('vicontrol-readout') && "
+                              "document.getElementById('vicontrol-readout').textContent")
+    return pg
+
+
+def _check_replay_scene(browser, run: Path, tmp_path: Path, doc_image: Path | None = None):
+    """`vicontrol view --html` of ``run`` in the browser: every recorded contact point lies on
+    the drawn slab, the overlay is there, the slider moves the robot before "play"."""
+    html = tmp_path / "view.html"
+    assert main(["view", str(run), "--html", str(html)]) == 0
+    result, robot, surface, _ = load_run_view(run)
+    contact = np.asarray(result["in_contact"], bool)
+    assert contact.any()
+    P = np.tile(robot.frame_position(result["q"][0]), (int(contact.sum()), 1))
+    P[:, robot.rows] = np.asarray(result["X"], float)[contact]
+    depth = float(np.max(result["depth"]))
+    pg = _open_replay(browser, html)
+    try:
+        slab = _surface_in_robot_world(pg)
+        T = np.array(slab["matrix"]).reshape(4, 4).T  # three.js arrays are column-major
+        w, h, thick = slab["size"]
+        local = (np.linalg.inv(T) @ np.c_[P, np.ones(len(P))].T).T[:, :3]
+        np.testing.assert_allclose(T[:3, 2], surface.normal, atol=1e-6)  # box z = normal
+        tol = 1e-5
+        outside = (np.abs(local[:, 0]) > w / 2 + tol) | (np.abs(local[:, 1]) > h / 2 + tol)
+        assert not outside.any(), (
+            f"{int(outside.sum())} of {len(P)} contact points lie off the drawn surface "
+            f"({w:.3f} x {h:.3f} m); first: {P[outside][0]}")
+        below = thick / 2 - local[:, 2]  # depth behind the slab's outer face [m]
+        assert below.min() > -tol and below.max() < depth + tol
+        # the slab does not reach below the robot's base (world z = 0 for the Panda, y = 0 up
+        # for the two-link arm: "up" is against gravity)
+        up = -robot.model.gravity.linear / np.linalg.norm(robot.model.gravity.linear)
+        corners = np.array([T[:3, 3] + a * w / 2 * T[:3, 0] + b * h / 2 * T[:3, 1]
+                            for a in (-1, 1) for b in (-1, 1)])
+        assert (corners @ up).min() > -tol
+        # the overlay: readout and colour key
+        text = pg.page.evaluate("() => document.getElementById('vicontrol-overlay').innerText")
+        for part in ("t = ", "f = ", "F_d = ", f"run: {result.status}", "contact surface",
+                     "end effector", "desired path"):
+            assert part in text, (part, text)
+        # the slider moves the robot before "play" is pressed
+        assert pg.page.evaluate("() => viewer.animator.playing") is False
+        nodes = pg.page.evaluate("() => Object.keys(window.__vcNode('robot/visuals').children)")
+        node = f"robot/visuals/{nodes[-1]}"
+        pose = f"() => window.__vcNode('{node}').object.matrix.toArray()"
+        before = np.array(pg.page.evaluate(pose))
+        i = int(np.argmax(result["force_normal"]))
+        duration = pg.page.evaluate("() => viewer.animator.duration")
+        t_peak = min(float(result.t[i] - result.t[0]), duration)
+        _slide_to(pg, t_peak)
+        after = np.array(pg.page.evaluate(pose))
+        assert np.abs(after - before).max() > 1e-3, "the slider did not move the robot"
+        assert pg.page.evaluate("() => viewer.animator.playing") is False
+        readout = pg.page.evaluate("() => document.getElementById('vicontrol-readout')"
+                                   ".textContent")
+        assert "in contact" in readout, readout
+        if doc_image is not None:
+            doc_image.parent.mkdir(parents=True, exist_ok=True)
+            pg.page.screenshot(path=str(doc_image))
+        assert not pg.blocked and not pg.errors, (pg.blocked, pg.errors)
+    finally:
+        pg.close()
+
+
+def test_view_two_link_contact_on_the_wall(browser, two_link_run, tmp_path):
+    """The default run as `vicontrol view` draws it (the README's picture, written with
+    VICONTROL_WRITE_DOC_IMAGES=1): the wall holds every contact point."""
+    doc = DOC_IMAGE if _env_flag("VICONTROL_WRITE_DOC_IMAGES") else None
+    _check_replay_scene(browser, two_link_run, tmp_path, doc)
+
+
+def test_view_panda_contact_on_the_wall(browser, panda_run, tmp_path):
+    _check_replay_scene(browser, panda_run, tmp_path)
+
+
+def test_panda_sizes_follow_the_reach(panda_run):
+    """The Panda's marker and arrow are drawn at its scale, not the 2 m arm's."""
+    result, robot, surface, options = load_run_view(panda_run)
+    with Viewer(robot, surface, q0=result["q"][0], timeout=10.0, **options) as viewer:
+        assert 1.0 < viewer.reach < 2.0
+        assert viewer.marker_radius < 0.025  # was 0.05 m: it hid the fingertips
+        assert viewer.force_scale == pytest.approx(0.2 * viewer.reach / 10.0)  # F_d = 10 N
+    with Viewer(robot, surface, timeout=10.0, force_scale=0.005,
+                camera={"position": [1.5, -1.0, 1.0], "target": [0.5, 0.0, 0.4]}) as viewer:
+        assert viewer.force_scale == 0.005
+        np.testing.assert_allclose(viewer._camera["position"], [1.5, -1.0, 1.0])
+        np.testing.assert_allclose(viewer._camera["target"], [0.5, 0.0, 0.4])
+
+
+def test_viz_section_of_the_scenario(tmp_path):
+    from vicontrol.config.scenario import load_scenario
+    from vicontrol.exceptions import ConfigError
+    from vicontrol.viz.replay import viewer_options
+
+    sc = load_scenario(PAPER / "example2_fbavic.yaml")
+    assert viewer_options(sc.config) == {"desired_force": 50.0, "force_scale": None,
+                                         "camera": None}
+    path = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 1.0,
+                     viz={"force_scale": 0.02, "camera": {"position": [0, 0, 4]}})
+    opts = viewer_options(load_scenario(path).config)
+    assert opts["force_scale"] == 0.02
+    assert opts["camera"] == {"position": [0.0, 0.0, 4.0], "target": None}
+    bad = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 1.0, viz={"zoom": 2})
+    with pytest.raises(ConfigError, match="viz.*zoom.*allowed keys: camera, force_scale"):
+        load_scenario(bad)
+
+
+# ---------------------------------------------------------------------------- shutdown
+def _cli_process(*args) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
+    return subprocess.Popen([sys.executable, "-m", "vicontrol.cli", *map(str, args)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            cwd=ROOT)
+
+
+def _wait_for_url(proc: subprocess.Popen, timeout: float = 60.0) -> tuple[str, list[str]]:
+    """The first ``meshcat: http...`` line the command prints (and the lines before it)."""
+    lines, deadline = [], time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if not line:
+            break
+        lines.append(line)
+        if line.startswith("meshcat: http"):
+            return line.split()[1], lines
+    proc.kill()
+    raise AssertionError(f"no meshcat URL printed: {lines} {proc.stderr.read()}")
+
+
+def _meshcat_servers(pid: int):
+    import psutil
+
+    out = []
+    for p in psutil.Process(pid).children(recursive=True):
+        try:
+            if "meshcat.servers.zmqserver" in " ".join(p.cmdline()):
+                out.append(p)
+        except psutil.Error:
+            pass
+    return out
+
+
+def _listening(url: str) -> bool:
+    port = int(url.split(":")[2].split("/")[0])
+    with socket.socket() as s:
+        s.settimeout(1.0)
+        return s.connect_ex(("127.0.0.1", port)) == 0
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGHUP"])
+@pytest.mark.parametrize("what", ["view", "live run"])
+def test_signal_stops_the_meshcat_server(what, sig, two_link_run, tmp_path):
+    """SIGTERM or SIGHUP to `vicontrol view` or `vicontrol run --viz`: the meshcat server is
+    shut down (no process, no listening port) and the exit code is 128 + the signal."""
+    import psutil
+
+    if what == "view":
+        proc = _cli_process("view", two_link_run)
+    else:
+        sc = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 30.0, outputs={"csv": False})
+        proc = _cli_process("run", sc, "--out", tmp_path / "r", "--no-plots", "--viz",
+                            "--realtime", "--viz-timeout", "20")
+    try:
+        url, before = _wait_for_url(proc)
+        servers = _meshcat_servers(proc.pid)
+        assert len(servers) == 1 and _listening(url)
+        time.sleep(1.0)  # the replay is served / the run is under way
+        signum = getattr(signal, sig)
+        proc.send_signal(signum)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 128 + signum, (proc.returncode, out, err)
+    assert f"stopped by {sig}" in err
+    gone, alive = psutil.wait_procs(servers, timeout=5)
+    assert not [p for p in alive if p.status() != psutil.STATUS_ZOMBIE], alive
+    assert not _listening(url), f"{url} still answers"
+    printed = "".join(before) + out
+    assert printed.count("http://") == 1, printed  # the URL once (meshcat's own line muted)
+    if what == "live run":
+        assert "interrupted" in out and (tmp_path / "r" / "run.json").exists()
+        assert f"replay it: vicontrol view {tmp_path / 'r'}" in out
+
+
+def test_view_html_prints_no_server_url(two_link_run, tmp_path, capfd):
+    """`view --html` writes a file; it does not print the URL of a server that dies on exit."""
+    assert main(["view", str(two_link_run), "--html", str(tmp_path / "v.html")]) == 0
+    out, err = capfd.readouterr()
+    assert "http://" not in out + err and "wrote" in out
 
 
 # ---------------------------------------------------------------------------- no viewer
