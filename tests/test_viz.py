@@ -34,7 +34,7 @@ from vicontrol.generators import PBAVITG, Impedance  # noqa: E402
 from vicontrol.simulation import SimulationSettings, Simulator  # noqa: E402
 from vicontrol.trajectory import paper_sinusoid  # noqa: E402
 from vicontrol.viz import LiveView, Viewer, ViewerUnavailable  # noqa: E402
-from vicontrol.viz.geometry import framing, rotation_from_to  # noqa: E402
+from vicontrol.viz.geometry import framing, plane_rectangle, rotation_from_to  # noqa: E402
 from vicontrol.viz.replay import load_run_view  # noqa: E402
 from vicontrol.viz.server import default_ports  # noqa: E402
 
@@ -255,6 +255,11 @@ def test_live_two_link(browser, example2):
     plant, surface, sim, r = example2
     with Viewer(plant, surface, q0=sim.q0, timeout=10.0) as viewer:
         viewer.set_paths(r["X_d"], r["X_r"])
+        # live: the wall covers the desired path's points behind it (no contact points yet)
+        X_d = np.asarray(r["X_d"], float)
+        behind = X_d[X_d[:, 0] >= 1.0]
+        assert len(behind) and _inside(viewer.surface_rectangle, np.c_[behind,
+                                                                        np.zeros(len(behind))])
         i = int(np.argmax(r["force_normal"]))
         F = np.zeros(3)
         F[plant.rows] = r["force_task"][i]
@@ -277,9 +282,10 @@ def test_live_ur5(browser, ur5):
 
 
 def test_live_run_reaches_browser(browser, example2):
-    """A LiveView callback during a real run moves the scene in a connected page."""
+    """A LiveView callback during a real run moves the scene in a connected page and sets its
+    overlay (F_d: the scenario's, given to the viewer)."""
     plant, surface, sim, _ = example2
-    with Viewer(plant, surface, q0=sim.q0, timeout=10.0) as viewer:
+    with Viewer(plant, surface, q0=sim.q0, timeout=10.0, desired_force=50.0) as viewer:
         pg = Page(browser)
         try:
             pg.page.goto(viewer.url)
@@ -292,6 +298,12 @@ def test_live_run_reaches_browser(browser, example2):
                 "return Math.hypot(p.x - e[0], p.y - e[1], p.z - e[2]) < 1e-4; }",
                 arg=expected.tolist(), timeout=5000)
             assert pg.page.evaluate("() => window.__vcNode('force/contact').object.visible")
+            pg.page.wait_for_function(
+                "() => (document.getElementById('vicontrol-readout') || {}).textContent"
+                ".includes('run: running')", timeout=5000)
+            readout = pg.page.evaluate("() => document.getElementById('vicontrol-readout')"
+                                       ".textContent")
+            assert "F_d = 50.00 N" in readout and "in contact" in readout, readout
             assert not pg.errors, pg.errors
         finally:
             pg.close()
@@ -753,6 +765,31 @@ def test_framing_keeps_points_in_view():
 
 
 # ---------------------------------------------------------------------------- surface
+def _inside(rect, P, tol=1e-9) -> bool:
+    d = np.asarray(P, float) - rect["center"]
+    return bool(np.all(np.abs(d @ rect["u"]) <= rect["half"][0] + tol)
+                and np.all(np.abs(d @ rect["v"]) <= rect["half"][1] + tol))
+
+
+def test_plane_rectangle_covers_clips_and_keeps_off_the_base():
+    up = np.array([0.0, 0.0, 1.0])
+    # a wall x = 1 (normal -x), points at z 0.2-0.6: covered, lower edge raised to the base
+    P = np.array([[1.02, -0.1, 0.2], [1.0, 0.3, 0.6]])
+    r = plane_rectangle([1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], P, np.zeros(3), up, 0.5, 0.05)
+    assert _inside(r, P)
+    low = r["center"] - r["half"][0] * r["u"]
+    assert low[2] == pytest.approx(0.0)  # not below the base (margin 0.5 would reach -0.3)
+    assert r["half"][1] == pytest.approx(0.5 * 0.4 + 0.5)
+    # points below the base's height are kept (no clipping then)
+    P2 = np.array([[1.0, 0.0, -0.4], [1.0, 0.0, 0.4]])
+    r2 = plane_rectangle([1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], P2, np.zeros(3), up, 0.1, 0.05)
+    assert _inside(r2, P2) and r2["half"][0] == pytest.approx(0.5)
+    # a floor under the base, points in front of it: the rectangle stops short of the base
+    P3 = np.array([[0.3, -0.1, 0.0], [0.6, 0.1, 0.0]])
+    r3 = plane_rectangle([0.0, 0.0, 0.0], up, P3, np.zeros(3), up, 0.4, 0.05)
+    assert _inside(r3, P3) and not _inside(r3, np.zeros((1, 3)), tol=0.05 - 1e-9)
+
+
 def test_surface_from_config():
     s = Surface.from_config({"point": [1, 0, 0], "normal": [-2, 0, 0]})
     np.testing.assert_array_equal(s.point, [1.0, 0.0, 0.0])
