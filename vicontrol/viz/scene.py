@@ -5,22 +5,25 @@ The scene holds
 
 * the robot, from the visual geometry of its URDF (``/meshcat/robot/visuals/...``), drawn by
   :class:`pinocchio.visualize.MeshcatVisualizer`;
-* the contact surface as a translucent slab whose outer face is the plane
-  (``/meshcat/surface``);
+* the contact surface as a translucent slab whose outer face is the plane, over the run's
+  contact points (``/meshcat/surface``, :mod:`~vicontrol.viz.slab`);
 * an end-effector marker, a small sphere at the task frame's origin (``/meshcat/ee_marker``);
 * the contact force on the environment as an arrow from the contact point, scaled by its
   magnitude (``force_scale`` metres per newton), grey out of contact and red in contact
   (``/meshcat/force/free`` and ``/meshcat/force/contact``);
 * the desired and the reference paths as lines (``/meshcat/paths/desired`` and
   ``/meshcat/paths/reference``); task positions are embedded in world 3D with the non-task
-  coordinates of the task frame at the robot's reference configuration ``q0``.
+  coordinates of the task frame at the robot's reference configuration ``q0``;
+* the page's text overlay and colour key (``/meshcat/overlay``, :mod:`~vicontrol.viz.overlay`).
+
+Sizes are fractions of the robot's reach (:func:`~vicontrol.viz.visuals.robot_reach`).
 
 The camera looks at the robot and the surface with "up" against gravity (the paper's arm moves in
 a vertical x-y plane with gravity along -y, so its y axis is drawn upwards). meshcat's orbit
-controls always turn about the world origin with world z up, so :meth:`Scene.frame_camera` sets
-the transform of the content node ``/meshcat`` (turned and shifted: the scene's centre at the
-origin, "up" along z); objects added under ``scene.visualizer`` stay in robot world
-coordinates.
+controls always turn about the world origin with world z up, so ``Scene.frame_camera``
+(:mod:`~vicontrol.viz.camera`) sets the transform of the content node ``/meshcat`` (turned
+and shifted: the scene's centre at the origin, "up" along z); objects added under
+``scene.visualizer`` stay in robot world coordinates.
 """
 
 from __future__ import annotations

@@ -34,7 +34,8 @@ class SurfaceSlab:
 
     def _covered_points(self) -> np.ndarray:
         """The points the slab must cover: the contact points given, else the desired path's
-        points on or behind the surface, else all path points, else the task frame at q0."""
+        points on or behind the surface, else the whole desired path, else the task frame at
+        q0."""
         if self._contact_points.size:
             return self._contact_points
         P = self._desired_points
@@ -45,7 +46,8 @@ class SurfaceSlab:
 
     def _place_surface(self) -> None:
         """Draw the slab: the rectangle of the plane over :meth:`_covered_points` plus the
-        margin, clipped at the robot's base (:func:`plane_rectangle`), outer face on the
+        margin, clipped at the robot's base
+        (:func:`~vicontrol.viz.geometry.plane_rectangle`), outer face on the
         plane."""
         s = self.surface
         if s is None:
