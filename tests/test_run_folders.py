@@ -74,15 +74,16 @@ def _run_id(folder: Path) -> str:
 
 # =============================================================== 17: a run folder is one unit
 def _overwrite_with_fewer_outputs(tmp_path, capfd):
-    """--overwrite with csv and figures off: the old signals.csv and figures go."""
+    """--overwrite with csv and figures off: the old signals.csv, figures and replay go (the
+    new folder has its report page, without a replay)."""
     out = tmp_path / "run"
     assert _cli(capfd, "run", _scenario(tmp_path), "--out", out)[0] == 0
     assert (out / "signals.csv").is_file() and (out / "figures").is_dir()
     lean = _scenario(tmp_path, name="lean.yaml", outputs={"csv": False, "plots": False})
     code, _, err = _cli(capfd, "run", lean, "--out", out, "--overwrite")
     assert code == 0, err
-    assert sorted(os.listdir(out)) == ["inputs", "metrics.json", "run.json", "scenario.yaml",
-                                       "signals.npz"]
+    assert sorted(os.listdir(out)) == ["index.html", "inputs", "metrics.json", "run.json",
+                                       "scenario.yaml", "signals.npz"]
     assert "lean.yaml" in os.listdir(out / "inputs")
     assert "case.yaml" not in os.listdir(out / "inputs")
     SimulationResult.load(out)
