@@ -110,12 +110,28 @@ def _late_spread(r, window: float = 5.0) -> float:
     return float(np.nanmax(th) - np.nanmin(th))
 
 
-def verdict(ok_paper: bool, ok_tuned: bool) -> str:
-    if ok_paper and ok_tuned:
-        return "**reproduced**"
-    if ok_paper or ok_tuned:
-        return "**partly**"
-    return "**not reproduced**"
+def verdict(ok_paper: bool | None, ok_tuned: bool | None) -> str:
+    """Reproduced when the claim holds for both parameter sets, partly when for one. A pair with
+    a run beyond its actuator (``None``) is not a result and is left out of the verdict."""
+    judged = [ok for ok in (ok_paper, ok_tuned) if ok is not None]
+    if not judged:
+        return "**not judged** (every run beyond its actuator)"
+    suffix = "" if len(judged) == 2 else " (one parameter set; the other is beyond its actuator)"
+    if all(judged):
+        return "**reproduced**" + suffix
+    if any(judged):
+        return "**partly**" + suffix
+    return "**not reproduced**" + suffix
+
+
+def within(S: dict, *keys: str) -> bool:
+    """Whether every run of ``keys`` stayed inside its actuator (status ``completed``)."""
+    return all(S[k]["status"] == "completed" for k in keys)
+
+
+def yes_no(ok: bool | None) -> str:
+    """A claim's cell: yes, no, or not a result."""
+    return {True: "yes", False: "no", None: "beyond the actuator: not a result"}[ok]
 
 
 def _label(key: str) -> str:
@@ -304,7 +320,9 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
         oks = []
         for a, b in (("e1_pbavitg", "e1_avitg"), ("e1_pbavitg_tuned", "e1_avitg_tuned")):
             va, vb = S[a][key], S[b][key]
-            if better == "lt_nan":  # nan = never settles
+            if not within(S, a, b):
+                oks.append(None)
+            elif better == "lt_nan":  # nan = never settles
                 va_ = math.inf if not math.isfinite(va) else va
                 vb_ = math.inf if not math.isfinite(vb) else vb
                 oks.append(va_ < vb_)
@@ -322,12 +340,12 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
     for name, key, oks in claims1:
         pa = f"{fmt(S['e1_pbavitg'][key])} vs {fmt(S['e1_avitg'][key])}"
         pt = f"{fmt(S['e1_pbavitg_tuned'][key])} vs {fmt(S['e1_avitg_tuned'][key])}"
-        w(f"| {name} | {pa} ({'yes' if oks[0] else 'no'}) | {pt} ({'yes' if oks[1] else 'no'}) "
-          f"| {verdict(*oks)} |")
-    oks = [similar(ya, yb), similar(yat, ybt)]
+        w(f"| {name} | {pa} ({yes_no(oks[0])}) | {pt} ({yes_no(oks[1])}) | {verdict(*oks)} |")
+    oks = [similar(ya, yb) if within(S, "e1_pbavitg", "e1_avitg") else None,
+           similar(yat, ybt) if within(S, "e1_pbavitg_tuned", "e1_avitg_tuned") else None]
     w(f"| similar y tracking (RMS e_y in contact within 25 % or 0.1 mm) | {fmt(ya)} vs "
-      f"{fmt(yb)} m ({'yes' if oks[0] else 'no'}) | {fmt(yat)} vs {fmt(ybt)} m "
-      f"({'yes' if oks[1] else 'no'}) | {verdict(*oks)} |")
+      f"{fmt(yb)} m ({yes_no(oks[0])}) | {fmt(yat)} vs {fmt(ybt)} m ({yes_no(oks[1])}) | "
+      f"{verdict(*oks)} |")
     w("")
     w("Why. With the printed contact parameters both generators are barely damped: PBAVITG's "
       "Eq. (26) has the slow pair `-0.026 +- 0.974j` (damping ratio 0.027), AVITG on the spring "
@@ -399,21 +417,21 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
     for name, key in (("smaller force overshoot", "overshoot"),
                       ("smaller force error (RMS)", "rms_f"),
                       ("smaller steady-state error (abs)", "ss")):
-        oks = [abs(S[a][key]) < abs(S[b][key]) for a, b in pairs]
-        cells = [f"{fmt(S[a][key])} vs {fmt(S[b][key])} ({'yes' if ok else 'no'})"
+        oks = [abs(S[a][key]) < abs(S[b][key]) if within(S, a, b) else None for a, b in pairs]
+        cells = [f"{fmt(S[a][key])} vs {fmt(S[b][key])} ({yes_no(ok)})"
                  for (a, b), ok in zip(pairs, oks, strict=True)]
         w(f"| {name} | {cells[0]} | {cells[1]} | {verdict(*oks)} |")
     for name, key in (("similar x tracking in free space", "x_free"),
                       ("similar y tracking in free space", "y_free"),
                       ("similar y tracking in contact", "y_contact")):
-        oks = [similar(S[a][key], S[b][key]) for a, b in pairs]
-        cells = [f"{fmt(S[a][key])} vs {fmt(S[b][key])} m ({'yes' if ok else 'no'})"
+        oks = [similar(S[a][key], S[b][key]) if within(S, a, b) else None for a, b in pairs]
+        cells = [f"{fmt(S[a][key])} vs {fmt(S[b][key])} m ({yes_no(ok)})"
                  for (a, b), ok in zip(pairs, oks, strict=True)]
         w(f"| {name} (within 25 % or 0.1 mm) | {cells[0]} | {cells[1]} | {verdict(*oks)} |")
-    oks = [math.isfinite(S[a]["theta_max"]) and S[a]["theta_late"] <= 0.1 * S[a]["theta_max"]
-           for a, _ in pairs]
+    oks = [(math.isfinite(S[a]["theta_max"]) and S[a]["theta_late"] <= 0.1 * S[a]["theta_max"])
+           if within(S, a) else None for a, _ in pairs]
     cells = [f"max {fmt(S[a]['theta_max'])}, last 5 s range {fmt(S[a]['theta_late'])} "
-             f"({'yes' if ok else 'no'})" for (a, _), ok in zip(pairs, oks, strict=True)]
+             f"({yes_no(ok)})" for (a, _), ok in zip(pairs, oks, strict=True)]
     w(f"| bounded FLS weights (finite, and within 10 % of the peak over the last 5 s: settled, "
       f"not drifting) | {cells[0]} | {cells[1]} | {verdict(*oks)} |")
     w("")
