@@ -199,3 +199,20 @@ def test_reproduce_help_runs_nothing(tmp_path):
     assert p.returncode == 0, p.stderr
     assert "--out DIR" in p.stdout and p.stderr == ""
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("exc, what", [(RuntimeError("boom"), "internal error"),
+                                       (OSError(28, "No space left on device"),
+                                        "cannot write or read a file")])
+def test_internal_failure_is_one_line_exit_4_and_debug_shows_it(monkeypatch, capsys, exc, what):
+    import vicontrol.cli as cli
+
+    def fail(args):
+        raise exc
+
+    monkeypatch.setattr(cli, "cmd_validate", fail)
+    assert main(["validate", str(PAPER / "example2_fbavic.yaml")]) == cli.EXIT_FAILURE == 4
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"error: {what}: ") and "--debug" in err[0]
+    with pytest.raises(type(exc)):
+        main(["--debug", "validate", str(PAPER / "example2_fbavic.yaml")])

@@ -97,7 +97,6 @@ def test_robust_term_options():
     np.testing.assert_allclose(robust_term(s, w, "tanh", 0.01), 2 * np.tanh(s / 0.01))
 
 
-@pytest.mark.slow
 @pytest.fixture(scope="session")
 def reproduction_runs(full_run):
     """Every run of docs/reproduction.md's run tables, fresh: the session's shared full runs of
@@ -116,13 +115,22 @@ def reproduction_runs(full_run):
 def test_reproduction_doc_agrees_with_this_run(reproduction_runs):
     """docs/reproduction.md was generated from the code as it is (python -m vicontrol.reproduce):
     every line of every run table, every cell, equals the line made from a fresh run."""
-    from vicontrol.reproduce import ROW_LABELS, summarize, table_header, table_row
+    from vicontrol.reproduce import (
+        ROW_LABELS,
+        summarize,
+        table_header,
+        table_row,
+        two_by_two_row,
+    )
 
     from .helpers import ROOT
 
     lines = (ROOT / "docs" / "reproduction.md").read_text(encoding="utf-8").splitlines()
     assert table_header() in lines
     for key, run in reproduction_runs.items():
+        if key.startswith("2x2_"):  # the Example 1 2x2 table
+            assert two_by_two_row(key, summarize(run)) in lines, key
+            continue
         label = ROW_LABELS[key]
         rows = [ln for ln in lines if ln.startswith(f"| {label} |")]
         assert len(rows) == 1, label

@@ -11,14 +11,18 @@ signal, after its meshcat server is shut down. See docs/reliability.md.
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import time
-from contextlib import contextmanager
 from pathlib import Path
 
-import numpy as np
-
+from vicontrol.cli_viewer import (
+    _live_view,
+    _open_viewer,
+    _servers_closed_on_signals,
+    _show_end,
+    _signal_exit,
+    _Terminated,
+)
 from vicontrol.exceptions import VicontrolError
 from vicontrol.interrupts import StopSignal, exit_code, pending, stop_on_signals
 from vicontrol.io import write_text_atomic
@@ -32,6 +36,9 @@ DEFAULT_SCENARIO = (Path(__file__).resolve().parents[1] / "configs" / "paper"
 #: reached its end but at least one is completed_degraded (actuators beyond the tolerated
 #: saturation or velocity, see simulation.saturation_tolerance_pct).
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT, EXIT_DEGRADED = 0, 1, 2, 3
+#: An internal or environmental failure (a write that failed, a bug): one line, the traceback
+#: only with ``vicontrol --debug``.
+EXIT_FAILURE = 4
 
 
 def _exit_code(results) -> int:
@@ -43,71 +50,6 @@ def _exit_code(results) -> int:
 
 
 #: Signals that stop ``vicontrol view`` and a live run cleanly (the meshcat server shut down).
-SHUTDOWN_SIGNALS = ("SIGTERM", "SIGHUP")
-
-
-class _Terminated(KeyboardInterrupt):
-    """Raised by the handler of :data:`SHUTDOWN_SIGNALS`: unwinds like Ctrl-C (a run records
-    itself as interrupted), so every ``with``/``finally`` closes its viewer and server."""
-
-    def __init__(self, signum: int):
-        super().__init__(f"stopped by signal {signum}")
-        self.signum = signum
-
-
-@contextmanager
-def _servers_closed_on_signals(active: bool = True):
-    """While inside, SIGTERM and SIGHUP raise :class:`_Terminated` (the first one; later ones
-    are only recorded, so closing is not cut short). Yields the list of signal numbers
-    received; give it to :func:`_signal_exit`."""
-    received: list[int] = []
-
-    def handler(signum, frame):
-        received.append(signum)
-        if len(received) == 1:
-            raise _Terminated(signum)
-
-    previous = {}
-    for name in SHUTDOWN_SIGNALS if active else ():
-        sig = getattr(signal, name, None)
-        if sig is not None:
-            previous[sig] = signal.signal(sig, handler)
-    try:
-        yield received
-    finally:
-        for sig, old in previous.items():
-            signal.signal(sig, old)
-
-
-def _signal_exit(received: list[int], code: int) -> int:
-    """``code``, or 128 + the number of the first shutdown signal received (with a line on
-    stderr)."""
-    if not received:
-        return code
-    name = signal.Signals(received[0]).name
-    print(f"stopped by {name}; the meshcat server is shut down", file=sys.stderr)
-    return 128 + received[0]
-
-
-class _ViewerGuard:
-    """Wrap a live-view callback: a viewer that fails mid-run is dropped (once, with a
-    message), the run goes on. KeyboardInterrupt still stops the run."""
-
-    def __init__(self, callback):
-        self.callback = callback
-        self.error: str | None = None
-
-    def __call__(self, t, q) -> None:
-        if self.error is not None:
-            return
-        try:
-            self.callback(t, q)
-        except Exception as exc:
-            self.error = f"{type(exc).__name__}: {exc}"
-            print(f"viewer lost at t = {t:.3f} s: {self.error}; the run goes on without it",
-                  file=sys.stderr)
-
-
 def _check_out_dir(out: Path, overwrite: bool, what: str = "run folder") -> Path:
     """:func:`~vicontrol.runner.check_out_dir`, its remedies in this command's options."""
     from vicontrol.runner import OutputFolderError, check_out_dir
@@ -116,24 +58,6 @@ def _check_out_dir(out: Path, overwrite: bool, what: str = "run folder") -> Path
         return check_out_dir(out, overwrite, what)
     except OutputFolderError as exc:
         raise exc.reworded("choose another --out", "pass --overwrite") from None
-
-
-def _live_view(viewer, sim, realtime: bool):
-    """The live-view callback of ``viewer`` for the built simulator ``sim``, or None when the
-    viewer fails to start drawing (the run goes on without it)."""
-    from vicontrol.viz import LiveView
-
-    try:
-        viewer.display(sim.q0)
-        viewer.frame_camera()
-        X_d = np.array([sim.trajectory.sample(t)[0]
-                        for t in np.linspace(0.0, sim.settings.duration, 400)])
-        viewer.set_paths(X_d=X_d)
-        return _ViewerGuard(LiveView(viewer, realtime=realtime, environment=sim.environment))
-    except Exception as exc:
-        print(f"no viewer: {type(exc).__name__}: {exc}; the run goes on without it",
-              file=sys.stderr)
-        return None
 
 
 def _run_one(sc, sim, out: Path, plots: bool, viewer=None, realtime: bool = False,
@@ -206,39 +130,6 @@ def _cmd_run(args) -> int:
     if viewer is not None:
         print(f"replay it: vicontrol view {out}")
     return _signal_exit(received, _exit_code([result]))
-
-
-def _show_end(viewer, result, sc) -> None:
-    """Show the run's end state in the live view's overlay (best effort: the run is done)."""
-    try:
-        last = result.n_samples - 1
-        f = result["force_normal"][last] if last >= 0 else 0.0
-        contact = bool(result["in_contact"][last]) if last >= 0 else False
-        viewer.set_readout(float(result.t[last]) if last >= 0 else 0.0, f,
-                           sc.config["desired"]["force"], contact, result.status)
-    except Exception:  # noqa: BLE001 - a viewer that went away, a fake one
-        pass
-
-
-def _open_viewer(args, sc, sim):
-    """A Meshcat viewer of the built simulator ``sim`` (its robot, surface and initial
-    state), or None when none can start (the run never depends on the viewer)."""
-    try:
-        from vicontrol.viz import Viewer, ViewerUnavailable
-        from vicontrol.viz.replay import viewer_options
-    except ImportError as exc:  # pragma: no cover - meshcat is a dependency
-        print(f"no viewer: {exc} (pip install meshcat)", file=sys.stderr)
-        return None
-    surface = sim.environment.surface if sim.environment is not None else None
-    try:
-        viewer = Viewer(sim.plant, surface, zmq_url=args.zmq_url, timeout=args.viz_timeout,
-                        q0=sim.q0, **viewer_options(sc.config))
-    except (ViewerUnavailable, VicontrolError, OSError) as exc:
-        # no meshcat, no server, no visual geometry: the run never depends on the viewer
-        print(f"no viewer: {exc}; the run goes on without it", file=sys.stderr)
-        return None
-    print(f"meshcat: {viewer.url}", flush=True)
-    return viewer
 
 
 def cmd_compare(args) -> int:
@@ -373,6 +264,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="vicontrol",
         description="Task-space force and variable-impedance control of arms in soft contact.")
     p.add_argument("--version", action="version", version="vicontrol 0.1.0")
+    p.add_argument("--debug", action="store_true",
+                   help="show the traceback of an internal failure (exit code 4 otherwise)")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
     r = sub.add_parser("run", help="run one scenario and write its run folder",
@@ -461,6 +354,13 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # an internal or environmental failure: one line, exit 4
+        if getattr(args, "debug", False):
+            raise
+        what = "cannot write or read a file" if isinstance(exc, OSError) else "internal error"
+        print(f"error: {what}: {type(exc).__name__}: {exc} (run `vicontrol --debug ...` for "
+              "the traceback)", file=sys.stderr)
+        return EXIT_FAILURE
 
 
 if __name__ == "__main__":  # pragma: no cover
