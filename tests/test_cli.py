@@ -115,6 +115,9 @@ def test_view_writes_offline_html(tmp_path, names):
             signals = {k: z[k] for k in z.files}
         old = {new: old for old, new in RENAMED.items()}
         np.savez(run / "signals.npz", **{old.get(k, k): v for k, v in signals.items()})
+        record = json.loads((run / "run.json").read_text())  # then without content digests
+        del record["files"]
+        (run / "run.json").write_text(json.dumps(record))
     html = tmp_path / "replay.html"
     code, out, err = run_cli("view", run, "--html", html)
     assert code == 0, err

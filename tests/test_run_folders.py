@@ -28,7 +28,7 @@ from vicontrol.io import HIDDEN_FOLDER, RunFolderError, clean_stale, folder_atom
 from vicontrol.simulation.result import RUN_ID_ENTRY, SimulationResult
 from vicontrol.simulation.simulator import Simulator
 
-from .helpers import EXAMPLE2_FBAVIC
+from .helpers import EXAMPLE2_FBAVIC, PAPER
 
 
 def _scenario(folder: Path, duration: float = 0.2, name: str = "case.yaml", **sections) -> Path:
@@ -360,13 +360,48 @@ def test_view_of_an_unreadable_run_folder_is_one_line_exit_2(tmp_path, capfd, tw
 
 
 def test_folders_without_a_run_id_still_load(tmp_path, two_runs):
-    """A folder written before run ids: neither file has one, it loads as before."""
+    """A folder written before run ids (and content digests): neither file has one, it loads
+    as before."""
     run = tmp_path / "old"
     shutil.copytree(two_runs / "a", run)
     with np.load(run / "signals.npz") as z:
         signals = {k: z[k] for k in z.files if k != RUN_ID_ENTRY}
     np.savez(run / "signals.npz", **signals)
     doc = json.loads((run / "run.json").read_text())
-    del doc["meta"]["run_id"]
+    del doc["meta"]["run_id"], doc["files"]
     (run / "run.json").write_text(json.dumps(doc))
     assert SimulationResult.load(run).n_samples == signals["t"].size
+
+
+def test_run_json_records_a_digest_of_every_file_and_load_checks_it(tmp_path):
+    """A folder whose files do not belong together is refused, naming the file: a changed
+    CSV, a metrics.json of another run, a file the record lists but is gone."""
+    import json
+    import shutil
+
+    import vicontrol as vc
+    from vicontrol.io import RunFolderError
+    from vicontrol.runner import write_run
+
+    base = vc.load_scenario(PAPER / "tuned" / "example2_fbavic.yaml")
+    a, b = (write_run(vc.simulate(sc), sc, tmp_path / name) for sc, name in (
+        (base.with_overrides({"simulation.duration": d, "outputs.plots": False}), name)
+        for d, name in ((0.05, "a"), (0.06, "b"))))
+    files = json.loads((a / "run.json").read_text())["files"]
+    assert {"signals.npz", "signals.csv", "metrics.json", "scenario.yaml"} <= set(files)
+    SimulationResult.load(a)  # intact
+    broken = tmp_path / "broken"
+    for damage, name in ((lambda d: (d / "signals.csv").write_text("t\n0\n"), "signals.csv"),
+                         (lambda d: shutil.copy(b / "metrics.json", d / "metrics.json"),
+                          "metrics.json"),
+                         (lambda d: (d / "scenario.yaml").unlink(), "scenario.yaml")):
+        shutil.rmtree(broken, ignore_errors=True)
+        shutil.copytree(a, broken)
+        damage(broken)
+        with pytest.raises(RunFolderError, match=name):
+            SimulationResult.load(broken)
+    # a folder written before digests (no "files" in run.json) still loads
+    run = json.loads((a / "run.json").read_text())
+    del run["files"]
+    (a / "run.json").write_text(json.dumps(run))
+    SimulationResult.load(a)

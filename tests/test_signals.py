@@ -85,6 +85,10 @@ def test_an_old_run_folder_loads_under_the_new_names(short_run, tmp_path):
              **{new_to_old.get(k, k): v for k, v in short_run.signals.items()})
     with np.load(tmp_path / "run" / "signals.npz") as z:
         assert "f" in z.files and "force_normal" not in z.files
+    run_json = tmp_path / "run" / "run.json"  # a folder of then had no content digests either
+    run = json.loads(run_json.read_text())
+    del run["files"]
+    run_json.write_text(json.dumps(run))
     back = SimulationResult.load(tmp_path / "run")
     assert list(back.signals) == list(short_run.signals)
     for k, v in short_run.signals.items():

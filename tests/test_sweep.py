@@ -175,3 +175,16 @@ def test_parse_grid_values_are_yaml():
     for bad in (["generator.alpha"], ["a.b=1", "a.b=2"], ["a..b=1"], ["a.b=1,,2"]):
         with pytest.raises(ConfigError):
             parse_grid(bad)
+
+
+def test_resume_reruns_a_sample_whose_files_do_not_match_its_record(scenario, tmp_path):
+    """A finished sample whose metrics.json was replaced (its digest in run.json differs) is
+    not taken as done by a resumed sweep: it runs again; the intact one is skipped."""
+    out = tmp_path / "resume"
+    grid = ["desired.force=40,50"]
+    first = run_sweep(scenario, grid=grid, out_dir=out, workers=1, plots=False)
+    assert sorted(first.ran) == [0, 1]
+    tampered = first.samples[1].folder / "metrics.json"
+    tampered.write_text(tampered.read_text().replace('"status"', '"status" ', 1))
+    again = run_sweep(scenario, grid=grid, out_dir=out, workers=1, plots=False)
+    assert again.ran == [1] and again.skipped == [0]

@@ -14,7 +14,9 @@ from vicontrol.config.engine import show, validate
 from vicontrol.config.loader import load_document
 from vicontrol.config.scenario import SCENARIO, Scenario
 from vicontrol.exceptions import ConfigError
+from vicontrol.io import RunFolderError
 from vicontrol.naming import slug
+from vicontrol.simulation.result import check_digests
 from vicontrol.sweep.params import apply_overrides, draw_monte_carlo, parse_grid
 
 __all__ = ["DONE", "OVERRIDES", "PLAN", "Sample", "SweepPlan", "check_sample", "finished",
@@ -158,8 +160,17 @@ def read_json(path: Path):
 
 
 def finished(folder: Path) -> dict | None:
-    """The done marker of a finished sample folder, or None."""
+    """The done marker of a finished sample folder, or None: also None when the folder's files
+    do not match the content digests its run.json records (a resume runs such a sample
+    again)."""
     if not (folder / "metrics.json").is_file():
         return None
     done = read_json(folder / DONE)
-    return done if isinstance(done, dict) else None
+    if not isinstance(done, dict):
+        return None
+    run = read_json(folder / "run.json")
+    try:
+        check_digests(folder, run.get("files") if isinstance(run, dict) else None)
+    except RunFolderError:
+        return None
+    return done
