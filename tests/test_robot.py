@@ -50,7 +50,7 @@ def test_true_model_never_modified(paper_true):
     assert before["link1"]["mass"] == after["link1"]["mass"] == 1.0
     np.testing.assert_array_equal(M_before, paper_true.mass_matrix(np.array([0.2, 0.3])))
     assert link_inertials(nominal)["link1"]["mass"] == pytest.approx(0.5)
-    assert nominal.total_mass == pytest.approx(1.5)
+    assert nominal.total_mass() == pytest.approx(1.5)
 
 
 def _fd_checks(robot, seed, n=10):

@@ -192,7 +192,6 @@ class RobotModel(RobotModelLoaders):
         """Gravity vector in world axes [m/s^2]."""
         return np.array(self.model.gravity.linear)
 
-    @property
     def total_mass(self) -> float:
         """Sum of the link masses [kg]."""
         return float(sum(self.model.inertias[i].mass for i in range(1, self.model.njoints)))
