@@ -127,10 +127,7 @@ def _cmp_impedance(curves, o: _Out) -> None:
             if online is not None and online in s:
                 onl.append((c.result.t, s[online], {"color": c.colour,
                                                     "label": f"{c.label}: {osym}"}))
-        twin = impedance_row(ax, lines, onl, sym, osym, unit)
-        ax.set_title(f"({chr(97 + k)}) {sym}" + (f" and {osym}" if onl else ""), loc="left")
-        finish(ax, f"{sym} [{unit}]", xlabel=k == len(rows) - 1,
-               extra=() if twin is None else (twin,))
+        impedance_row(ax, lines, onl, sym, osym, unit, k, len(rows))
     o.save(fig, "impedance")
 
 

@@ -11,6 +11,7 @@ from vicontrol.plots.style import (
     METHOD_COLOURS,
     METHOD_RANK,
     RC,
+    finish,
     robust_range,
     shade_spans,
 )
@@ -87,7 +88,7 @@ def force_error_axis(ax, runs: list, errors: list) -> None:
 
 
 def impedance_row(ax, lines_used: list, lines_online: list, sym: str, osym: str | None,
-                  unit: str):
+                  unit: str, row: int = 0, n_rows: int = 1):
     """One impedance parameter: the values in use on ``ax``, the online Eq. (17) values (if
     any) on a twin axis on the right, scaled to their 1st-99th percentile.
 
@@ -98,6 +99,8 @@ def impedance_row(ax, lines_used: list, lines_online: list, sym: str, osym: str 
         sym: Symbol of the parameter in use (``m_d``).
         osym: Symbol of the online value (``M_d(t)``), or None.
         unit: Unit of both.
+        row, n_rows: This row's index and the number of rows (the title letter; the time
+            label on the last row).
 
     Returns:
         The twin axis, or None when there is no online value.
@@ -107,8 +110,15 @@ def impedance_row(ax, lines_used: list, lines_online: list, sym: str, osym: str 
     lim = robust_range([v for _, v, _ in lines_used], 0.0, 100.0)
     if lim is not None:
         ax.set_ylim(*lim)
-    if not lines_online:
-        return None
+    twin = _online_axis(ax, lines_online, osym, unit) if lines_online else None
+    ax.set_title(f"({chr(97 + row)}) {sym}" + (f" and {osym}" if lines_online else ""),
+                 loc="left")
+    finish(ax, f"{sym} [{unit}]", xlabel=row == n_rows - 1, extra=() if twin is None else (twin,))
+    return twin
+
+
+def _online_axis(ax, lines_online: list, osym: str, unit: str):
+    """The twin axis on the right with the online Eq. (17) values."""
     twin = ax.twinx()
     for t, v, kw in lines_online:
         twin.plot(t, v, **{**kw, **LINE["online"]})

@@ -111,10 +111,7 @@ def _run_impedance(result, o: _Out) -> None:
         lines = [(t, s[used], {**style, "label": f"{sym} (in use)"})] if used in s else []
         onl = ([(t, s[online], {"color": "C1", "label": f"{osym} (online, right axis)"})]
                if online is not None and online in s else [])
-        twin = impedance_row(ax, lines, onl, sym, osym, unit)
-        ax.set_title(f"({chr(97 + k)}) {sym}" + (f" and {osym}" if onl else ""), loc="left")
-        finish(ax, f"{sym} [{unit}]", xlabel=k == len(rows) - 1,
-               extra=() if twin is None else (twin,))
+        impedance_row(ax, lines, onl, sym, osym, unit, k, len(rows))
     o.save(fig, "impedance")
 
 
