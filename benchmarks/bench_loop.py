@@ -92,28 +92,29 @@ def main() -> int:
     sc.config["simulation"]["duration"] = args.duration
     sim = sc.build()
     b: dict[str, float] = {}
-    timed(sim, "_integrate", b)
-    timed(sim, "_contact", b)
-    timed(sim.nominal, "compute", b)
+    timed(sim.true_plant, "integrate", b)
+    timed(sim.true_plant, "contact", b)
+    timed(sim.nominal, "compute_unchecked", b)
     timed(sim.nominal, "task_dynamics", b)
     timed(sim.generator, "step", b)
     timed(sim.controller.law, "task_wrench", b)
     has_fls = hasattr(sim.controller.law, "fls")
     if has_fls:
         timed(sim.controller.law.fls, "basis_batch_unchecked", b)
-        timed(sim.controller.law.adaptive, "step_inplace", b)
+        timed(sim.controller.law.adaptive, "update", b)
     t0 = time.perf_counter()
     r = sim.run()
     total = time.perf_counter() - t0
     steps = r.n_samples
-    measure_contact = b.get("_contact", 0.0)  # includes the integrator's calls
+    measure_contact = b.get("contact", 0.0)  # includes the integrator's calls
     parts = {
-        "plant dynamics (integrator: ABA, FK, contact)": b["_integrate"],
-        "controller model terms (compute + task_dynamics)": b["compute"] + b["task_dynamics"],
+        "plant dynamics (integrator: ABA, FK, contact)": b["integrate"],
+        "controller model terms (compute + task_dynamics)": (b["compute_unchecked"]
+                                                             + b["task_dynamics"]),
         "generator": b["step"],
     }
     if has_fls:
-        fuzzy = b["basis_batch_unchecked"] + b["step_inplace"]
+        fuzzy = b["basis_batch_unchecked"] + b["update"]
         parts["fuzzy system (basis + adaptive law)"] = fuzzy
         # the adaptive law runs after the limits (FBAVIC.after_limits), not in task_wrench
         parts["control law without the fuzzy system"] = (b["task_wrench"]
