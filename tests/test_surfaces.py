@@ -412,3 +412,46 @@ def test_panda_on_a_ball_reaches_the_force():
     assert result.metrics["status"] == "completed"
     f = np.asarray(result["force_normal"])
     assert abs(np.mean(f[-200:]) - 10.0) <= 0.6
+
+
+def test_a_run_on_a_sphere_replays_with_its_sphere(tmp_path):
+    """The replay reads the surface by its type (a sphere here), not as a plane."""
+    import vicontrol as vc
+    from vicontrol.environment import Sphere
+    from vicontrol.runner import write_run
+    from vicontrol.viz.replay import load_run_scene
+
+    from .helpers import ARMS
+
+    sc = vc.load_scenario(ARMS / "panda" / "sphere.yaml").with_overrides(
+        {"simulation.duration": 0.05, "outputs.plots": False})
+    folder = write_run(vc.simulate(sc), sc, tmp_path / "run")
+    _, _, surface = load_run_scene(folder)
+    assert isinstance(surface, Sphere)
+    assert surface.radius == sc.config["environment"]["surface"]["radius"]
+
+
+def test_a_mesh_file_is_read_relative_to_the_scenario_that_names_it(tmp_path, monkeypatch):
+    """environment.surface.file resolves against the scenario file's folder, like robot.urdf,
+    so a scenario runs from any working directory."""
+    import vicontrol as vc
+    from vicontrol.environment import ConvexMesh
+
+    from .helpers import ARMS
+
+    folder = tmp_path / "scene"
+    folder.mkdir()
+    corners = [(x, y, z) for x in (-0.1, 0.1) for y in (-0.1, 0.1) for z in (-0.1, 0.1)]
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    obj = "".join(f"v {x} {y} {z}\n" for x, y, z in corners)
+    obj += "".join(f"f {a + 1} {b + 1} {c + 1}\nf {a + 1} {c + 1} {d + 1}\n"
+                   for a, b, c, d in quads)
+    (folder / "cube.obj").write_text(obj)
+    (folder / "on_cube.yaml").write_text(
+        f"extends: {ARMS / 'panda' / 'sphere.yaml'}\n"
+        "environment:\n  surface: {type: mesh, file: cube.obj, position: [0.5, 0.0, 0.2]}\n")
+    monkeypatch.chdir(tmp_path)  # not the scenario's folder
+    sc = vc.load_scenario(folder / "on_cube.yaml")
+    assert sc.config["environment"]["surface"]["file"] == str(folder / "cube.obj")
+    surface = vc.environment.surface_from_config(sc.config["environment"]["surface"])
+    assert isinstance(surface, ConvexMesh) and len(surface.vertices) == 8

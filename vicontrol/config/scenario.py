@@ -39,6 +39,10 @@ from vicontrol.exceptions import ConfigError, ParameterError, VicontrolError
 from vicontrol.robot.loading import URDF_FILE, resolve_robot_source
 from vicontrol.simulation import settings
 
+#: Keys whose relative paths are read against the scenario file that sets them: the robot's
+#: URDF and a mesh surface's file.
+SCENARIO_PATH_KEYS = ("urdf", "file")
+
 POS = {"min": 0.0, "min_inclusive": False}
 NONNEG = {"min": 0.0}
 
@@ -297,7 +301,7 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
     path = os.fspath(path)
     if not isinstance(path, str):
         path = os.fsdecode(path)
-    doc, files = load_document(path, path_keys=("urdf",))
+    doc, files = load_document(path, path_keys=SCENARIO_PATH_KEYS)
     cfg = validate(doc, SCENARIO, source=path)
     return Scenario(cfg, source=path, files=files, document=doc)
 

@@ -138,7 +138,7 @@ class ConvexMesh(ContactSurface):
 
 
 ConvexMesh.SCHEMA = Section({
-    "file": Str("a mesh file (STL, OBJ, DAE, ...; relative to the working directory); or give "
+    "file": Str("a mesh file (STL, OBJ, DAE, ...; relative to the scenario file); or give "
                 "vertices and faces", default=None),
     "vertices": Matrix("vertex positions, one row per vertex, in the mesh frame", unit="m",
                        shape=(None, 3), default=None),

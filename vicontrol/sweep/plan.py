@@ -12,7 +12,7 @@ from pathlib import Path
 
 from vicontrol.config.engine import show, validate
 from vicontrol.config.loader import load_document
-from vicontrol.config.scenario import SCENARIO, Scenario
+from vicontrol.config.scenario import SCENARIO, SCENARIO_PATH_KEYS, Scenario
 from vicontrol.exceptions import ConfigError
 from vicontrol.io import RunFolderError
 from vicontrol.naming import slug
@@ -91,7 +91,7 @@ def make_plan(scenario_path, grid, monte_carlo: int | None, seed: int) -> SweepP
             distribution.
     """
     source = str(scenario_path)
-    doc, files = load_document(source, path_keys=("urdf",))
+    doc, files = load_document(source, path_keys=SCENARIO_PATH_KEYS)
     base_cfg = validate(doc, SCENARIO, source=source)  # also checks the sweep section
     base_name = base_cfg.get("name") or Path(source).stem
     axes = parse_grid(grid)

@@ -16,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 import yaml
 
-from vicontrol.environment.surface import Surface
+from vicontrol.environment import surface_from_config
 from vicontrol.exceptions import ParameterError, VicontrolError
 from vicontrol.viz.geometry import homogeneous
 from vicontrol.viz.scene import FORCE_NODE, MARKER_NODE, Scene
@@ -164,7 +164,7 @@ def load_run_view(run_dir):
     robot = build_robot(cfg["robot"], source)
     surface = None
     if cfg["environment"] is not None:
-        surface = Surface.from_config(cfg["environment"]["surface"])
+        surface = surface_from_config(cfg["environment"]["surface"])
     return result, robot, surface, viewer_options(cfg)
 
 
