@@ -169,8 +169,10 @@ def finished(folder: Path) -> dict | None:
     if not isinstance(done, dict):
         return None
     run = read_json(folder / "run.json")
-    try:
-        check_digests(folder, run.get("files") if isinstance(run, dict) else None)
+    digests = run.get("files") if isinstance(run, dict) else None
+    try:  # the done marker itself is checked by its fingerprint, not its digest
+        check_digests(folder, None if digests is None else
+                      {k: v for k, v in digests.items() if k != DONE})
     except RunFolderError:
         return None
     return done
