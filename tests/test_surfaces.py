@@ -455,3 +455,36 @@ def test_a_mesh_file_is_read_relative_to_the_scenario_that_names_it(tmp_path, mo
     assert sc.config["environment"]["surface"]["file"] == str(folder / "cube.obj")
     surface = vc.environment.surface_from_config(sc.config["environment"]["surface"])
     assert isinstance(surface, ConvexMesh) and len(surface.vertices) == 8
+
+
+def test_curved_surfaces_are_drawn_as_they_are():
+    """The viewer's geometry of each solid: its shape, size and placement (a plane: None)."""
+    import meshcat.geometry as mg
+
+    from vicontrol.environment import Box, Cylinder, Sphere, Surface
+    from vicontrol.viz.slab import solid_geometry
+
+    geometry, T = solid_geometry(Sphere([0.5, 0.0, 0.2], 0.2), mg, 1.4)
+    assert isinstance(geometry, mg.Sphere) and geometry.radius == 0.2
+    np.testing.assert_allclose(T[:3, 3], [0.5, 0.0, 0.2])
+    geometry, T = solid_geometry(Cylinder([0, 0, 0], [1.0, 0, 0], 0.1, 0.4), mg, 1.4)
+    assert isinstance(geometry, mg.Cylinder) and (geometry.height, geometry.radiusTop) == (0.4, 0.1)
+    np.testing.assert_allclose(T[:3, :3] @ [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], atol=1e-12)
+    geometry, _ = solid_geometry(Box([0, 0, 0], [0.1, 0.2, 0.3]), mg, 1.4)
+    assert isinstance(geometry, mg.Box) and list(geometry.lengths) == [0.2, 0.4, 0.6]
+    assert solid_geometry(Surface([1, 0, 0], [-1, 0, 0]), mg, 1.4) is None
+
+
+def test_a_sphere_run_replays_offline_with_the_sphere(tmp_path):
+    import vicontrol as vc
+    from vicontrol.cli import main
+    from vicontrol.runner import write_run
+
+    from .helpers import ARMS
+
+    sc = vc.load_scenario(ARMS / "panda" / "sphere.yaml").with_overrides(
+        {"simulation.duration": 0.05, "outputs.plots": False})
+    folder = write_run(vc.simulate(sc), sc, tmp_path / "run")
+    html = tmp_path / "replay.html"
+    assert main(["view", str(folder), "--html", str(html)]) == 0
+    assert "SphereGeometry" in html.read_text(encoding="utf-8")

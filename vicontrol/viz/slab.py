@@ -12,7 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from vicontrol.viz.geometry import homogeneous, plane_rectangle, up_from_gravity
+from vicontrol.viz.geometry import (
+    homogeneous,
+    plane_rectangle,
+    rotation_from_to,
+    up_from_gravity,
+)
 from vicontrol.viz.server import synced
 
 #: Colour of the slab (0xRRGGBB) and its opacity [-].
@@ -48,9 +53,19 @@ class SurfaceSlab:
         """Draw the slab: the rectangle of the plane over :meth:`_covered_points` plus the
         margin, clipped at the robot's base
         (:func:`~vicontrol.viz.geometry.plane_rectangle`), outer face on the
-        plane."""
+        plane. A curved surface (sphere, cylinder, box, convex mesh) is drawn as it is."""
         s = self.surface
         if s is None:
+            return
+        solid = solid_geometry(s, self._mg, self.reach)
+        if solid is not None:
+            if not getattr(self, "_solid_drawn", False):
+                geometry, transform = solid
+                self._vis[SURFACE_NODE].set_object(
+                    geometry, self._mg.MeshLambertMaterial(
+                        color=COLOR_SURFACE, opacity=SURFACE_OPACITY, transparent=True))
+                self._vis[SURFACE_NODE].set_transform(transform)
+                self._solid_drawn = True
             return
         P = self._covered_points()
         margin = self.surface_margin
@@ -89,3 +104,22 @@ class SurfaceSlab:
         self._contact_points = P[np.all(np.isfinite(P), axis=1)]
         self._place_surface()
 
+
+def solid_geometry(surface, mg, reach: float):
+    """``(meshcat geometry, 4x4 transform)`` of a curved surface drawn as it is: a sphere, a
+    cylinder (meshcat's axis is y; an infinite one is drawn two reaches long), a box, a convex
+    mesh (its vertices are in world axes); ``None`` for a plane."""
+    name = getattr(surface, "name", "plane")
+    if name == "sphere":
+        return mg.Sphere(surface.radius), homogeneous(None, surface.centre)
+    if name == "cylinder":
+        length = 2.0 * reach if surface.length is None else surface.length
+        R = rotation_from_to(np.array([0.0, 1.0, 0.0]), surface.axis)
+        return mg.Cylinder(length, surface.radius), homogeneous(R, surface.centre)
+    if name == "box":
+        return (mg.Box(list(2.0 * np.asarray(surface.half_extents))),
+                homogeneous(surface.rotation, surface.centre))
+    if name == "mesh":
+        return (mg.TriangularMeshGeometry(np.asarray(surface.vertices),
+                                          np.asarray(surface.faces)), homogeneous())
+    return None
