@@ -84,16 +84,14 @@ def joint_angles(model: pin.Model, q: np.ndarray, previous: np.ndarray | None = 
     if model.nq == model.nv:
         return np.array(q, dtype=float)
     out = np.empty(model.nv)
-    for j in range(1, model.njoints):
-        joint = model.joints[j]
-        iq, iv = joint.idx_q, joint.idx_v
-        if is_continuous(joint):
+    for continuous, iq, iv, nq, nv in _coordinates(model):
+        if continuous:
             a = math.atan2(q[iq + 1], q[iq])
             if previous is not None:
                 a += 2.0 * math.pi * round((previous[iv] - a) / (2.0 * math.pi))
             out[iv] = a
         else:
-            out[iv:iv + joint.nv] = q[iq:iq + joint.nq]
+            out[iv:iv + nv] = q[iq:iq + nq]
     return out
 
 
@@ -103,14 +101,19 @@ def configuration(model: pin.Model, angles: np.ndarray) -> np.ndarray:
     if model.nq == model.nv:
         return np.array(angles, dtype=float)
     q = np.empty(model.nq)
-    for j in range(1, model.njoints):
-        joint = model.joints[j]
-        iq, iv = joint.idx_q, joint.idx_v
-        if is_continuous(joint):
+    for continuous, iq, iv, nq, nv in _coordinates(model):
+        if continuous:
             q[iq], q[iq + 1] = math.cos(angles[iv]), math.sin(angles[iv])
         else:
-            q[iq:iq + joint.nq] = angles[iv:iv + joint.nv]
+            q[iq:iq + nq] = angles[iv:iv + nv]
     return q
+
+
+def _coordinates(model: pin.Model):
+    """Per joint of ``model`` (the universe left out): whether it is continuous, and its
+    ``idx_q, idx_v, nq, nv``."""
+    for joint in list(model.joints)[1:]:
+        yield is_continuous(joint), joint.idx_q, joint.idx_v, joint.nq, joint.nv
 
 
 def position_limits(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
