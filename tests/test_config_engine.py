@@ -326,6 +326,42 @@ def test_type_switch_replaces_the_base_mapping(tmp_path):
     assert deep_merge({"a": {"type": "x", "k": 1}}, {"a": {"k": 2}}) == {"a": {"type": "x", "k": 2}}
 
 
+
+def test_a_surface_switched_from_a_base_plane_keeps_no_plane_key(tmp_path):
+    """A base plane has no ``type:`` (its default); a sphere over it, by ``extends`` or by
+    dotted overrides in either order, keeps none of the plane's keys; keys both types have
+    stay (the controller's null space under another controller type)."""
+    from pathlib import Path
+
+    import vicontrol as vc
+    from vicontrol.config.overrides import apply_overrides
+    from vicontrol.config.scenario import SCENARIO
+
+    ur5 = Path(__file__).resolve().parents[1] / "configs" / "arms" / "ur5"
+    sphere = {"type": "sphere", "centre": [0.45, 0.1, -0.1], "radius": 0.2}
+    top = write(tmp_path / "t.yaml", f"extends: {ur5 / 'fbavic.yaml'}\n"
+                f"environment: {{surface: {sphere}}}\n".replace("'", ""))
+    expected = {**sphere, "reference_point": None}
+    assert vc.load_scenario(top).config["environment"]["surface"] == expected
+    base = vc.load_scenario(ur5 / "fbavic.yaml")
+    assert base.with_overrides({"environment.surface": sphere}).config[
+        "environment"]["surface"] == expected
+    dotted = {f"environment.surface.{k}": v for k, v in sphere.items()}
+    for order in (dotted, dict(reversed(dotted.items()))):
+        assert base.with_overrides(order).config["environment"]["surface"] == expected
+    # without the schema the merge cannot know the plane's type: the keys leak (as before)
+    doc = {"environment": {"surface": {"point": [0, 0, 0.1], "normal": [0, 0, 1]}}}
+    leaked = apply_overrides(doc, {"environment.surface": sphere})["environment"]["surface"]
+    assert set(leaked) == {"point", "normal", *sphere}
+    kept = apply_overrides(doc, {"environment.surface": sphere}, SCENARIO)
+    assert kept["environment"]["surface"] == sphere
+    # a key of both types stays: the base's null space under the impedance controller
+    impedance = vc.load_scenario(ur5 / "impedance.yaml").config["controller"]
+    assert impedance["type"] == "impedance" and impedance["null_space"]["stiffness"] == 10.0
+    # the same type, explicit over implicit: merged key by key
+    plane = apply_overrides(doc, {"environment.surface.type": "plane"}, SCENARIO)
+    assert plane["environment"]["surface"] == {**doc["environment"]["surface"], "type": "plane"}
+
 def test_extends_cycle_and_errors(tmp_path):
     write(tmp_path / "a.yaml", "extends: sub/b.yaml\nx: 1\n")
     write(tmp_path / "sub" / "b.yaml", "extends: ../a.yaml\n")

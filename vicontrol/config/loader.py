@@ -12,6 +12,11 @@ merged in order (a later base wins), then the file itself is merged on top with
 * mappings merge key by key, recursively; anything else (lists, scalars) is replaced;
 * a mapping whose ``type:`` differs from the ``type:`` of the base mapping at the same place
   replaces it (switching ``generator: {type: avitg}`` drops the base's pbavitg-only keys);
+* a base mapping without ``type:`` is of its section's default type when a schema is given
+  (``environment.surface`` is a plane without one): a ``type:`` that differs from it keeps
+  only the base keys the new type also has (a base plane's ``point`` and ``normal`` do not
+  leak into a ``sphere``; a base ``controller: {null_space: ...}`` stays under
+  ``type: impedance``, whose key it also is);
 * a key set to ``null`` stays ``null`` in the result; the schema then reads it as "use the
   default" for fields that have one (see :mod:`vicontrol.config.schema`).
 
@@ -247,15 +252,38 @@ def load_yaml(path: str | os.PathLike) -> dict:
     return data
 
 
-def deep_merge(base: object, override: object, type_key: str = "type") -> object:
-    """``override`` merged onto ``base`` (neither is modified; see module docs for the rules)."""
+def _variant_fields(schema: object, kind: object) -> dict | None:
+    """The fields of section ``schema`` (of its variant ``kind``, ``None``: the default one,
+    for a one-of section), or ``None`` where the schema does not say."""
+    variants = getattr(schema, "variants", None)
+    if variants is not None:
+        section = variants.get(kind if kind is not None else schema.default_variant)
+        return None if section is None else section.fields
+    return getattr(schema, "fields", None)
+
+
+def deep_merge(base: object, override: object, type_key: str = "type",
+               schema: object = None) -> object:
+    """``override`` merged onto ``base`` (neither is modified; see module docs for the rules).
+
+    ``schema`` (a :mod:`vicontrol.config.engine` field, optional) supplies the default
+    ``type:`` of the sections that have one; without it a base mapping without ``type:`` is
+    merged key by key whatever the override's type.
+    """
     if not (isinstance(base, dict) and isinstance(override, dict)):
         return copy.deepcopy(override)
     if type_key in base and type_key in override and base[type_key] != override[type_key]:
         return copy.deepcopy(override)
+    implicit = getattr(schema, "default_variant", None)
+    kind = override.get(type_key, base.get(type_key, implicit))
+    if type_key not in base and implicit is not None and kind != implicit:
+        fields = _variant_fields(schema, kind)
+        base = {k: v for k, v in base.items() if fields is not None and k in fields}
+    fields = _variant_fields(schema, kind)
     out = copy.deepcopy(base)
     for k, v in override.items():
-        out[k] = deep_merge(base[k], v, type_key) if k in base else copy.deepcopy(v)
+        child = None if fields is None else fields.get(k)
+        out[k] = deep_merge(base[k], v, type_key, child) if k in base else copy.deepcopy(v)
     return out
 
 
@@ -283,7 +311,7 @@ def _absolutize(node: object, path_keys: frozenset[str], folder: Path) -> object
 
 
 def _resolve(path: Path, chain: tuple[Path, ...], files: list[str],
-             path_keys: frozenset[str]) -> dict:
+             path_keys: frozenset[str], schema: object = None) -> dict:
     real = path.resolve()
     if real in chain:
         names = " -> ".join(str(p) for p in (*chain[chain.index(real):], real))
@@ -303,14 +331,16 @@ def _resolve(path: Path, chain: tuple[Path, ...], files: list[str],
         bp = bp if bp.is_absolute() else real.parent / bp
         if not bp.is_file():
             raise ConfigError(f"base file not found: {bp}", "extends", str(path))
-        merged = deep_merge(merged, _resolve(bp, (*chain, real), files, path_keys))
+        merged = deep_merge(merged, _resolve(bp, (*chain, real), files, path_keys, schema),
+                            schema=schema)
     files.append(str(real))
-    return deep_merge(merged, doc)
+    return deep_merge(merged, doc, schema=schema)
 
 
-def load_document(path: str | os.PathLike,
-                  path_keys: Iterable[str] = ("urdf",)) -> tuple[dict, list[str]]:
-    """Load a scenario file and the files it ``extends`` (see module docs).
+def load_document(path: str | os.PathLike, path_keys: Iterable[str] = ("urdf",),
+                  schema: object = None) -> tuple[dict, list[str]]:
+    """Load a scenario file and the files it ``extends`` (see module docs; ``schema`` as in
+    :func:`deep_merge`).
 
     Returns:
         The merged document (without ``extends``) and the absolute paths of the files read, in
@@ -321,4 +351,4 @@ def load_document(path: str | os.PathLike,
             cycle (the message lists the chain of files).
     """
     files: list[str] = []
-    return _resolve(Path(path), (), files, frozenset(path_keys)), files
+    return _resolve(Path(path), (), files, frozenset(path_keys), schema), files

@@ -31,8 +31,10 @@ def nest(key: str, value) -> dict:
     return out
 
 
-def apply_overrides(doc: dict, overrides: dict) -> dict:
-    """``doc`` with each dotted key of ``overrides`` set (deep-merged, ``doc`` is not changed)."""
+def apply_overrides(doc: dict, overrides: dict, schema: object = None) -> dict:
+    """``doc`` with each dotted key of ``overrides`` set (deep-merged, ``doc`` is not changed;
+    ``schema`` gives the default ``type:`` of sections, see
+    :func:`~vicontrol.config.loader.deep_merge`)."""
     for key, value in overrides.items():
-        doc = deep_merge(doc, nest(key, value))
+        doc = deep_merge(doc, nest(key, value), schema=schema)
     return doc

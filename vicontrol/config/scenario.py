@@ -240,7 +240,7 @@ class Scenario:
         for key in overrides:
             check_key(key, "with_overrides")
         doc = apply_overrides(self.document if self.document is not None else self.config,
-                              dict(overrides))
+                              dict(overrides), schema=SCENARIO)
         return Scenario(validate(doc, SCENARIO, source=self.source), source=self.source,
                         files=list(self.files), document=doc)
 
@@ -301,7 +301,7 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
     path = os.fspath(path)
     if not isinstance(path, str):
         path = os.fsdecode(path)
-    doc, files = load_document(path, path_keys=SCENARIO_PATH_KEYS)
+    doc, files = load_document(path, path_keys=SCENARIO_PATH_KEYS, schema=SCENARIO)
     cfg = validate(doc, SCENARIO, source=path)
     return Scenario(cfg, source=path, files=files, document=doc)
 

@@ -91,7 +91,7 @@ def make_plan(scenario_path, grid, monte_carlo: int | None, seed: int) -> SweepP
             distribution.
     """
     source = str(scenario_path)
-    doc, files = load_document(source, path_keys=SCENARIO_PATH_KEYS)
+    doc, files = load_document(source, path_keys=SCENARIO_PATH_KEYS, schema=SCENARIO)
     base_cfg = validate(doc, SCENARIO, source=source)  # also checks the sweep section
     base_name = base_cfg.get("name") or Path(source).stem
     axes = parse_grid(grid)
@@ -119,7 +119,7 @@ def make_plan(scenario_path, grid, monte_carlo: int | None, seed: int) -> SweepP
     samples = []
     for i, (ov, label) in enumerate(zip(combos, labels, strict=True)):
         name = f"{i:0{width}d}-{sample_slug(label)}"
-        sdoc = apply_overrides(base, ov)
+        sdoc = apply_overrides(base, ov, schema=SCENARIO)
         sdoc["name"] = f"{base_name} [{name}]"
         samples.append(Sample(i, name, ov, sdoc))
     return SweepPlan(source, files, base_name, kind, params, spec, samples)

@@ -3,6 +3,7 @@
 from vicontrol.trajectory.paths import (
     SCHEMA,
     TRAJECTORIES,
+    Circle,
     Constant,
     MinimumJerk,
     Sinusoid,
@@ -13,6 +14,7 @@ from vicontrol.trajectory.paths import (
 __all__ = [
     "SCHEMA",
     "TRAJECTORIES",
+    "Circle",
     "Constant",
     "MinimumJerk",
     "Sinusoid",

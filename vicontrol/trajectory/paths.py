@@ -6,7 +6,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from vicontrol.config.engine import OneOf, Section, Vector
+from vicontrol.config.engine import Float, OneOf, Section, Vector
 from vicontrol.exceptions import ConfigError, ParameterError
 
 
@@ -140,7 +140,81 @@ class MinimumJerk(Trajectory):
         return P[k] + s * d, ds * d, dds * d
 
 
-TRAJECTORIES = {"sinusoid": Sinusoid, "constant": Constant, "minimum_jerk": MinimumJerk}
+class Circle(Trajectory):
+    """A circle in space at constant angular speed, reached smoothly from rest.
+
+    ``X_d = centre + radius (cos theta u + sin theta v)``: ``u`` is world x projected on the
+    circle's plane (world y when ``normal`` is along x), ``v = normal x u``, so the circle turns
+    positively about ``normal``. ``theta = phase`` until ``start``; over ``ramp`` seconds the
+    angular speed rises from 0 to ``omega`` along a minimum-jerk profile
+    (``10 s^3 - 15 s^4 + 6 s^5``), then stays at ``omega``. Three task axes (x, y, z).
+
+    Args:
+        centre: Centre of the circle, world frame [m], shape (3,).
+        radius: Radius [m], ``> 0``.
+        omega: Angular speed once ramped up [rad/s] (negative: the other way round).
+        normal: Axis of the circle's plane (any non-zero length).
+        phase: Angle of the start point from ``u`` [rad].
+        start: Time the circle starts [s]; before it the path holds its start point.
+        ramp: Time to reach ``omega`` [s]; 0 starts at full speed.
+    """
+
+    def __init__(self, centre, radius, omega, normal=(0.0, 0.0, 1.0), phase=0.0, start=0.0,
+                 ramp=0.0):
+        self.centre = _vec("centre", centre, 3)
+        n = _vec("normal", normal, 3)
+        if not np.linalg.norm(n) > 0.0:
+            raise ParameterError("normal", normal, "a non-zero vector")
+        self.normal = n / np.linalg.norm(n)
+        self.radius = float(radius)
+        if not (np.isfinite(self.radius) and self.radius > 0.0):
+            raise ParameterError("radius", radius, "a radius > 0 [m]")
+        for name, value in (("omega", omega), ("phase", phase)):
+            if not np.isfinite(float(value)):
+                raise ParameterError(name, value, "a finite number")
+        self.omega, self.phase = float(omega), float(phase)
+        self.start, self.ramp = float(start), float(ramp)
+        if not (np.isfinite(self.start) and self.start >= 0.0):
+            raise ParameterError("start", start, "a time >= 0 [s]")
+        if not (np.isfinite(self.ramp) and self.ramp >= 0.0):
+            raise ParameterError("ramp", ramp, "a duration >= 0 [s]")
+        ex = np.eye(3)[0] if abs(self.normal[0]) < 0.9 else np.eye(3)[1]
+        u = ex - (ex @ self.normal) * self.normal
+        self.u = u / np.linalg.norm(u)
+        self.v = np.cross(self.normal, self.u)
+        self.dim = 3
+
+    @classmethod
+    def from_config(cls, cfg, context):
+        axes = list(context.plant.task_axes)
+        if axes != ["x", "y", "z"]:
+            raise ConfigError(f"a circle needs the task axes [x, y, z], got {axes}", "type")
+        return cls(**{k: v for k, v in cfg.items() if k != "type"})
+
+    def angle(self, t: float) -> tuple[float, float, float]:
+        """``theta, theta', theta''`` at time ``t`` [rad, rad/s, rad/s^2]."""
+        w, T, s = self.omega, self.ramp, t - self.start
+        if s < 0.0:
+            return self.phase, 0.0, 0.0
+        if s < T:
+            tau = s / T
+            return (self.phase + w * T * (2.5 * tau**4 - 3 * tau**5 + tau**6),
+                    w * (10 * tau**3 - 15 * tau**4 + 6 * tau**5),
+                    w * (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / T)
+        return self.phase + w * (s - T / 2), w, 0.0
+
+    def sample(self, t):
+        th, dth, ddth = self.angle(t)
+        c, s = np.cos(th), np.sin(th)
+        radial = c * self.u + s * self.v
+        tangent = -s * self.u + c * self.v
+        r = self.radius
+        return (self.centre + r * radial, r * dth * tangent,
+                r * ddth * tangent - r * dth**2 * radial)
+
+
+TRAJECTORIES = {"sinusoid": Sinusoid, "constant": Constant, "minimum_jerk": MinimumJerk,
+                "circle": Circle}
 
 
 class _PointList(Vector):
@@ -170,6 +244,20 @@ MinimumJerk.SCHEMA = Section({
     "waypoints": _PointList("waypoints", unit="m"),
     "times": Vector("time of each waypoint", unit="s"),
 }, "minimum-jerk segments through waypoints, at rest at each")
+Circle.SCHEMA = Section({
+    "centre": Vector("centre of the circle", unit="m", length=3),
+    "radius": Float("radius", unit="m", min=0.0, min_inclusive=False),
+    "omega": Float("angular speed once ramped up (negative: the other way round)",
+                   unit="rad/s"),
+    "normal": Vector("axis of the circle's plane (the circle turns positively about it)",
+                     length=3, default=[0.0, 0.0, 1.0]),
+    "phase": Float("angle of the start point from world x projected on the plane", unit="rad",
+                   default=0.0),
+    "start": Float("time the circle starts (before: at rest at its start point)", unit="s",
+                   min=0.0, default=0.0),
+    "ramp": Float("time to reach omega from rest (minimum-jerk speed profile)", unit="s",
+                  min=0.0, default=0.0),
+}, "a circle in space (task axes x, y, z), reached smoothly from rest")
 
 #: The ``desired.motion`` section of a scenario.
 SCHEMA = OneOf({name: cls.SCHEMA for name, cls in TRAJECTORIES.items()},
