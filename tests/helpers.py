@@ -24,9 +24,14 @@ ARM_IMPEDANCE_SCENARIOS = [ARMS / "panda" / "impedance.yaml", ARMS / "ur5" / "im
                            ARMS / "z1" / "impedance.yaml"]
 #: The Panda reaching to near its singular stretched pose.
 PANDA_STRETCH = ARMS / "panda" / "stretch.yaml"
+#: The UR5 polishing a ball (a circle near its top) and the Kinova (continuous joints) pressing
+#: on a cylinder's side, each with the paper's method and with the impedance baseline.
+CURVED_SCENARIOS = [ARMS / "ur5" / "sphere" / "fbavic.yaml",
+                    ARMS / "ur5" / "sphere" / "impedance.yaml",
+                    ARMS / "kinova" / "fbavic.yaml", ARMS / "kinova" / "impedance.yaml"]
 #: Shipped scenarios that some test simulates at full length (through conftest's shared runs).
 FULL_LENGTH_SCENARIOS = [EXAMPLE2_FBAVIC, EXAMPLE2_FBIC, *ARM_FBAVIC_SCENARIOS,
-                         *ARM_IMPEDANCE_SCENARIOS, PANDA_STRETCH]
+                         *ARM_IMPEDANCE_SCENARIOS, PANDA_STRETCH, *CURVED_SCENARIOS]
 
 LOCALHOST = "127.0.0.1"
 

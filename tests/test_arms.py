@@ -15,7 +15,14 @@ import vicontrol as vc
 from vicontrol.controllers import ImpedanceController, NullSpacePosture, TaskSpaceController
 from vicontrol.generators.base import Reference
 
-from .helpers import ARM_FBAVIC_SCENARIOS, ARM_IMPEDANCE_SCENARIOS, ARMS, PANDA_STRETCH, ROOT
+from .helpers import (
+    ARM_FBAVIC_SCENARIOS,
+    ARM_IMPEDANCE_SCENARIOS,
+    ARMS,
+    CURVED_SCENARIOS,
+    PANDA_STRETCH,
+    ROOT,
+)
 
 FIXTURES = ROOT / "tests" / "fixtures"
 
@@ -89,6 +96,78 @@ def test_panda_wall_is_tilted_and_y_is_a_motion_axis(full_run):
     assert roles == {"x": "force", "y": "motion", "z": "force"}
     # it slid the 20 cm along the wall
     assert np.ptp(r.signals["X"][r.signals["contact_phase"], 1]) == pytest.approx(0.2, abs=5e-3)
+
+
+#: Length of the short runs of the curved scenarios [s]: the force settled and the motion under
+#: way (the UR5's circle at full speed from 1.6 s, the Kinova sliding from 1.5 s).
+CURVED_SHORT_S = 2.5
+
+
+@pytest.mark.parametrize("path", CURVED_SCENARIOS, ids=_ids)
+def test_curved_scenario_short_run_holds_the_force_inside_the_actuator(path):
+    r = vc.simulate(vc.load_scenario(path).with_overrides(
+        {"simulation.duration": CURVED_SHORT_S}))
+    assert r.status == "completed", r.stop_message
+    m = r.metrics
+    assert m["n_contact_phases"] == 1
+    assert abs(m["phases"][0]["force_steady_state_error_pct"]) <= FORCE_SS_PCT
+    assert m["saturated_fraction"] == 0.0 and m["velocity_limit_breaches"] == 0
+
+
+#: Largest angle [deg] between the local normal at the tool and the run's fixed force direction
+#: that each curved scenario states in its comment: asin(0.03 / 0.17) = 10.2 deg on the UR5's
+#: circle of radius 3 cm, 30 mm deep in the ball of radius 0.2 m (a little more with the
+#: tracking error); on the Kinova's slide along the cylinder's axis only the tracking error
+#: across the axis tilts it.
+NORMAL_TILT_DEG = {"ur5": 11.0, "kinova": 1.0}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", CURVED_SCENARIOS, ids=_ids)
+def test_curved_scenario_full_run(path, full_run):
+    """The thresholds of the spatial arms. The force direction is fixed for the run (the
+    recorded force vector ``force_task`` lies along it); the local normal at every contact
+    sample stays within the tilt the scenario's comment states."""
+    r = full_run(path)
+    _check_contact_run(path, r)
+    surface = vc.load_scenario(path).build().environment.surface
+    s = r.signals
+    d = np.asarray(r.meta["force_direction"], float)
+    touching = s["force_normal"] > 0.5
+    assert touching.mean() > 0.7
+    F = s["force_task"][touching]
+    np.testing.assert_allclose(F / np.linalg.norm(F, axis=1)[:, None], np.tile(d, (len(F), 1)),
+                               atol=1e-12)
+    tilt = max(np.degrees(np.arccos(np.clip(-surface.distance_and_normal(X)[1] @ d, -1, 1)))
+               for X in s["X"][touching])
+    assert tilt <= NORMAL_TILT_DEG["kinova" if "kinova" in path.parts else "ur5"]
+
+
+@pytest.mark.slow
+def test_ur5_polishes_a_circle_near_the_top_of_the_ball(full_run):
+    r = full_run(ARMS / "ur5" / "sphere" / "fbavic.yaml")
+    s = r.signals
+    assert r.meta["force_direction"] == [0.0, 0.0, -1.0]
+    roles = {a: v["role"] for a, v in r.metrics["position"].items()}
+    assert roles == {"x": "motion", "y": "motion", "z": "force"}
+    late = r.t > 1.6  # at full speed
+    rho = np.hypot(s["X"][late, 0] - 0.45, s["X"][late, 1] - 0.10)
+    np.testing.assert_allclose(rho, 0.03, atol=1.5e-3)  # on the 3 cm circle
+    angle = np.unwrap(np.arctan2(s["X"][late, 1] - 0.10, s["X"][late, 0] - 0.45))
+    assert np.ptp(angle) > 2 * np.pi  # more than one turn after the ramp
+    depth = 0.2 - np.linalg.norm(s["X"][late] - [0.45, 0.10, -0.10], axis=1)
+    assert np.all(depth > 0.0)  # pressing into the ball all the way round
+
+
+@pytest.mark.slow
+def test_kinova_slides_along_the_cylinder(full_run):
+    r = full_run(ARMS / "kinova" / "fbavic.yaml")
+    s = r.signals
+    assert r.meta["force_direction"] == [0.0, -1.0, 0.0]
+    contact = s["contact_phase"].astype(bool)
+    assert np.ptp(s["X"][contact, 2]) == pytest.approx(0.10, abs=3e-3)
+    q4 = s["q"][:, 3]  # continuous: one angle, past +pi without a jump
+    assert q4[0] < np.pi < q4.max() and np.max(np.abs(np.diff(q4))) < 1e-3
 
 
 def _panda_doc(null_space, duration=3.0):

@@ -6,6 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from vicontrol import load_scenario, simulate
 from vicontrol.controllers.impedance import ImpedanceController
 from vicontrol.controllers.task_space import TaskSpaceController
 from vicontrol.disturbance import NoDisturbance
@@ -164,11 +165,70 @@ def test_kinova_loads_and_runs():
     assert np.all(np.isfinite(angles))
 
 
-def test_floating_joint_refused_naming_it():
+@pytest.mark.parametrize("kind, what", [("floating", "a floating base"),
+                                        ("planar", "a planar joint")])
+def test_floating_and_planar_joints_refused_naming_the_joint_and_the_fix(kind, what):
     xml = CONTINUOUS.read_text().replace('name="shoulder_pitch" type="revolute"',
-                                         'name="shoulder_pitch" type="floating"')
-    with pytest.raises(RobotLoadError, match="'shoulder_pitch' is a floating base"):
+                                         f'name="shoulder_pitch" type="{kind}"')
+    with pytest.raises(RobotLoadError) as e:
         RobotModel.from_urdf_string(xml, "tool")
+    msg = str(e.value)
+    assert f"joint 'shoulder_pitch' is {what}" in msg
+    assert "make 'shoulder_pitch' fixed in the URDF, or lock it with locked_joints" in msg
+
+
+@pytest.mark.slow
+def test_kinova_scenario_turns_a_continuous_joint_past_pi_through_the_whole_pipeline(tmp_path):
+    """configs/arms/kinova: joint 4 (continuous) starts just below pi and its posture is past
+    it. The record, the CSV and the figures hold one angle per joint (6, not nq = 9), with no
+    2 pi jump, and every signal has the sizes of the arm."""
+    from vicontrol.runner import write_run
+    from vicontrol.simulation.result import SimulationResult
+
+    from .helpers import ARMS
+
+    scenario = load_scenario(ARMS / "kinova" / "fbavic.yaml").with_overrides(
+        {"simulation.duration": 0.3})
+    sim = scenario.build()
+    assert (sim.plant.nq, sim.plant.nv) == (9, 6)
+    result = simulate(scenario)
+    assert result.status == "completed", result.stop_message
+    n = len(result.t)
+    q = result.signals["q"]
+    assert q.shape == (n, 6) and result.signals["v"].shape == (n, 6)
+    for key in ("tau_applied", "tau_commanded"):
+        assert result.signals[key].shape == (n, 6), key
+    for key in ("X", "X_d", "X_r", "force_task"):
+        assert result.signals[key].shape == (n, 3), key
+    np.testing.assert_allclose(q[0], scenario.config["initial"]["q"], atol=1e-12)
+    assert q[0, 3] < np.pi < q[-1, 3]  # turned past +pi
+    assert np.max(np.abs(np.diff(q, axis=0))) < 2e-3  # no 2 pi jump on any joint
+    # the same angles in the run folder's CSV and npz, and a joint figure drawn from them
+    out = write_run(result, scenario, tmp_path / "run")
+    header = (out / "signals.csv").read_text(encoding="utf-8").splitlines()[0].split(",")
+    assert [h for h in header if h.startswith("q[")] == [f"q[{i}]" for i in range(6)]
+    csv = np.loadtxt(out / "signals.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(csv[:, 1:7], q, rtol=0.0, atol=1e-8)  # CSV: 9 digits
+    assert (out / "figures" / "joints.png").stat().st_size > 0
+    back = SimulationResult.load(out)
+    np.testing.assert_array_equal(back.signals["q"], q)
+
+
+def test_continuous_joint_turns_past_minus_pi_without_jump(continuous_arm):
+    """The circle the other way round: the shoulder goes past -pi, the angle stays smooth."""
+    from vicontrol.simulation.settings import SimulationSettings
+    from vicontrol.simulation.simulator import Simulator
+
+    nominal = RobotModel.from_urdf(CONTINUOUS, "tool")
+    circle = Sinusoid(amplitude=[0.5, 0.5, 0.0], omega=-2.5, phase=[np.pi / 2, 0.0, 0.0],
+                      offset=[0.0, 0.0, 0.45])
+    sim = Simulator(continuous_arm, nominal, ImpedanceController(nominal, stiffness=3000.0),
+                    circle, settings=SimulationSettings(duration=1.6))
+    result = sim.run()
+    assert result.status == "completed", result.stop_message
+    shoulder = result.signals["q"][:, 0]
+    assert shoulder.min() < -np.pi - 0.3 and np.max(np.abs(np.diff(shoulder))) < 0.02
+    assert result.signals["q"].shape == (len(result.t), 3)
 
 
 # ------------------------------------------------------------------ mimic joints
