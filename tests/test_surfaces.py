@@ -5,13 +5,16 @@
 * the plane equals the implementation before the surfaces were generalised, bit for bit;
 * the contract of every registered surface: never NaN, unit normals, a 1-Lipschitz signed
   distance whose finite differences are the normal away from edges;
-* the plant's contact force acts along the outward normal and never pulls.
+* the plant's contact force acts along the outward normal and never pulls;
+* a ball-ended tool tip (``environment.tool_radius``): its clearance is coal's distance between
+  the ball and the solid, its depth that of the grown solid.
 """
 
 from __future__ import annotations
 
 import math
 
+import coal
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -488,3 +491,86 @@ def test_a_sphere_run_replays_offline_with_the_sphere(tmp_path):
     html = tmp_path / "replay.html"
     assert main(["view", str(folder), "--html", str(html)]) == 0
     assert "SphereGeometry" in html.read_text(encoding="utf-8")
+
+
+# --- a ball-ended tool tip ---------------------------------------------------------------------
+
+TIP = 0.02  # tool tip radius [m]
+
+
+def _coal_shape(name):
+    """coal's own shape and placement for the analytic examples (an independent distance)."""
+    s = EXAMPLES[name]
+    if name == "sphere":
+        return coal.Sphere(s.radius), pin.SE3(np.eye(3), s.centre)
+    if name == "box":
+        return coal.Box(*(2.0 * s.half_extents)), pin.SE3(s.rotation, s.centre)
+    # the capped cylinder: coal's axis is its local z
+    z = s.axis
+    x = np.cross(z, [0.0, 0.0, 1.0]) if abs(z[2]) < 0.9 else np.cross(z, [1.0, 0.0, 0.0])
+    x /= np.linalg.norm(x)
+    R = np.column_stack([x, np.cross(z, x), z])
+    return coal.Cylinder(s.radius, s.length), pin.SE3(R, s.centre)
+
+
+@pytest.mark.parametrize("name", ["sphere", "cylinder", "box"])
+def test_tool_tip_ball_against_coal_distance_between_the_ball_and_the_solid(name):
+    """The clearance of a ball of radius TIP at p from the solid: coal's GJK distance between
+    the two shapes, the environment's ``-depth`` (positive distances only: outside the grown
+    solid the depth is 0, inside it is the overlap)."""
+    shape, placement = _coal_shape(name)
+    ball = coal.Sphere(TIP)
+    env = Environment(EXAMPLES[name], LinearSpringDamper(1000.0, 0.0), tool_radius=TIP)
+    checked = overlapping = 0
+    for p in _points(12, scale=0.6):
+        signed = EXAMPLES[name].signed_distance(p)
+        if signed <= 0.0:
+            continue
+        result = coal.DistanceResult()
+        gap = coal.distance(shape, coal.Transform3s(placement.rotation, placement.translation),
+                            ball, coal.Transform3s(np.eye(3), p), coal.DistanceRequest(), result)
+        state = env.contact(p, np.zeros(3))
+        if gap > 1e-6:
+            assert state.depth == 0.0 and state.force == 0.0
+            assert signed - TIP == pytest.approx(gap, abs=1e-7)
+            checked += 1
+        elif signed < TIP - 1e-6:  # the ball overlaps the solid, its centre is outside
+            assert state.depth == pytest.approx(TIP - signed, abs=1e-15)
+            np.testing.assert_allclose(state.normal, EXAMPLES[name].normal_at(p), atol=1e-15)
+            overlapping += 1
+    assert checked > 50 and overlapping > 0
+
+
+def test_tool_tip_on_a_sphere_is_the_grown_sphere_and_moves_the_generators_plane():
+    model = LinearSpringDamper(1000.0, 10.0)
+    tip = Environment(Sphere([0.1, 0.0, 0.0], 0.3, [0.1, 0.0, 1.0]), model, tool_radius=TIP)
+    grown = Environment(Sphere([0.1, 0.0, 0.0], 0.3 + TIP, [0.1, 0.0, 1.0]), model)
+    rng = np.random.default_rng(13)
+    for p in [0.1, 0.0, 0.0] + _points(14, n=50, scale=0.4):
+        v = rng.normal(size=3)
+        a, b = tip.contact(p, v), grown.contact(p, v)
+        assert a.depth == pytest.approx(b.depth, abs=1e-15)
+        assert a.force == pytest.approx(b.force, abs=1e-12)
+    rows = [0, 1, 2]
+    assert tip.surface_offset(rows) == pytest.approx(grown.surface_offset(rows), abs=1e-15)
+    assert tip.surface_offset(rows) == pytest.approx(-0.32, abs=1e-15)  # d = -z, top at 0.32
+    np.testing.assert_array_equal(tip.force_direction(rows), grown.force_direction(rows))
+
+
+def test_tool_tip_in_a_scenario_presses_with_the_ball():
+    """The plant and the generator see the tip: the Kinova's press with a 1 cm ball ends with
+    the ball's centre 1 cm further out along the normal, at the same force."""
+    base = vc.load_scenario("configs/arms/kinova/impedance.yaml").with_overrides(
+        {"simulation.duration": 1.4})
+    assert base.config["environment"]["tool_radius"] == 0.0  # the default: a point
+    point, ball = (vc.simulate(base.with_overrides({"environment.tool_radius": r}))
+                   for r in (0.0, 0.01))
+    f_point, f_ball = (np.mean(r["force_normal"][-100:]) for r in (point, ball))
+    assert point.status == ball.status == "completed"
+    assert f_point == pytest.approx(10.0, abs=0.5) and f_ball == pytest.approx(f_point, abs=0.15)
+    y_point, y_ball = (np.mean(r["X"][-100:, 1]) for r in (point, ball))
+    assert y_ball - y_point == pytest.approx(0.01, abs=1e-3)
+    depth = np.asarray(ball["depth"][-100:])
+    np.testing.assert_allclose(depth, np.asarray(point["depth"][-100:]), atol=1e-3)
+    with pytest.raises(ConfigError, match="environment.tool_radius"):
+        base.with_overrides({"environment.tool_radius": -0.01})

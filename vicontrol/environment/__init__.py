@@ -1,7 +1,7 @@
 """Compliant environments: a contact surface (plane, sphere, cylinder, box, convex mesh) and
 force laws (linear, Duffing, Hunt-Crossley)."""
 
-from vicontrol.config.engine import OneOf, Section
+from vicontrol.config.engine import Float, OneOf, Section
 from vicontrol.environment.base import ContactModel, ContactState, Environment
 from vicontrol.environment.duffing import Duffing
 from vicontrol.environment.hunt_crossley import HuntCrossley
@@ -49,6 +49,9 @@ SCHEMA = Section({
                      default_variant="plane"),
     "model": OneOf({name: model.SCHEMA for name, model in CONTACT_MODELS.items()},
                    "contact model", default_variant="duffing", default={}),
+    "tool_radius": Float("radius of the tool tip, a ball centred on the task frame's origin "
+                         "(0: a point); the depth is the ball's, along the local normal",
+                         unit="m", min=0.0, default=0.0),
 }, "the contact environment; null for free space", default=None)
 
 __all__ = [

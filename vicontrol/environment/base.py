@@ -88,16 +88,23 @@ class ContactState:
 
 
 class Environment:
-    """A surface with a contact model.
+    """A surface with a contact model, touched by a ball-ended tool.
+
+    The tool tip is a ball of radius ``tool_radius`` centred on the contact point (the task
+    frame's origin; radius 0: the point itself). Its depth is ``tool_radius`` minus the
+    signed distance of its centre, along the same normal: exactly the contact of the ball with
+    a convex solid (the centre against the solid grown by the radius, rounded edges included),
+    and the plane's half-space moved out by the radius.
 
     Args:
         surface: The contact surface (a plane, a solid or a mesh).
         model: The normal-force law, along the local normal.
+        tool_radius: Radius of the tool tip [m], ``>= 0``.
     """
 
-    __slots__ = ("surface", "model")
+    __slots__ = ("surface", "model", "tool_radius")
 
-    def __init__(self, surface: ContactSurface, model: ContactModel):
+    def __init__(self, surface: ContactSurface, model: ContactModel, tool_radius: float = 0.0):
         if not isinstance(surface, ContactSurface):
             raise ParameterError("surface", surface, "a vicontrol.environment.ContactSurface "
                                  "(Surface, Sphere, Cylinder, Box, ConvexMesh)")
@@ -105,12 +112,15 @@ class Environment:
             raise ParameterError("model", model, "a vicontrol.environment.ContactModel")
         self.surface = surface
         self.model = model
+        self.tool_radius = check_real("tool_radius", tool_radius)
 
     def contact(self, p, v) -> ContactState:
-        """Contact state of the contact point at world position ``p`` [m], velocity ``v`` [m/s]:
-        depth and rate along the outward normal at its closest surface point, the force along
-        that normal."""
+        """Contact state of the tool tip centred at world position ``p`` [m], velocity ``v``
+        [m/s]: depth and rate along the outward normal at the surface point closest to ``p``,
+        the force along that normal."""
         signed, normal = self.surface.distance_and_normal(p)
+        if self.tool_radius:
+            signed = signed - self.tool_radius
         depth = -signed if signed < 0.0 else 0.0
         rate = self.surface.penetration_rate(v, p)
         f = self.model.force(depth, rate)
@@ -139,7 +149,7 @@ class Environment:
             model = CONTACT_MODELS[cfg["model"]["type"]].from_config(cfg["model"])
         except ParameterError as exc:
             raise ConfigError(exc.detail, f"model.{exc.name}") from None
-        return cls(surface, model)
+        return cls(surface, model, cfg.get("tool_radius", 0.0))
 
     def force_direction(self, task_rows, near=None) -> np.ndarray:
         """The unit task-space direction into the environment, ``-n`` on the task axes
@@ -164,10 +174,14 @@ class Environment:
 
     def surface_offset(self, task_rows, near=None) -> float:
         """The surface's position along :meth:`force_direction` [m] (of the same tangent
-        plane)."""
-        point = self.surface.tangent_plane(near).point if near is not None else (
-            self.surface.point)
+        plane), as the tool tip's centre meets it: moved out along the normal by the tip's
+        radius."""
+        plane = self.surface.tangent_plane(near) if near is not None else self.surface
+        point = plane.point
+        if self.tool_radius:
+            point = point + self.tool_radius * plane.normal
         return float(self.force_direction(task_rows, near) @ point[task_rows])
 
     def __repr__(self) -> str:
-        return f"Environment({self.surface!r}, {self.model!r})"
+        tip = f", tool_radius={self.tool_radius!r}" if self.tool_radius else ""
+        return f"Environment({self.surface!r}, {self.model!r}{tip})"

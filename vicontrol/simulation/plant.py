@@ -50,6 +50,9 @@ class Plant:
             self._plane = isinstance(environment.surface, Surface)
             self._normal = environment.surface.normal.copy()
             self._normal_offset = float(self._normal @ environment.surface.point)
+            self._tool_radius = environment.tool_radius
+            if self._tool_radius:  # the tip's centre meets the plane moved out by the radius
+                self._normal_offset += self._tool_radius
             self._force_law = environment.model.force
 
     def contact(self, q, v) -> tuple[float, float]:
@@ -89,6 +92,8 @@ class Plant:
             signed = float(normal @ p) - self._normal_offset
         else:
             signed, normal = self.environment.surface.distance_and_normal(p)
+            if self._tool_radius:  # a ball-ended tip: exact against convex solids
+                signed = signed - self._tool_radius
         if signed >= 0.0:
             return 0.0, 0.0, normal
         vel = pin.getFrameVelocity(m, d, self._frame_id, pin.LOCAL_WORLD_ALIGNED).linear
