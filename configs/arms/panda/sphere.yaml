@@ -2,8 +2,9 @@
 # over it: the paper's method, FBAVIC driven by PBAVITG, on a curved surface.
 #
 # - Robot, nominal model, contact model, controller and generator: those of fbavic.yaml on the
-#   tilted wall (base.yaml); read the reasons there. Written out whole here: a base's plane
-#   {point, normal} would merge into the sphere's keys.
+#   tilted wall (base.yaml); read the reasons there. Written out whole here (a surface of
+#   another type no longer takes a base plane's point and normal, so it could extend
+#   base.yaml now: configs/arms/ur5/sphere/base.yaml does).
 # - Ball: radius 0.2 m, centred so that its surface touches the wall's point (0.55, 0, 0.40) m
 #   with the wall's outward normal n = (-cos 20, 0, sin 20) there: centre = point - 0.2 n.
 # - Force direction: fixed for the run, -n at the ball's point closest to reference_point (the
