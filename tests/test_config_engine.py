@@ -358,6 +358,15 @@ def test_a_surface_switched_from_a_base_plane_keeps_no_plane_key(tmp_path):
     # a key of both types stays: the base's null space under the impedance controller
     impedance = vc.load_scenario(ur5 / "impedance.yaml").config["controller"]
     assert impedance["type"] == "impedance" and impedance["null_space"]["stiffness"] == 10.0
+    # a sweep's grid over the type and the sphere's keys: each sample is a sphere alone
+    from vicontrol.sweep.plan import check_sample, make_plan
+
+    plan = make_plan(ur5 / "fbavic.yaml", {"environment.surface.type": ["sphere"],
+                                           "environment.surface.centre": [sphere["centre"]],
+                                           "environment.surface.radius": [0.2, 0.25]}, None, 0)
+    for sample in plan.samples:
+        assert set(sample.doc["environment"]["surface"]) == set(sphere)
+        check_sample(sample, plan.source, plan.files, build=False)
     # the same type, explicit over implicit: merged key by key
     plane = apply_overrides(doc, {"environment.surface.type": "plane"}, SCENARIO)
     assert plane["environment"]["surface"] == {**doc["environment"]["surface"], "type": "plane"}
