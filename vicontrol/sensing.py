@@ -1,4 +1,11 @@
-"""A force/torque sensor model: bias, seeded Gaussian noise and a first-order low-pass."""
+"""A 6-axis force/torque sensor model: bias, seeded Gaussian noise and a first-order low-pass.
+
+The sensor reads the wrench ``[f; tau]`` the robot exerts on the environment at the task frame
+(world axes, torque about the frame's origin; :func:`~vicontrol.robot.task_frame.contact_wrench`).
+The force and the torque have their own noise, bias and generator: the force noise draws from
+``default_rng(seed)`` exactly as the 3-axis sensor of earlier versions did (the same sequence),
+the torque noise from ``default_rng([seed, 1])``. Both pass through the same filter.
+"""
 
 from __future__ import annotations
 
@@ -20,27 +27,23 @@ class ForceSensor:
     of a first-order lag; its state starts at the first raw sample (no start-up transient).
 
     Args:
-        noise_std: Standard deviation of the white Gaussian noise per axis [N], ``>= 0``.
-        bias: Constant offset [N], a scalar or shape (3,); ``None`` for none.
+        noise_std: Standard deviation of the white Gaussian force noise per axis [N], ``>= 0``.
+        bias: Constant force offset [N], a scalar or shape (3,); ``None`` for none.
         cutoff_hz: Low-pass cut-off frequency [Hz], ``> 0``, or ``None`` for no filter.
         seed: Seed of ``numpy.random.default_rng``.
+        torque_noise_std: Standard deviation of the torque noise per axis [N m], ``>= 0``.
+        torque_bias: Constant torque offset [N m], a scalar or shape (3,); ``None`` for none.
     """
 
-    __slots__ = ("noise_std", "bias", "cutoff_hz", "seed", "_rng", "_y", "_dt", "_alpha")
+    __slots__ = ("noise_std", "bias", "torque_noise_std", "torque_bias", "cutoff_hz", "seed",
+                 "_rng", "_torque_rng", "_y", "_ty", "_dt", "_alpha")
 
-    def __init__(self, noise_std: float = 0.0, bias=None, cutoff_hz: float | None = None, seed=0):
+    def __init__(self, noise_std: float = 0.0, bias=None, cutoff_hz: float | None = None, seed=0,
+                 torque_noise_std: float = 0.0, torque_bias=None):
         self.noise_std = check_real("noise_std", noise_std, 0.0)
-        if bias is None:
-            b = np.zeros(3)
-        else:
-            try:
-                b = np.broadcast_to(np.asarray(bias, dtype=float), (3,)).copy()
-            except (TypeError, ValueError):
-                raise ParameterError("bias", bias, "a finite scalar or 3-vector [N]") from None
-            if not np.all(np.isfinite(b)):
-                raise ParameterError("bias", bias, "a finite scalar or 3-vector [N]")
-        b.setflags(write=False)
-        self.bias = b
+        self.bias = _bias("bias", bias, "N")
+        self.torque_noise_std = check_real("torque_noise_std", torque_noise_std, 0.0)
+        self.torque_bias = _bias("torque_bias", torque_bias, "N m")
         self.cutoff_hz = (
             None if cutoff_hz is None else check_real("cutoff_hz", cutoff_hz, 0.0, strict=True)
         )
@@ -52,17 +55,40 @@ class ForceSensor:
     @classmethod
     def from_config(cls, cfg: dict) -> ForceSensor:
         """From a validated ``sensing`` section."""
-        return cls(cfg["noise_std"], cfg["bias"], cfg["cutoff_hz"], cfg["seed"])
+        return cls(cfg["noise_std"], cfg["bias"], cfg["cutoff_hz"], cfg["seed"],
+                   cfg["torque_noise_std"], cfg["torque_bias"])
 
     def reset(self) -> None:
-        """Restore the initial state: the same noise sequence again and an empty filter."""
+        """Restore the initial state: the same noise sequences again and empty filters."""
         self._rng = np.random.default_rng(self.seed)
+        self._torque_rng = np.random.default_rng([self.seed, 1])
         self._y = None
+        self._ty = None
 
     @property
     def is_perfect(self) -> bool:
         """True when the sensor returns its input unchanged (no noise, bias or filter)."""
-        return self.noise_std == 0.0 and not self.bias.any() and self.cutoff_hz is None
+        return (self.noise_std == 0.0 and not self.bias.any() and self.cutoff_hz is None
+                and self.torque_noise_std == 0.0 and not self.torque_bias.any())
+
+    def measure_wrench(self, wrench, dt: float) -> np.ndarray:
+        """Measured wrench ``[f; tau]`` [N, N m], shape (6,), for the true ``wrench`` over a
+        step ``dt`` [s]: the force as :meth:`measure`, the torque with its own noise and bias
+        through the same filter."""
+        w = np.asarray(wrench, dtype=float)
+        if w.shape != (6,):
+            raise ParameterError("wrench", wrench, "a 6-vector [N, N m] (force; torque)")
+        force = self.measure(w[:3], dt)
+        tau = w[3:] + self.torque_bias
+        if self.torque_noise_std > 0.0:
+            tau = tau + self.torque_noise_std * self._torque_rng.standard_normal(3)
+        if self.cutoff_hz is not None:
+            if self._ty is None:
+                self._ty = tau.copy()
+            else:
+                self._ty += self._alpha * (tau - self._ty)
+                tau = self._ty.copy()
+        return np.concatenate([force, tau])
 
     def measure(self, force, dt: float) -> np.ndarray:
         """Measured force [N], shape (3,), for the true ``force`` [N] over a step ``dt`` [s]."""
@@ -89,8 +115,25 @@ class ForceSensor:
     def __repr__(self) -> str:
         return (
             f"ForceSensor(noise_std={self.noise_std!r}, bias={self.bias.tolist()}, "
-            f"cutoff_hz={self.cutoff_hz!r}, seed={self.seed!r})"
+            f"cutoff_hz={self.cutoff_hz!r}, seed={self.seed!r}, "
+            f"torque_noise_std={self.torque_noise_std!r}, "
+            f"torque_bias={self.torque_bias.tolist()})"
         )
+
+
+def _bias(name: str, value, unit: str) -> np.ndarray:
+    """A bias as a read-only 3-vector (``None``: zeros)."""
+    if value is None:
+        b = np.zeros(3)
+    else:
+        try:
+            b = np.broadcast_to(np.asarray(value, dtype=float), (3,)).copy()
+        except (TypeError, ValueError):
+            raise ParameterError(name, value, f"a finite scalar or 3-vector [{unit}]") from None
+        if not np.all(np.isfinite(b)):
+            raise ParameterError(name, value, f"a finite scalar or 3-vector [{unit}]")
+    b.setflags(write=False)
+    return b
 
 
 _D = constructor_defaults(ForceSensor)
@@ -101,5 +144,10 @@ SCHEMA = Section({
                    default=_D["bias"]),
     "cutoff_hz": Float("first-order low-pass cut-off; null: none", unit="Hz",
                        default=_D["cutoff_hz"], min=0.0, min_inclusive=False),
-    "seed": Int("seed of the noise", default=_D["seed"], min=0),
-}, "force sensor", default={})
+    "seed": Int("seed of the noise (the torque noise draws from the seed sequence [seed, 1])",
+                default=_D["seed"], min=0),
+    "torque_noise_std": Float("Gaussian noise std of the torque per axis", unit="N m",
+                              default=_D["torque_noise_std"], min=0.0),
+    "torque_bias": Vector("constant torque bias (world axes, or one)", unit="N m",
+                          scalar_ok=True, default=_D["torque_bias"]),
+}, "6-axis force/torque sensor at the task frame", default={})

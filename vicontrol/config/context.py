@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -19,12 +20,27 @@ class BuildContext:
         nominal: The controller's model.
         environment: The contact environment, or ``None`` for free space.
         period: Controller period ``lambda`` [s].
+        initial_q: The scenario's ``initial.q`` (``None``: the robot's ``q0``), where an
+            orientation target's ``initial`` orientation is read.
     """
 
     plant: Any
     nominal: Any
     environment: Any
     period: float
+    initial_q: Any = None
+
+    def initial_rotation(self) -> np.ndarray:
+        """The task frame's orientation at ``initial_q`` (or the robot's ``q0``), world."""
+        plant = self.plant
+        q = plant.q0 if self.initial_q is None else plant.check_state(self.initial_q)[0]
+        return plant.frame_rotation(q)
+
+    def translation_context(self) -> BuildContext:
+        """This context as seen by the translational path of a task with rotation axes: a
+        ``plant`` with only the task's translational axes (``n_task``, ``task_axes``)."""
+        axes = tuple(a for a in self.plant.task_axes if not a.startswith("r"))
+        return replace(self, plant=SimpleNamespace(n_task=len(axes), task_axes=axes))
 
     @property
     def force_direction(self) -> np.ndarray:

@@ -35,8 +35,9 @@ from vicontrol.config.engine import (
 )
 from vicontrol.config.loader import load_document
 from vicontrol.config.overrides import apply_overrides, check_key
-from vicontrol.exceptions import ConfigError, ParameterError, VicontrolError
+from vicontrol.exceptions import ConfigError, ParameterError, VicontrolError, suggest
 from vicontrol.robot.loading import URDF_FILE, resolve_robot_source
+from vicontrol.robot.task_frame import TASK_AXES
 from vicontrol.simulation import settings
 
 #: Keys whose relative paths are read against the scenario file that sets them: the robot's
@@ -68,19 +69,24 @@ class _AxisList(Vector):
         return "list of axis names"
 
     def allowed(self):
-        return "a subset of x, y, z"
+        return f"a subset of {', '.join(TASK_AXES)}"
 
     def _validate(self, value, path, source):
         if not isinstance(value, list) or not value or not all(isinstance(a, str) for a in value):
             raise ConfigError(f"got {value!r}: expected a non-empty list of axis names "
-                              "(x, y, z)", path, source)
+                              f"({', '.join(TASK_AXES)})", path, source)
         for i, a in enumerate(value):
-            if a not in ("x", "y", "z"):
-                raise ConfigError(f"got {a!r}: allowed x, y, z", f"{path}[{i}]", source)
+            if a not in TASK_AXES:
+                raise ConfigError(f"got {a!r}{suggest(a, TASK_AXES)}: allowed "
+                                  f"{', '.join(TASK_AXES)}", f"{path}[{i}]", source)
+        if len(set(value)) != len(value):
+            raise ConfigError(f"got {value!r}: an axis is repeated", path, source)
         return list(value)
 
 
-ROBOT.fields["task_axes"] = _AxisList("task axes, world x, y, z", default=["x", "y", "z"])
+ROBOT.fields["task_axes"] = _AxisList(
+    "task axes: translations x, y, z of the task frame's origin and rotations rx, ry, rz "
+    "about world axes (LOCAL_WORLD_ALIGNED)", default=["x", "y", "z"])
 
 LINK_PERTURBATION = Section({
     "mass": Float("new mass", unit="kg", default=None, **POS),
@@ -107,6 +113,7 @@ NOMINAL = Section({
 
 DESIRED = Section({
     "motion": trajectory.SCHEMA,
+    "orientation": trajectory.ORIENTATION_SCHEMA,
     "force": Float("desired normal force during contact phases (F_d)", unit="N", default=0.0,
                    **NONNEG),
 }, "desired motion and force")
@@ -351,7 +358,6 @@ def build_simulator(cfg: dict, source: str | None = None):
     from vicontrol.generators import GENERATORS
     from vicontrol.sensing import ForceSensor
     from vicontrol.simulation import SimulationSettings, Simulator
-    from vicontrol.trajectory import TRAJECTORIES
 
     plant = build_robot(cfg["robot"], source)
     nominal = build_nominal(plant, cfg["nominal"], source)
@@ -361,12 +367,11 @@ def build_simulator(cfg: dict, source: str | None = None):
             env = Environment.from_config(cfg["environment"])
     with _at("simulation", source):
         settings = SimulationSettings.from_config(cfg["simulation"])
-    context = BuildContext(plant, nominal, env, settings.control_period)
-    motion = cfg["desired"]["motion"]
-    with _at("desired.motion", source):
-        trajectory = TRAJECTORIES[motion["type"]].from_config(motion, context)
+    context = BuildContext(plant, nominal, env, settings.control_period, cfg["initial"]["q"])
+    trajectory = build_trajectory(cfg["desired"], context, source)
     with _at("generator", source):
         generator = GENERATORS[cfg["generator"]["type"]].from_config(cfg["generator"], context)
+        generator.surface_error = float(cfg["generator"].get("surface_error", 0.0))
     with _at("controller", source):
         controller = TaskSpaceController.from_config(cfg["controller"], context)
     with _at("disturbance", source):
@@ -385,6 +390,32 @@ def build_simulator(cfg: dict, source: str | None = None):
     with _at("controller", source):  # the checks before running (vicontrol.checks)
         sim.warnings.extend(before_running(sim) + surface_normal_warnings(cfg))
     return sim
+
+
+def build_trajectory(desired: dict, context, source: str | None = None):
+    """The desired motion from the ``desired`` section: the ``motion`` path on the task axes,
+    or, when the task has rotation axes, the path on its translational axes joined with the
+    ``orientation`` target (:class:`~vicontrol.trajectory.task.TaskTrajectory`)."""
+    from vicontrol.trajectory import ORIENTATIONS, TRAJECTORIES, TaskTrajectory, world_position
+
+    plant, motion = context.plant, desired["motion"]
+    rotations = [a for a in plant.task_axes if a.startswith("r")]
+    if not rotations:
+        if desired["orientation"] is not None:
+            raise ConfigError("an orientation target needs rotation task axes (rx, ry, rz) in "
+                              f"robot.task_axes, got {list(plant.task_axes)}",
+                              "desired.orientation", source)
+        with _at("desired.motion", source):
+            return TRAJECTORIES[motion["type"]].from_config(motion, context)
+    with _at("desired.motion", source):
+        path = TRAJECTORIES[motion["type"]].from_config(motion, context.translation_context())
+    target = desired["orientation"] or {"type": "fixed", "rpy_deg": None, "rpy": None,
+                                        "quaternion": None}
+    q_start = plant.q0 if context.initial_q is None else plant.check_state(context.initial_q)[0]
+    position = world_position(path, plant.rows, plant.frame_position(q_start))
+    with _at("desired.orientation", source):
+        orientation = ORIENTATIONS[target["type"]].from_config(target, context, position)
+        return TaskTrajectory(path, orientation, plant.rows)
 
 
 def _meta(cfg, env):

@@ -1,7 +1,7 @@
 """Compliant environments: a contact surface (plane, sphere, cylinder, box, convex mesh) and
 force laws (linear, Duffing, Hunt-Crossley)."""
 
-from vicontrol.config.engine import OneOf, Section
+from vicontrol.config.engine import Bool, OneOf, Section
 from vicontrol.environment.base import ContactModel, ContactState, Environment
 from vicontrol.environment.duffing import Duffing
 from vicontrol.environment.hunt_crossley import HuntCrossley
@@ -49,6 +49,10 @@ SCHEMA = Section({
                      default_variant="plane"),
     "model": OneOf({name: model.SCHEMA for name, model in CONTACT_MODELS.items()},
                    "contact model", default_variant="duffing", default={}),
+    "follow_normal": Bool("on a curved surface the force direction of the generator and the "
+                          "controller follows the local normal at the contact point every "
+                          "step; false: the reference tangent plane's, fixed (a plane has one "
+                          "normal)", default=True),
 }, "the contact environment; null for free space", default=None)
 
 __all__ = [

@@ -15,6 +15,13 @@ import numpy as np
 
 from vicontrol.environment.surface import ContactSurface
 from vicontrol.exceptions import ParameterError
+from vicontrol.robot.task_frame import task_force_direction
+
+
+def task_point(point, task_rows) -> np.ndarray:
+    """A world point [m] in task coordinates: its x, y, z on the translational rows, 0 on the
+    rotation rows (3-5)."""
+    return np.concatenate([np.asarray(point, float), np.zeros(3)])[np.asarray(task_rows)]
 
 
 def check_real(name: str, value: object, minimum: float = 0.0, strict: bool = False) -> float:
@@ -93,11 +100,15 @@ class Environment:
     Args:
         surface: The contact surface (a plane, a solid or a mesh).
         model: The normal-force law, along the local normal.
+        follow_normal: On a curved surface, whether the force direction of the generator and
+            the controller follows the local normal at the contact point every control step
+            (else it stays that of the reference tangent plane, ``surface.normal``). A plane
+            has one normal: no effect.
     """
 
-    __slots__ = ("surface", "model")
+    __slots__ = ("surface", "model", "follow_normal")
 
-    def __init__(self, surface: ContactSurface, model: ContactModel):
+    def __init__(self, surface: ContactSurface, model: ContactModel, follow_normal: bool = True):
         if not isinstance(surface, ContactSurface):
             raise ParameterError("surface", surface, "a vicontrol.environment.ContactSurface "
                                  "(Surface, Sphere, Cylinder, Box, ConvexMesh)")
@@ -105,6 +116,7 @@ class Environment:
             raise ParameterError("model", model, "a vicontrol.environment.ContactModel")
         self.surface = surface
         self.model = model
+        self.follow_normal = bool(follow_normal)
 
     def contact(self, p, v) -> ContactState:
         """Contact state of the contact point at world position ``p`` [m], velocity ``v`` [m/s]:
@@ -139,35 +151,38 @@ class Environment:
             model = CONTACT_MODELS[cfg["model"]["type"]].from_config(cfg["model"])
         except ParameterError as exc:
             raise ConfigError(exc.detail, f"model.{exc.name}") from None
-        return cls(surface, model)
+        return cls(surface, model, cfg.get("follow_normal", True))
 
     def force_direction(self, task_rows, near=None) -> np.ndarray:
-        """The unit task-space direction into the environment, ``-n`` on the task axes
-        ``task_rows`` (indices into world x, y, z), normalised.
+        """The unit task-space direction into the environment: ``-n`` on the translational
+        task axes among ``task_rows`` (rows of the 6-row frame Jacobian: 0-2 are x, y, z),
+        0 on the rotation axes (rows 3-5), normalised
+        (:func:`~vicontrol.robot.task_frame.task_force_direction`).
 
         ``n`` is the normal of the surface's reference tangent plane (``surface.normal``; the
         plane's own normal), or with ``near`` [m, world] the normal at the surface point closest
-        to it. One fixed direction for a whole run: on a curved surface it holds only near that
-        point (until the task space follows the local normal per step).
+        to it. The simulator follows the local normal at the contact point every step on a
+        curved surface (``environment.follow_normal``); this is the direction it starts from.
 
         Raises:
-            ParameterError: The normal has no component along the task axes.
+            ParameterError: The normal has no component along the task's translational axes.
         """
         normal = self.surface.tangent_plane(near).normal if near is not None else (
             self.surface.normal)
-        direction = -normal[task_rows]
-        norm = float(np.linalg.norm(direction))
-        if norm < 1e-9:
+        direction = task_force_direction(normal, task_rows)
+        if direction is None:
             raise ParameterError("surface.normal", normal.tolist(),
-                                 "a normal with a component along the task axes")
-        return direction / norm
+                                 "a normal with a component along the task's translational "
+                                 "axes (x, y, z)")
+        return direction
 
     def surface_offset(self, task_rows, near=None) -> float:
         """The surface's position along :meth:`force_direction` [m] (of the same tangent
-        plane)."""
+        plane): ``d . P`` with ``P`` the plane's point in task coordinates (0 on rotation
+        rows, where ``d`` is 0)."""
         point = self.surface.tangent_plane(near).point if near is not None else (
             self.surface.point)
-        return float(self.force_direction(task_rows, near) @ point[task_rows])
+        return float(self.force_direction(task_rows, near) @ task_point(point, task_rows))
 
     def __repr__(self) -> str:
         return f"Environment({self.surface!r}, {self.model!r})"

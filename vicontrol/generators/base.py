@@ -210,6 +210,9 @@ class ReferenceGenerator(ABC):
         if not (math.isfinite(force_ramp) and force_ramp >= 0):
             raise ParameterError("force_ramp", force_ramp, "a duration >= 0 [s] (0: a step)")
         self.force_ramp = float(force_ramp)
+        #: The generator's error on the surface position along ``d`` [m] (its ``x_e`` = the
+        #: true one + this), kept when the surface is followed per step.
+        self.surface_error = 0.0
         self._phase_start = 0.0
         self.d = d / norm
         self.P_t = np.eye(d.shape[0]) - np.outer(self.d, self.d)
@@ -227,8 +230,37 @@ class ReferenceGenerator(ABC):
         # last reference and desired motion along d
         self._last_ref = NormalMotion(0.0, 0.0, 0.0)
         self._last_desired = NormalMotion(0.0, 0.0, 0.0)
+        # the last reference and desired motion as task vectors (to re-project them on a new d)
+        self._last_ref_vectors = None
+        self._last_desired_vectors = None
 
     # -------------------------------------------------------------- public
+    def follow_surface(self, force_direction, surface_offset: float) -> None:
+        """Turn the force direction to ``force_direction`` (a unit task vector) and set the
+        surface position along it to ``surface_offset`` (the true one; :attr:`surface_error`
+        is added): the local tangent plane at the contact point, on a curved surface, each
+        step before :meth:`step`.
+
+        The free filter's error ``E = E_t + d e_n`` is split again along the new ``d``; the
+        previous step's reference and desired motion along ``d`` (from which a contact law
+        starts and the free filter restarts) are projected on it; a contact law's own state is
+        measured from the surface (a depth, a force) and carries over.
+        """
+        d = np.asarray(force_direction, dtype=float)
+        self.x_e = float(surface_offset) + self.surface_error
+        if np.array_equal(d, self.d):
+            return
+        E = self._E_t + self.d * self._e_n
+        Ed = self._Ed_t + self.d * self._ed_n
+        self.d = d
+        self.P_t = np.eye(d.shape[0]) - np.outer(d, d)
+        self._E_t, self._Ed_t = self.P_t @ E, self.P_t @ Ed
+        if not self._law_active:
+            self._e_n, self._ed_n = float(d @ E), float(d @ Ed)
+        if self._last_ref_vectors is not None:
+            self._last_ref = NormalMotion(*(float(d @ x) for x in self._last_ref_vectors))
+            self._last_desired = NormalMotion(*(float(d @ x) for x in self._last_desired_vectors))
+
     def reset(self, X_r, Xdot_r, X_d, Xdot_d) -> None:
         """Start the filter at ``X_r, X_r'`` for a desired ``X_d, X_d'`` (free space)."""
         E = np.asarray(X_d, float) - np.asarray(X_r, float)
@@ -243,6 +275,9 @@ class ReferenceGenerator(ABC):
                                       float(self.d @ np.asarray(Xdot_r, float)), 0.0)
         self._last_desired = NormalMotion(float(self.d @ np.asarray(X_d, float)),
                                           float(self.d @ np.asarray(Xdot_d, float)), 0.0)
+        zero = np.zeros(self.d.shape[0])
+        self._last_ref_vectors = (np.asarray(X_r, float), np.asarray(Xdot_r, float), zero)
+        self._last_desired_vectors = (np.asarray(X_d, float), np.asarray(Xdot_d, float), zero)
 
     def step(self, t: float, X_d, Xdot_d, Xddot_d, f_d: float, f_meas: float,
              actuator_saturated: bool = False) -> Reference:
@@ -297,7 +332,7 @@ class ReferenceGenerator(ABC):
             info = self._free_info()
         self._last_ref = NormalMotion(x_r, xd_r, xdd_r)
         self._last_desired = desired
-        return Reference(
+        ref = Reference(
             X=X_d - self._E_t + d * (x_r - xd_n),
             Xdot=Xdot_d - self._Ed_t + d * (xd_r - xdd_n),
             Xddot=Xddot_d - Edd_t + d * (xdd_r - xddd_n),
@@ -306,6 +341,9 @@ class ReferenceGenerator(ABC):
             force_direction=d,
             info=info,
         )
+        self._last_ref_vectors = (ref.X, ref.Xdot, ref.Xddot)
+        self._last_desired_vectors = (X_d, Xdot_d, Xddot_d)
+        return ref
 
     # -------------------------------------------------------------- subclass hooks
     def _free_info(self) -> dict[str, float]:

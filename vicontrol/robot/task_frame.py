@@ -28,10 +28,12 @@ __all__ = [
     "ROTATION_AXES",
     "TASK_AXES",
     "TRANSLATION_AXES",
+    "contact_wrench",
     "orientation_error",
     "rotation_task_position",
     "row_selector",
     "task_axis_rows",
+    "task_force_direction",
     "task_frame_id",
 ]
 
@@ -119,3 +121,31 @@ def rotation_task_position(R: np.ndarray, R_ref: np.ndarray) -> np.ndarray:
     """Task position of the rotation axes: ``log3(R R_ref^T)`` [rad, world axes], the rotation
     vector of ``R`` from the reference ``R_ref`` (``-orientation_error(R_ref, R)``)."""
     return np.array(pin.log3(np.asarray(R, float) @ np.asarray(R_ref, float).T))
+
+
+def task_force_direction(normal, rows) -> np.ndarray | None:
+    """The task-space force direction for the outward surface normal ``normal`` (world, unit):
+    ``-n`` on the translational task rows, 0 on the rotation rows, normalised; ``None`` when
+    the normal has no component along the task's translational axes.
+
+    Args:
+        normal: Outward normal at the contact, world axes, shape (3,).
+        rows: Rows of the 6-row frame Jacobian the task axes select (:func:`task_axis_rows`).
+    """
+    rows = np.asarray(rows)
+    direction = np.zeros(len(rows))
+    linear = rows < 3
+    direction[linear] = -np.asarray(normal, float)[rows[linear]]
+    norm = float(np.linalg.norm(direction))
+    if norm < 1e-9:
+        return None
+    return direction / norm
+
+
+def contact_wrench(force, contact_point, frame_origin) -> np.ndarray:
+    """The wrench ``[f; (p_c - p_o) x f]`` [N, N m] of a force ``f`` [N, world] applied at the
+    contact point ``p_c`` [m], about the task frame's origin ``p_o`` [m], in world axes
+    (``LOCAL_WORLD_ALIGNED``): its task-space value is ``wrench[rows]``."""
+    f = np.asarray(force, float)
+    r = np.asarray(contact_point, float) - np.asarray(frame_origin, float)
+    return np.concatenate([f, np.cross(r, f)])

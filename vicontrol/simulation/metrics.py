@@ -225,6 +225,18 @@ def position_metrics(t, X, X_d, axis_names, free_mask=None, contact_mask=None) -
     return out
 
 
+def orientation_metrics(angle, contact_mask) -> dict:
+    """Orientation error over the contact phases: ``orientation_error_max_deg`` and
+    ``orientation_rms_error_deg`` [deg] of the angle of ``log3(R_d R^T)`` per sample ``angle``
+    [rad] (nan without a contact sample).
+    """
+    angle = np.asarray(angle, dtype=float)
+    mask = _check_1d("contact_mask", np.asarray(contact_mask, dtype=bool), angle.shape[0])
+    a = np.degrees(angle[mask])
+    return {"orientation_error_max_deg": float(np.max(np.abs(a))) if a.size else NAN,
+            "orientation_rms_error_deg": _rms(a)}
+
+
 def torque_metrics(t, tau, saturated=None) -> dict:
     """Joint-torque metrics: peaks, saturation and total variation (chattering).
 

@@ -16,6 +16,7 @@ from vicontrol.io import RunFolderError, write_npz_atomic, write_text_atomic
 from vicontrol.simulation.metrics import (
     actuator_metrics,
     force_metrics,
+    orientation_metrics,
     position_metrics,
     torque_metrics,
 )
@@ -78,6 +79,9 @@ SIGNALS: dict[str, Signal] = {
     "in_contact": Signal("", "-", "true where the robot touches the environment "
                          "(depth > 0)", bool),
     "contact_phase": Signal("", "-", "true in the generator's contact phase", bool),
+    "orientation_error": Signal("", "rad", "angle of log3(R_d R^T), the rotation from the "
+                                "task frame's orientation R to its target R_d (NaN without "
+                                "rotation task axes)"),
 }
 
 #: Families of signals named by a prefix and a key of the component's ``info``.
@@ -372,7 +376,10 @@ def compute_metrics(result: SimulationResult) -> dict:
     inside the environment). ``tracking`` gives ``X - X_r`` (how well the inner loop follows
     the reference) on every axis. Each entry ``metric: signal`` of ``meta["summary_signals"]``
     (bounded weights a law declares, e.g. ``theta_norm: ctrl_theta_norm``) adds
-    ``<metric>_max`` (over the run) and ``<metric>_final`` (last sample).
+    ``<metric>_max`` (over the run) and ``<metric>_final`` (last sample). A task with
+    rotation axes adds ``orientation_error_max_deg`` and ``orientation_rms_error_deg``, the
+    angle of ``log3(R_d R^T)`` over the contact phases [deg] (its position entries of the
+    rotation axes are in rad).
     """
     s, meta = result.signals, result.meta
     t = s["t"]
@@ -401,6 +408,8 @@ def compute_metrics(result: SimulationResult) -> dict:
         pos[a]["role"] = "force" if abs(d[j]) > 1e-9 else "motion"
     out["position"] = pos
     out["position_rms_error_m"] = {a: pos[a]["rms_error_m"] for a in axes}
+    if any(str(a).startswith("r") for a in axes) and "orientation_error" in s:
+        out.update(orientation_metrics(s["orientation_error"], phase))
     out.update(torque_metrics(t, s["tau_applied"], s["saturated"]))
     velocity_limit = meta.get("velocity_limit", np.inf)
     out.update(actuator_metrics(t, s["tau_commanded"], s["tau_applied"], s["saturated"],

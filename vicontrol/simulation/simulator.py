@@ -6,6 +6,19 @@ then integrates the **true** model (:class:`~vicontrol.simulation.plant.Plant`) 
 ``lambda / dt`` steps of ``dt`` with that torque held. Safety checks
 (:class:`~vicontrol.simulation.safety.SafetyChecks`) raise ``SimulationStopped``, caught once;
 the :class:`~vicontrol.simulation.recorder.Recorder` keeps every sample up to a stop.
+
+The contact gives a wrench on the environment at the task frame: the force ``f (-n)`` at the
+contact point and its torque ``(p_c - p_o) x f`` about the task frame's origin ``p_o``, both in
+world axes (``LOCAL_WORLD_ALIGNED``, :func:`~vicontrol.robot.task_frame.contact_wrench`); the
+plant's contact point is the task frame's origin (a point contact at the tool tip), so the
+torque is zero and a torque task about the tool axes targets zero. The task-space force is the
+wrench's task rows. The force direction is ``-n`` on the translational task rows, 0 on the
+rotation rows; on a curved surface with ``environment.follow_normal`` it follows the local
+normal at the contact point every step (the generator gets it through
+:meth:`~vicontrol.generators.base.ReferenceGenerator.follow_surface`, the controller through the
+reference). With rotation task axes the trajectory's orientation target ``R_d(t)`` becomes the
+models' orientation reference every step (the convention of
+:mod:`vicontrol.trajectory.orientation`).
 """
 
 from __future__ import annotations
@@ -15,16 +28,19 @@ from collections.abc import Callable
 from dataclasses import asdict
 
 import numpy as np
+import pinocchio as pin
 
 from vicontrol.checks import degrees_hint
 from vicontrol.controllers.law import TaskLaw
 from vicontrol.controllers.limits import UNLIMITED, EffortLimit
 from vicontrol.controllers.task_space import TaskSpaceController
 from vicontrol.disturbance import Disturbance, NoDisturbance
-from vicontrol.environment.base import Environment
+from vicontrol.environment.base import Environment, task_point
+from vicontrol.environment.surface import Surface
 from vicontrol.exceptions import ParameterError, SimulationStopped
 from vicontrol.generators.base import Reference, ReferenceGenerator
 from vicontrol.robot.model import RobotModel
+from vicontrol.robot.task_frame import task_force_direction
 from vicontrol.sensing import ForceSensor
 from vicontrol.simulation.plant import Plant
 from vicontrol.simulation.recorder import Recorder
@@ -80,6 +96,12 @@ class Simulator:
         if trajectory.dim != plant.n_task:
             raise ParameterError("trajectory", f"{trajectory.dim} axes",
                                  f"{plant.n_task} axes ({', '.join(plant.task_axes)})")
+        #: ``t -> R_d(t)`` of a task with rotation axes (``None``: translations only).
+        self.orientation_at = getattr(trajectory, "orientation_at", None)
+        if self.orientation_at is not None:
+            R_d0 = self.orientation_at(0.0)
+            plant.set_orientation_reference(R_d0)
+            nominal.set_orientation_reference(R_d0)
         self.q0, self.v0 = self._initial_state(q0, v0)
         self.force_direction = (environment.force_direction(plant.rows)
                                 if environment is not None else np.zeros(plant.n_task))
@@ -146,8 +168,21 @@ class Simulator:
         period = st.control_period
         n_steps = int(math.floor(st.duration / period + 1e-9)) + 1
         plant, nominal, true_plant = self.plant, self.nominal, self.true_plant
-        normal = self.environment.surface.normal if self.environment is not None else None
+        env = self.environment
+        normal = env.surface.normal if env is not None else None
+        # a curved surface followed per step: the force direction from the local normal
+        follow = (env is not None and env.follow_normal and not isinstance(env.surface, Surface)
+                  and self.generator is not None)
+        task_rows = plant.rows
         rows = plant._row_sel
+        has_rotation = bool(np.any(task_rows >= 3))
+        orientation_at = self.orientation_at
+        frame_id = nominal.frame_id
+        zero3 = np.zeros(3)
+        nan = float("nan")
+        # with rx, ry and rz all task axes, |X rotation rows| = |log3(R R_d^T)|
+        rotation_rows = np.where(task_rows >= 3)[0]
+        full_rotation = len(rotation_rows) == 3
         warnings = self.build_warnings
         safety = SafetyChecks(st, plant, warnings)
         recorder = Recorder(n_steps)
@@ -163,6 +198,8 @@ class Simulator:
         self.sensor.reset()
         if self.generator is not None:
             X_d, Xdot_d, _ = self.trajectory.sample(0.0)
+            if orientation_at is not None:
+                nominal.orientation_reference = orientation_at(0.0)
             start = nominal.compute(q, v)
             self.generator.reset(start.X, start.Xdot, X_d, Xdot_d)
         every = max(1, n_steps // 100)
@@ -174,18 +211,39 @@ class Simulator:
                 t = k * period
                 # --- measure
                 depth, force_normal = true_plant.contact(q, v)
+                if follow:
+                    normal = true_plant.contact_normal(q, v)
                 force_world = force_normal * -normal if normal is not None else np.zeros(3)
+                # the wrench at the task frame: the contact point is its origin, no torque
+                wrench = np.concatenate([force_world, zero3]) if has_rotation else force_world
                 if self.sensor.is_perfect:
-                    force_world_measured, force_normal_measured = force_world, force_normal
+                    wrench_measured, force_normal_measured = wrench, force_normal
                 else:
-                    force_world_measured = self.sensor.measure(force_world, period)
-                    force_normal_measured = (float(-(normal @ force_world_measured))
+                    wrench_measured = (self.sensor.measure_wrench(wrench, period) if has_rotation
+                                       else self.sensor.measure(force_world, period))
+                    force_normal_measured = (float(-(normal @ wrench_measured[:3]))
                                              if normal is not None else 0.0)
-                force_task_measured = force_world_measured[rows]
-                state = nominal.compute_unchecked(q, v)
+                force_task_measured = wrench_measured[rows]
                 # --- reference and control
-                X_d, Xdot_d, Xddot_d = self.trajectory.sample(t)
+                if orientation_at is not None:
+                    X_d, Xdot_d, Xddot_d, R_d = self.trajectory.sample_pose(t)
+                    nominal.orientation_reference = R_d
+                else:
+                    X_d, Xdot_d, Xddot_d = self.trajectory.sample(t)
+                state = nominal.compute_unchecked(q, v)
+                orientation_error = (float(np.linalg.norm(state.X[rotation_rows]))
+                                     if orientation_at is not None and full_rotation else nan)
+                if orientation_at is not None and not full_rotation:
+                    R = nominal.data.oMf[frame_id].rotation
+                    orientation_error = float(np.linalg.norm(pin.log3(R_d @ R.T)))
                 if self.generator is not None:
+                    if follow:
+                        d = task_force_direction(normal, task_rows)
+                        if d is not None:
+                            p = nominal.data.oMf[frame_id].translation
+                            signed = env.surface.distance_and_normal(p)[0]
+                            self.generator.follow_surface(
+                                d, float(d @ task_point(p - signed * normal, task_rows)))
                     ref = self.generator.step(t, X_d, Xdot_d, Xddot_d, self._desired_force(t),
                                               force_normal_measured,
                                               actuator_saturated=saturated_before)
@@ -199,11 +257,11 @@ class Simulator:
                 recorder.put_step(
                     k, t=t, q=angles, v=v, tau_applied=out.tau, tau_commanded=out.tau_cmd,
                     X=state.X, Xdot=state.Xdot, X_d=X_d, Xdot_d=Xdot_d, X_r=ref.X, Xdot_r=ref.Xdot,
-                    Xddot_r=ref.Xddot, force_task=force_world[rows],
+                    Xddot_r=ref.Xddot, force_task=wrench[rows],
                     force_task_measured=force_task_measured, force_normal=force_normal,
                     force_normal_measured=force_normal_measured, force_normal_desired=ref.f_d,
                     depth=depth, saturated=out.saturated, in_contact=depth > 0.0,
-                    contact_phase=bool(ref.in_contact))
+                    contact_phase=bool(ref.in_contact), orientation_error=orientation_error)
                 recorder.put_info(k, "gen_", ref.info)
                 recorder.put_info(k, "ctrl_", out.info)
                 if callback is not None:

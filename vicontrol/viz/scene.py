@@ -314,12 +314,18 @@ class Scene(SurfaceSlab, CameraFraming):
                                  f"shape (N, {len(self.robot.rows)}) for task axes "
                                  f"{list(self.robot.task_axes)}")
         P = np.tile(self._base3, (X.shape[0], 1))
-        P[:, self.robot.rows] = X
+        rows = np.asarray(self.robot.rows)
+        linear = rows < 3  # the translational task axes; rotation rows are no position
+        P[:, rows[linear]] = X[:, linear]
         return P
 
     def _force_world(self, F_task) -> np.ndarray:
+        """The force part of a task-space wrench, in world axes (rotation rows: torques,
+        dropped)."""
         f = np.zeros(3)
-        f[self.robot.rows] = np.asarray(F_task, float)
+        rows = np.asarray(self.robot.rows)
+        linear = rows < 3
+        f[rows[linear]] = np.asarray(F_task, float)[linear]
         return f
 
     # ------------------------------------------------------------------ drawing

@@ -6,8 +6,11 @@
 #   {point, normal} would merge into the sphere's keys.
 # - Ball: radius 0.2 m, centred so that its surface touches the wall's point (0.55, 0, 0.40) m
 #   with the wall's outward normal n = (-cos 20, 0, sin 20) there: centre = point - 0.2 n.
-# - Force direction: fixed for the run, -n at the ball's point closest to reference_point (the
-#   first waypoint, X_d(0)); the plant's contact acts along the local normal at every step.
+# - Force direction: fixed for the run (environment.follow_normal: false), -n at the ball's
+#   point closest to reference_point (the first waypoint, X_d(0)); the plant's contact acts
+#   along the local normal at every step. (The default, follow_normal: true, turns the force
+#   direction with the local normal each step; this file keeps the fixed one it was recorded
+#   with.)
 #   Sliding 6 cm along y tilts the local normal by asin(0.06 / 0.2) = 17 deg from it and moves
 #   the surface 9 mm back along n: the generator's force loop follows the surface there.
 # - Desired motion (minimum jerk): from 3 cm outside the ball to 2 cm inside it in 0.8 s (the
@@ -28,6 +31,7 @@ environment:
     radius: 0.2
     reference_point: [0.52181, 0.0, 0.41026]
   model: {type: duffing, a1: 300.0, a2: 1.0e+5}
+  follow_normal: false
 desired:
   force: 10.0
   motion:
