@@ -1,0 +1,307 @@
+"""The 6-D task above the robot layer: orientation targets, the moving orientation reference, the
+contact wrench, the 6-axis sensor, the force direction per step and the Panda pose scenarios.
+
+(The robot layer's own 6-D checks, log3 errors of pure rotations, the task Jacobian, ``M_x`` and
+the damped inverse, are in test_robot_6d.py.)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import vicontrol as vc
+from tests.helpers import ARMS
+from vicontrol.environment import Sphere, Surface
+from vicontrol.exceptions import ConfigError
+from vicontrol.generators.constant import ConstantImpedanceGenerator
+from vicontrol.robot import RobotModel
+from vicontrol.robot.task_frame import contact_wrench, task_force_direction
+from vicontrol.sensing import ForceSensor
+from vicontrol.trajectory import (
+    FixedOrientation,
+    NormalOrientation,
+    SlerpOrientation,
+    TaskTrajectory,
+)
+from vicontrol.trajectory.orientation import rotation_from_config, smallest_rotation
+
+ALL_AXES = ("x", "y", "z", "rx", "ry", "rz")
+PANDA_FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+POSE = ARMS / "panda" / "pose"
+
+
+def _arm(name: str) -> RobotModel:
+    if name == "panda":
+        return RobotModel.from_example_robot_data("panda", "panda_hand_tcp", ALL_AXES,
+                                                  locked_joints=PANDA_FINGERS)
+    return RobotModel.from_example_robot_data(name, task_axes=ALL_AXES)
+
+
+# ------------------------------------------------------------------ the moving reference
+@pytest.mark.parametrize("name", ["panda", "ur5"])
+def test_orientation_error_rate_under_a_moving_target_is_omega_d_minus_omega(name):
+    """With the orientation reference at R_d(t) (the simulator's convention), the rotation rows
+    of X_d - X are log3(R_d R^T); their rate at R = R_d is omega_d - J_angular v, checked by
+    central differences on seeded random configurations."""
+    arm = _arm(name)
+    rng = np.random.default_rng(3)
+    h = 1e-6
+    for _ in range(4):
+        q = arm.integrate(arm.q0, 0.6 * rng.standard_normal(arm.nv))
+        v = rng.standard_normal(arm.nv)
+        w = rng.standard_normal(3)  # omega_d of the target, world axes
+        R0 = arm.frame_rotation(q)
+
+        def error(t, q=q, v=v, w=w, R0=R0):
+            arm.set_orientation_reference(pin.exp3(t * w) @ R0)  # R_d(t)
+            return -arm.task_position(arm.integrate(q, t * v))[3:]  # rows of X_d - X, X_d = 0
+
+        rate = (error(h) - error(-h)) / (2 * h)
+        omega = arm.task_jacobian(q)[3:] @ v
+        np.testing.assert_allclose(rate, w - omega, atol=1e-6)
+        arm.set_orientation_reference(R0)
+        np.testing.assert_allclose(arm.task_position(q)[3:], 0.0, atol=1e-12)
+
+
+# ------------------------------------------------------------------ orientation targets
+def _fd_rates(target, t, h=1e-5):
+    """omega and alpha of a target by central differences of R(t) (world axes)."""
+    def omega(s):
+        return np.array(pin.log3(target.sample(s + h)[0] @ target.sample(s - h)[0].T)) / (2 * h)
+
+    return omega(t), (omega(t + h) - omega(t - h)) / (2 * h)
+
+
+def test_slerp_min_jerk_rates_match_finite_differences_and_rest_at_the_keys():
+    rng = np.random.default_rng(1)
+    keys = [pin.exp3(rng.standard_normal(3)) for _ in range(3)]
+    target = SlerpOrientation(keys, [0.5, 1.5, 3.0])
+    for t in (0.6, 0.9, 1.2, 1.7, 2.4, 2.95):
+        R, omega, alpha = target.sample(t)
+        fd_omega, fd_alpha = _fd_rates(target, t)
+        np.testing.assert_allclose(omega, fd_omega, atol=1e-6)
+        np.testing.assert_allclose(alpha, fd_alpha, atol=2e-3)
+        np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+    for R_key, t in zip(keys, (0.5, 1.5, 3.0), strict=True):
+        R, omega, alpha = target.sample(t)
+        np.testing.assert_allclose(R, R_key, atol=1e-12)
+        np.testing.assert_allclose(omega, 0.0, atol=1e-12)
+        np.testing.assert_allclose(alpha, 0.0, atol=1e-9)
+    # halfway through a segment: half the geodesic angle
+    w = np.array(pin.log3(keys[1] @ keys[0].T))
+    np.testing.assert_allclose(pin.log3(target.sample(1.0)[0] @ keys[0].T), 0.5 * w, atol=1e-12)
+
+
+def test_fixed_rotation_given_as_rpy_degrees_radians_or_quaternion_is_one_rotation():
+    rpy = np.array([0.3, -0.4, 1.1])
+    R = pin.rpy.rpyToMatrix(*rpy)
+    quat = pin.Quaternion(R)  # (x, y, z, w) coefficients
+    initial = np.eye(3)
+    for cfg in ({"rpy": rpy.tolist()}, {"rpy_deg": np.degrees(rpy).tolist()},
+                {"quaternion": (2.0 * quat.coeffs()).tolist()}):
+        np.testing.assert_allclose(rotation_from_config(cfg, initial), R, atol=1e-12)
+    np.testing.assert_array_equal(rotation_from_config({}, initial), initial)
+    with pytest.raises(ConfigError, match="at most one"):
+        rotation_from_config({"rpy": [0, 0, 0], "quaternion": [0, 0, 0, 1]}, initial)
+    target = FixedOrientation(R)
+    R_t, omega, alpha = target.sample(2.0)
+    np.testing.assert_array_equal(R_t, R)
+    assert not omega.any() and not alpha.any()
+
+
+def test_normal_target_on_a_plane_points_the_approach_axis_along_minus_n_keeping_the_roll():
+    n = np.array([-np.sin(0.35), 0.0, np.cos(0.35)])
+    R0 = np.diag([1.0, -1.0, -1.0])  # the Panda's tcp in its ready posture: z down
+    target = NormalOrientation(Surface([0.5, 0, 0.3], n), "z", R0, lambda t: np.zeros(3))
+    R, omega, alpha = target.sample(1.0)
+    np.testing.assert_allclose(R[:, 2], -n, atol=1e-12)
+    # the smallest rotation: its axis is normal to both the initial and the new approach axis
+    w = np.array(pin.log3(R @ R0.T))
+    np.testing.assert_allclose(np.linalg.norm(w), 0.35, atol=1e-12)
+    assert abs(w @ n) < 1e-12 and abs(w @ R0[:, 2]) < 1e-12
+    assert not omega.any() and not alpha.any()
+    with pytest.raises(vc.ParameterError, match="opposite"):
+        smallest_rotation([0, 0, 1.0], [0, 0, -1.0])
+
+
+def test_normal_target_on_a_sphere_follows_the_local_normal_with_consistent_rates():
+    centre = np.array([0.7, 0.0, 0.3])
+    sphere = Sphere(centre, 0.2)
+
+    def position(t):  # a path across the ball's surface
+        return centre + 0.25 * np.array([-np.cos(0.3 * t), np.sin(0.3 * t), 0.2])
+
+    R0 = np.diag([1.0, -1.0, -1.0])
+    target = NormalOrientation(sphere, "z", R0, position)
+    for t in (0.5, 1.3, 2.0):
+        R, omega, alpha = target.sample(t)
+        n = sphere.normal_at(position(t))
+        np.testing.assert_allclose(R[:, 2], -n, atol=1e-12)
+        fd_omega, fd_alpha = _fd_rates(target, t, h=1e-3)
+        np.testing.assert_allclose(omega, fd_omega, atol=1e-5)
+        np.testing.assert_allclose(alpha, fd_alpha, atol=1e-3)
+    assert np.linalg.norm(target.sample(1.0)[1]) > 0.05  # it turns
+
+
+def test_task_trajectory_puts_omega_d_and_alpha_d_on_the_rotation_rows():
+    rng = np.random.default_rng(2)
+    keys = [pin.exp3(rng.standard_normal(3)) for _ in range(2)]
+    orientation = SlerpOrientation(keys, [0.0, 1.0])
+    motion = vc.trajectory.Constant([0.1, 0.2])
+    rows = np.array([0, 2, 5, 3])  # x, z, rz, rx
+    traj = TaskTrajectory(motion, orientation, rows)
+    X, Xd, Xdd, R = traj.sample_pose(0.4)
+    _, omega, alpha = orientation.sample(0.4)
+    np.testing.assert_array_equal(X, [0.1, 0.2, 0.0, 0.0])
+    np.testing.assert_array_equal(Xd, [0.0, 0.0, omega[2], omega[0]])
+    np.testing.assert_array_equal(Xdd, [0.0, 0.0, alpha[2], alpha[0]])
+    np.testing.assert_array_equal(R, orientation.sample(0.4)[0])
+
+
+# ------------------------------------------------------------------ wrench and sensing
+def test_contact_wrench_torque_is_r_cross_f():
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        f, pc, po = rng.standard_normal(3), rng.standard_normal(3), rng.standard_normal(3)
+        w = contact_wrench(f, pc, po)
+        np.testing.assert_array_equal(w[:3], f)
+        np.testing.assert_allclose(w[3:], np.cross(pc - po, f), atol=1e-15)
+        # the torque of a force through the origin is zero (the point contact at the tool tip)
+        np.testing.assert_array_equal(contact_wrench(f, po, po)[3:], 0.0)
+    # e.g. 10 N along -z, 0.1 m along x from the frame: 1 N m about +y
+    np.testing.assert_allclose(contact_wrench([0, 0, -10.0], [0.1, 0, 0], [0, 0, 0])[3:],
+                               [0.0, 1.0, 0.0], atol=1e-15)
+
+
+def test_task_force_direction_is_minus_n_on_translations_zero_on_rotations():
+    n = np.array([-0.6, 0.0, 0.8])
+    np.testing.assert_allclose(task_force_direction(n, np.arange(6)), [0.6, 0, -0.8, 0, 0, 0])
+    np.testing.assert_allclose(task_force_direction(n, np.array([0, 4, 5])), [1.0, 0.0, 0.0])
+    assert task_force_direction(n, np.array([1, 3])) is None  # no component on y
+
+
+def test_six_axis_sensor_keeps_the_force_noise_sequence_and_adds_torque_noise():
+    wrench = np.array([1.0, -2.0, 3.0, 0.1, 0.2, -0.3])
+    three = ForceSensor(noise_std=0.5, cutoff_hz=50.0, seed=11)
+    six = ForceSensor(noise_std=0.5, cutoff_hz=50.0, seed=11, torque_noise_std=0.02,
+                      torque_bias=[0.01, 0.0, 0.0])
+    torques = []
+    for _ in range(2000):
+        f3 = three.measure(wrench[:3], 1e-3)
+        w6 = six.measure_wrench(wrench, 1e-3)
+        np.testing.assert_array_equal(w6[:3], f3)  # the same force, to the bit
+        torques.append(w6[3:])
+    torques = np.array(torques)
+    np.testing.assert_allclose(torques[500:].mean(0), wrench[3:] + [0.01, 0, 0], atol=2e-3)
+    unfiltered = ForceSensor(seed=11, torque_noise_std=0.02)
+    raw = np.array([unfiltered.measure_wrench(wrench, 1e-3)[3:] for _ in range(4000)])
+    np.testing.assert_allclose(raw.std(0), 0.02, rtol=0.06)
+    np.testing.assert_array_equal(unfiltered.measure_wrench(wrench, 1e-3)[:3], wrench[:3])
+    assert not ForceSensor(torque_noise_std=0.01).is_perfect
+
+
+# ------------------------------------------------------------------ force direction per step
+def test_follow_surface_splits_the_free_error_along_the_new_direction():
+    gen = ConstantImpedanceGenerator([0.0, 0.0, -1.0], 0.0, 1e-3)
+    gen.reset(np.zeros(3), np.zeros(3), np.array([0.01, 0.02, 0.03]), np.zeros(3))
+    E = np.array([0.01, 0.02, 0.03])
+    d = np.array([0.6, 0.0, -0.8])
+    gen.follow_surface(d, 0.25)
+    np.testing.assert_array_equal(gen.d, d)
+    assert gen.x_e == 0.25
+    np.testing.assert_allclose(gen._E_t + gen.d * gen._e_n, E, atol=1e-15)
+    assert abs(gen._E_t @ d) < 1e-15
+    gen.surface_error = 0.01
+    gen.follow_surface(d, 0.25)
+    assert gen.x_e == pytest.approx(0.26)
+
+
+def test_task_axes_accept_rotations_and_name_a_typo():
+    doc = {"robot": {"urdf": "ur5", "task_axes": ["x", "y", "z", "rx", "ry", "rzz"]},
+           "desired": {"motion": {"type": "constant", "position": [0.4, 0.1, 0.4]}}}
+    with pytest.raises(ConfigError, match=r"robot\.task_axes\[5\].*did you mean 'rz'"):
+        vc.Scenario.from_dict(doc)
+    doc["robot"]["task_axes"] = ["x", "y", "z"]
+    doc["desired"]["orientation"] = {"type": "fixed"}
+    with pytest.raises(ConfigError, match="rotation task axes"):
+        vc.Scenario.from_dict(doc).build()
+
+
+# ------------------------------------------------------------------ the shipped 6-D scenarios
+@pytest.fixture(scope="module", params=["fbavic.yaml", "impedance.yaml"])
+def pose_run(request):
+    """The Panda 6-D pose scenario, 3 s (contact from 0.44 s, settled by 1.5 s, sliding)."""
+    sc = vc.load_scenario(POSE / request.param).with_overrides({"simulation.duration": 3.0})
+    return vc.simulate(sc)
+
+
+def test_panda_pose_presses_10_n_with_the_tool_held_normal(pose_run):
+    m = pose_run.metrics
+    assert pose_run.status == "completed", pose_run.stop_message
+    assert m["force_steady_state_error_pct"] <= 2.0
+    assert m["orientation_error_max_deg"] <= 2.0
+    assert m["orientation_rms_error_deg"] <= m["orientation_error_max_deg"]
+    assert m["saturated_time_pct"] <= 1.0
+    # the recorded error is the angle of log3(R_d R^T) at the recorded joints
+    plant = RobotModel.from_example_robot_data("panda", "panda_hand_tcp", ALL_AXES,
+                                               locked_joints=PANDA_FINGERS)
+    n = np.array(pose_run.meta["surface"]["normal"])
+    k = len(pose_run["t"]) - 1
+    R = plant.frame_rotation(pose_run["q"][k])
+    R0 = plant.frame_rotation(plant.q0)  # the orientation at the robot's q0 ("ready")
+    R_d = smallest_rotation(R0[:, 2], -n) @ R0
+    assert np.linalg.norm(pin.log3(R_d @ R.T)) == pytest.approx(
+        pose_run["orientation_error"][k], abs=1e-9)
+    # a point contact at the tool tip: no torque on the rotation rows
+    assert not pose_run["force_task"][:, 3:].any()
+    np.testing.assert_allclose(pose_run.meta["force_direction"],
+                               [*-n[[0, 1, 2]], 0.0, 0.0, 0.0], atol=1e-12)
+
+
+def test_fls_keeps_one_column_of_theta_per_task_axis():
+    from vicontrol.controllers.fbavic import FBAVIC
+
+    law = FBAVIC(_arm("ur5"))
+    assert law.theta.shape == (law.fls.n_rules, 6)
+
+
+def test_force_direction_follows_the_local_normal_on_a_sphere():
+    """sphere.yaml with follow_normal (the default; the shipped file keeps the fixed
+    direction): the recorded force is along -n at the contact point, every contact sample, and
+    the force settles within 2 % while the normal turns by up to 17 deg."""
+    sc = vc.load_scenario(ARMS / "panda" / "sphere.yaml").with_overrides(
+        {"environment.follow_normal": True, "simulation.duration": 4.0})
+    sim = sc.build()
+    r = sim.run()
+    assert r.status == "completed", r.stop_message
+    assert r.metrics["force_steady_state_error_pct"] <= 2.0
+    surface, plant = sim.environment.surface, sim.plant
+    turned = []
+    for k in np.where(r["in_contact"])[0][::200]:
+        n = surface.normal_at(plant.frame_position(r["q"][k]))
+        f = r["force_task"][k]
+        np.testing.assert_allclose(f, -r["force_normal"][k] * n, atol=1e-9)
+        turned.append(np.degrees(np.arccos(n @ surface.normal)))
+    assert max(turned) > 10.0  # the normal did turn during the slide
+
+
+def test_ur5_follows_a_slerp_orientation_target_with_its_rates_fed_forward():
+    """A 50 deg minimum-jerk slerp in free space under the impedance law: omega_d and alpha_d
+    on the rotation rows of X_d', X_d'' keep the tool on the target to a thousandth of a
+    degree (they are the target's exact rates); it ends at the last key."""
+    keys = [{"time": 0.2, "rpy_deg": [180, 0, 0]}, {"time": 1.2, "rpy_deg": [180, 20, 30]}]
+    doc = {"robot": {"urdf": "ur5", "task_axes": list(ALL_AXES)},
+           "desired": {"motion": {"type": "constant", "position": [0.4, 0.2, 0.4]},
+                       "orientation": {"type": "slerp", "keys": keys}},
+           "controller": {"type": "impedance", "stiffness": [2000, 2000, 2000, 200, 200, 200]},
+           "simulation": {"duration": 1.5}}
+    sim = vc.Scenario.from_dict(doc).build()
+    r = sim.run()
+    assert r.status == "completed", r.stop_message
+    assert np.degrees(np.nanmax(r["orientation_error"])) < 0.01
+    R_end = sim.plant.frame_rotation(r["q"][-1])
+    R_key = pin.rpy.rpyToMatrix(*np.radians([180, 20, 30]))
+    assert np.degrees(np.linalg.norm(pin.log3(R_key @ R_end.T))) < 1e-3
+    assert np.isnan(r.metrics.get("orientation_error_max_deg", np.nan))  # no contact phase
