@@ -31,17 +31,23 @@ class MetricColumn:
         scale: Factor from the stored SI value to the displayed one (``1e3``: m to mm).
         worst: Which value is the worst case over many runs: ``"max"`` (the largest) or
             ``"absmax"`` (the largest magnitude, sign kept).
+        optional: Shown only when some run reports it (the orientation metrics of tasks with
+            rotation axes).
     """
 
     key: str
     label: str
     scale: float = 1.0
     worst: str = "max"
+    optional: bool = False
 
     def for_axis(self, axis: str) -> MetricColumn:
-        """The column of one axis of a per-axis metric."""
-        return MetricColumn(f"{self.key}.{axis}", self.label.format(axis=axis), self.scale,
-                            self.worst)
+        """The column of one axis of a per-axis metric (a rotation axis, ``rx, ry, rz``, holds
+        radians: a ``[mm]`` label reads ``[mrad]`` there)."""
+        label = self.label.format(axis=axis)
+        if axis.startswith("r"):
+            label = label.replace("[mm]", "[mrad]")
+        return MetricColumn(f"{self.key}.{axis}", label, self.scale, self.worst)
 
 
 #: Every metric shown in a table, by its ``metrics.json`` key.
@@ -62,6 +68,8 @@ METRIC_COLUMNS: dict[str, MetricColumn] = {c.key: c for c in (
     MetricColumn("velocity_limit_breaches", "velocity breaches [-]"),
     MetricColumn("torque_total_variation_nm_per_s", "TV(tau) [N m/s]"),
     MetricColumn("theta_norm_max", "max ||Theta||"),
+    MetricColumn("orientation_error_max_deg", "max orientation error [deg]", optional=True),
+    MetricColumn("orientation_rms_error_deg", "RMS orientation error [deg]", optional=True),
 )}
 
 #: The per-axis metrics (a mapping axis -> value in ``metrics.json``).
@@ -72,7 +80,8 @@ RUN_TABLE_METRICS = ("force_desired_n", "force_overshoot_pct", "force_settling_t
                      "force_steady_state_error_n", "force_rms_error_n", "force_peak_n",
                      "torque_commanded_peak_nm", "torque_peak_nm", "saturated_time_pct",
                      "velocity_limit_breaches", "torque_total_variation_nm_per_s",
-                     "position_rms_error_m")
+                     "position_rms_error_m", "orientation_error_max_deg",
+                     "orientation_rms_error_deg")
 
 
 def metric_columns(keys: Sequence[str], metrics: Iterable[dict | None]) -> list[MetricColumn]:
@@ -82,6 +91,8 @@ def metric_columns(keys: Sequence[str], metrics: Iterable[dict | None]) -> list[
     cols: list[MetricColumn] = []
     for key in keys:
         col = METRIC_COLUMNS[key]
+        if col.optional and not any(key in m for m in metrics):
+            continue
         if key not in PER_AXIS:
             cols.append(col)
             continue

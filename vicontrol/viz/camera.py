@@ -85,9 +85,10 @@ class CameraFraming:
     def _default_view(self, up) -> np.ndarray:
         """The automatic camera direction: :func:`default_view` for a planar arm or free space,
         :func:`slide_view` across the main direction of the contact points otherwise."""
-        if self.surface is None or len(self.robot.task_axes) != 3:
+        translations = [a for a in self.robot.task_axes if not a.startswith("r")]
+        if self.surface is None or len(translations) != 3:
             normal = None if self.surface is None else self.surface.normal
-            return default_view(up, self.robot.task_axes, normal)
+            return default_view(up, translations, normal)
         P = self._covered_points()
         P = P - P.mean(axis=0)
         P = P - np.outer(P @ self.surface.normal, self.surface.normal)  # in the plane
