@@ -305,3 +305,50 @@ def test_ur5_follows_a_slerp_orientation_target_with_its_rates_fed_forward():
     R_key = pin.rpy.rpyToMatrix(*np.radians([180, 20, 30]))
     assert np.degrees(np.linalg.norm(pin.log3(R_key @ R_end.T))) < 1e-3
     assert np.isnan(r.metrics.get("orientation_error_max_deg", np.nan))  # no contact phase
+
+
+def test_the_task_space_page_quotes_the_recorded_pose_metrics():
+    """docs/task-space.md's table of the 6-D scenario against tests/data (the numbers recorded
+    by tools/record_metrics.py), to the digits it prints."""
+    import json
+
+    from tests.helpers import ROOT
+
+    table = json.loads((ROOT / "tests" / "data" / "scenario_metrics.json").read_text("utf-8"))
+    page = (ROOT / "docs" / "task-space.md").read_text("utf-8")
+    for label, rel in (("FBAVIC + PBAVITG", "fbavic.yaml"), ("impedance + PBAVITG",
+                                                             "impedance.yaml")):
+        m = table[f"configs/arms/panda/pose/{rel}"]
+        row = next(line for line in page.splitlines() if line.startswith(f"| {label} |"))
+        cells = [c.strip() for c in row.strip("|").split("|")][1:]
+        sse, overshoot, orientation, peak, saturated = cells
+        o_max, o_rms = (float(x) for x in orientation.split("/"))
+
+        def close(text, value):
+            digits = len(text.split(".")[1]) if "." in text else 0
+            return abs(float(text) - value) <= 0.5 * 10.0 ** -digits + 1e-12
+
+        assert close(sse, m["force_steady_state_error_pct"])
+        assert close(overshoot, m["force_overshoot_pct"])
+        assert close(orientation.split("/")[0].strip(), m["orientation_error_max_deg"])
+        assert close(orientation.split("/")[1].strip(), m["orientation_rms_error_deg"])
+        assert close(peak, m["torque_applied_peak_nm"])
+        assert close(saturated, m["saturated_time_pct"])
+        assert o_max >= o_rms
+
+
+@pytest.mark.parametrize("generator", [
+    {"type": "constant", "contact": {"m_d": 1.0, "b_d": 40.0, "k_d": 400.0}},  # FBIC
+    {"type": "avitg", "contact": {"m_d": 1.0, "b_d": 40.0}, "sigma": 0.002},
+], ids=["fbic-constant", "avitg"])
+def test_other_generators_drive_the_6d_task(generator):
+    """FBIC (the FBAVIC law with a constant-impedance generator) and AVITG on the Panda's 6-D
+    pose task, 3 s: the force settles within 2 %, the tool within 2 deg of the normal."""
+    sc = vc.load_scenario(POSE / "fbavic.yaml")
+    doc = {k: v for k, v in sc.document.items() if k != "extends"}
+    doc["generator"] = generator
+    doc["simulation"] = dict(doc["simulation"], duration=3.0)
+    r = vc.simulate(vc.Scenario.from_dict(doc, base_dir=POSE))
+    assert r.status == "completed", r.stop_message
+    assert r.metrics["force_steady_state_error_pct"] <= 2.0
+    assert r.metrics["orientation_error_max_deg"] <= 2.0
