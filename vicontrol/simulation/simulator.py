@@ -67,7 +67,9 @@ class Simulator:
         disturbance: Joint torque disturbance ``tau_d(t)``.
         sensor: Force sensor (default perfect).
         settings: Time and safety settings.
-        q0: Initial joint positions; default inverse kinematics to ``X_d(0)``.
+        q0: Initial joint positions; default inverse kinematics to ``X_d(0)`` (with rotation
+            task axes the orientation reference of ``plant`` and ``nominal`` is set to the
+            trajectory's ``R_d(0)`` first, and ``nominal``'s to ``R_d(t)`` every step).
         v0: Initial joint velocities; default the least-squares ``J^+ X_d'(0)``.
         meta: Extra entries for the record.
     """

@@ -6,7 +6,7 @@
 #   n = 7 > m = 3 and the null-space posture task (controller.null_space) keeps the arm near
 #   the example-robot-data "ready" posture q0 = [0, -pi/4, 0, -3 pi/4, 0, pi/2, pi/4].
 #   Task point: the origin of panda_hand_tcp (between the fingertips), world x, y, z.
-#   Orientation is not a task axis (not supported in this version): the posture task holds it.
+#   Orientation is not a task axis here (pose/ has the 6-D task): the posture task holds it.
 # - Nominal model: every link's mass x U(0.85, 1.15), its inertia x U(0.85, 1.15) and its
 #   centre of mass moved by N(0, 5 mm) per axis, seeded (seed 7).
 # - Wall: the plane through (0.55, 0, 0.40) m tilted 20 deg from vertical about y, top leaning
