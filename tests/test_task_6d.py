@@ -352,3 +352,22 @@ def test_other_generators_drive_the_6d_task(generator):
     assert r.status == "completed", r.stop_message
     assert r.metrics["force_steady_state_error_pct"] <= 2.0
     assert r.metrics["orientation_error_max_deg"] <= 2.0
+
+
+def test_a_damping_unstable_on_the_coupled_rotational_inertia_is_warned_about():
+    """k_s = 40 N m s/rad on the Panda's rotation axes passes the per-axis check (diagonal of
+    M_x down to 0.024 kg m^2: b T / m = 1.7) but T max eig(M_x^-1 D) = 6.2 (an eigenvalue of
+    0.0065 kg m^2): the coupled check names it; the shipped k_s = 4 gives 0.66, no warning."""
+    from vicontrol.checks import coupled_damping_warnings
+    from vicontrol.controllers.law import TaskGains
+
+    sc = vc.load_scenario(POSE / "fbavic.yaml")
+    assert not [w for w in sc.build().warnings if "coupled" in w]
+    sim = sc.with_overrides({"controller.k_s": [500.0] * 3 + [40.0] * 3}).build()
+    coupled = [w for w in sim.warnings if "coupled" in w]
+    assert len(coupled) == 1 and "= 6.2 " in coupled[0] and "rz" in coupled[0]
+    # closed form: a diagonal M_x gives the per-axis bound b T / m
+    gains = TaskGains(np.zeros(2), np.array([10.0, 30.0]), "test")
+    w = coupled_damping_warnings(np.diag([1.0, 0.01]), gains, 1e-3, ("x", "rx"))
+    assert len(w) == 1 and "= 3 " in w[0]
+    assert coupled_damping_warnings(np.diag([1.0, 0.02]), gains, 1e-3, ("x", "rx")) == []

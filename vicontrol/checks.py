@@ -112,7 +112,34 @@ def check_task_gains(sim) -> list[str]:
         out += sampled_gain_warnings(
             f"task axis {axis}", float(gains.stiffness[i]), float(gains.damping[i]),
             float(inertia[i]), period, ("N/m", "N s/m", "kg"), f"controller: {gains.keys}")
+    if not out:
+        out += coupled_damping_warnings(task_dynamics.M_x, gains, period,
+                                        sim.nominal.task_axes)
     return out
+
+
+def coupled_damping_warnings(M_x, gains, period: float, axes) -> list[str]:
+    """The damping bound ``b T / m < 2`` on the task inertia's own directions: the largest
+    eigenvalue of ``T M_x^-1 D`` (``D`` the diagonal damping). The per-axis check uses the
+    diagonal of ``M_x``, which can be well above its smallest eigenvalue when the axes are
+    coupled (a light wrist under rotation axes: the Panda's tool has diagonal terms 0.02 to
+    0.2 kg m^2 and an eigenvalue of 0.0065)."""
+    M_x = np.asarray(M_x, float)
+    damping = np.asarray(gains.damping, float)
+    try:
+        L = np.linalg.cholesky(np.linalg.inv(M_x))
+    except np.linalg.LinAlgError:
+        return []
+    values, vectors = np.linalg.eigh(L.T @ (damping[:, None] * L))
+    a = period * float(values[-1])
+    if a < 2.0:
+        return []
+    direction = L @ vectors[:, -1]
+    main = [str(axes[i]) for i in np.argsort(-np.abs(direction))[:2]]
+    return [f"task damping on the coupled task inertia: T max eig(M_x^-1 D) = {a:.3g} at the "
+            f"controller period T = {period:g} s, unstable (needs < 2), mostly along axes "
+            f"{', '.join(main)} (controller: {gains.keys}); lower the damping there by a "
+            f"factor {a:.3g} or more"]
 
 
 def check_posture_inside_limits(sim) -> list[str]:
