@@ -407,8 +407,14 @@ def build_trajectory(desired: dict, context, source: str | None = None):
                               "desired.orientation", source)
         with _at("desired.motion", source):
             return TRAJECTORIES[motion["type"]].from_config(motion, context)
-    with _at("desired.motion", source):
-        path = TRAJECTORIES[motion["type"]].from_config(motion, context.translation_context())
+    try:
+        with _at("desired.motion", source):
+            path = TRAJECTORIES[motion["type"]].from_config(motion,
+                                                            context.translation_context())
+    except ConfigError as exc:
+        raise ConfigError(f"{exc.detail} (with rotation task axes desired.motion gives the "
+                          "translational axes only; desired.orientation gives the rotation)",
+                          exc.key_path, exc.source) from None
     target = desired["orientation"] or {"type": "fixed", "rpy_deg": None, "rpy": None,
                                         "quaternion": None}
     q_start = plant.q0 if context.initial_q is None else plant.check_state(context.initial_q)[0]
