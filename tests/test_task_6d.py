@@ -227,11 +227,11 @@ def test_task_axes_accept_rotations_and_name_a_typo():
     doc["desired"]["motion"]["position"] = [0.4, 0.1, 0.4, 0.0]
     with pytest.raises(ConfigError, match=r"desired\.motion\.position.*translational axes only"):
         vc.Scenario.from_dict(doc).build()
+    doc["desired"]["motion"]["position"] = [0.4, 0.1, 0.4]
     doc["desired"]["orientation"] = {"type": "normal"}
     with pytest.raises(ConfigError, match=r"desired\.orientation\.type.*needs an environment"):
         vc.Scenario.from_dict(doc).build()
     doc["robot"]["task_axes"] = ["x", "y", "z"]
-    doc["desired"]["motion"]["position"] = [0.4, 0.1, 0.4]
     doc["desired"]["orientation"] = {"type": "fixed"}
     with pytest.raises(ConfigError, match="rotation task axes"):
         vc.Scenario.from_dict(doc).build()
