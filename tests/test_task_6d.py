@@ -379,3 +379,36 @@ def test_a_damping_unstable_on_the_coupled_rotational_inertia_is_warned_about():
     w = coupled_damping_warnings(np.diag([1.0, 0.01]), gains, 1e-3, ("x", "rx"))
     assert len(w) == 1 and "= 3 " in w[0]
     assert coupled_damping_warnings(np.diag([1.0, 0.02]), gains, 1e-3, ("x", "rx")) == []
+
+
+def test_panda_holds_its_tool_normal_while_sliding_over_a_ball():
+    """The 6-D pose task of pose/fbavic.yaml on a ball (radius 0.2 m, top at z = 0.3 m),
+    sliding 2 cm inside it across 30 deg of arc: the force direction and the `normal` target
+    follow the local normal; the force settles within 2 %, the tool stays within 2 deg of
+    the normal while it turns by 30 deg."""
+    centre, radius = np.array([0.5, 0.0, 0.1]), 0.2
+
+    def at(angle_deg, r):  # on the sphere of radius r, angle_deg from the top about x
+        a = np.radians(angle_deg)
+        return (centre + r * np.array([0.0, np.sin(a), np.cos(a)])).round(6).tolist()
+
+    arc = [-15.0, -7.5, 0.0, 7.5, 15.0]
+    waypoints = [at(-15.0, radius + 0.03), *(at(a, radius - 0.02) for a in [arc[0], *arc])]
+    times = [0.0, 0.8, 1.5, 2.125, 2.75, 3.375, 4.0]
+    sc = vc.load_scenario(POSE / "fbavic.yaml")
+    doc = {k: v for k, v in sc.document.items() if k != "extends"}
+    doc["environment"] = {"surface": {"type": "sphere", "centre": centre.tolist(),
+                                      "radius": radius, "reference_point": waypoints[0]},
+                          "model": doc["environment"]["model"]}
+    doc["desired"] = dict(doc["desired"], motion={"type": "minimum_jerk",
+                                                  "waypoints": waypoints, "times": times})
+    doc["simulation"] = dict(doc["simulation"], duration=4.5)
+    sim = vc.Scenario.from_dict(doc, base_dir=POSE).build()
+    r = sim.run()
+    m = r.metrics
+    assert r.status == "completed", r.stop_message
+    assert m["force_steady_state_error_pct"] <= 2.0
+    assert m["orientation_error_max_deg"] <= 2.0
+    R_start, R_end = (sim.plant.frame_rotation(r["q"][k]) for k in (1500, -1))
+    turned = np.degrees(np.linalg.norm(pin.log3(R_end @ R_start.T)))
+    assert turned == pytest.approx(30.0, abs=1.0)
