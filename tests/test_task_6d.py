@@ -412,3 +412,39 @@ def test_panda_holds_its_tool_normal_while_sliding_over_a_ball():
     R_start, R_end = (sim.plant.frame_rotation(r["q"][k]) for k in (1500, -1))
     turned = np.degrees(np.linalg.norm(pin.log3(R_end @ R_start.T)))
     assert turned == pytest.approx(30.0, abs=1.0)
+
+
+def test_wrench_about_moves_the_torque_by_the_lever_arm():
+    from vicontrol.sensing import wrench_about
+
+    rng = np.random.default_rng(5)
+    w, a, b = rng.standard_normal(6), rng.standard_normal(3), rng.standard_normal(3)
+    moved = wrench_about(w, a, b)
+    np.testing.assert_array_equal(moved[:3], w[:3])
+    np.testing.assert_allclose(moved[3:], w[3:] + np.cross(a - b, w[:3]), atol=1e-15)
+    np.testing.assert_allclose(wrench_about(moved, b, a), w, atol=1e-14)
+
+
+def test_a_sensor_at_the_flange_passes_force_noise_to_the_task_torque_by_the_lever_arm():
+    """sensing.frame: panda_link8 (the flange, about 0.1 m behind the tcp): the sensor's force
+    noise n gives the task frame a torque (p_s - p_o) x n; at the task frame (the default) it
+    gives none."""
+    sc = vc.load_scenario(POSE / "fbavic.yaml").with_overrides(
+        {"simulation.duration": 0.6, "sensing.noise_std": 0.2, "sensing.frame": "panda_link8"})
+    sim = sc.build()
+    r = sim.run()
+    assert r.status == "completed", r.stop_message
+    noise = r["force_task_measured"][:, :3] - r["force_task"][:, :3]
+    plant = sim.plant
+    for k in (0, 300, 599):
+        q = r["q"][k]
+        p_o = plant.frame_position(q)
+        pin.framesForwardKinematics(plant.model, plant.data, q)
+        p_s = plant.data.oMf[plant.model.getFrameId("panda_link8")].translation
+        np.testing.assert_allclose(r["force_task_measured"][k, 3:], np.cross(p_s - p_o, noise[k]),
+                                   atol=1e-12)
+    assert np.abs(r["force_task_measured"][:, 3:]).max() > 1e-3
+    at_tcp = vc.simulate(sc.with_overrides({"sensing.frame": None}))
+    assert not at_tcp["force_task_measured"][:, 3:].any()
+    with pytest.raises(ConfigError, match=r"sensing\.frame"):
+        sc.with_overrides({"sensing.frame": "panda_link88"}).build()

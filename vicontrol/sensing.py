@@ -4,7 +4,9 @@ The sensor reads the wrench ``[f; tau]`` the robot exerts on the environment at 
 (world axes, torque about the frame's origin; :func:`~vicontrol.robot.task_frame.contact_wrench`).
 The force and the torque have their own noise, bias and generator: the force noise draws from
 ``default_rng(seed)`` exactly as the 3-axis sensor of earlier versions did (the same sequence),
-the torque noise from ``default_rng([seed, 1])``. Both pass through the same filter.
+the torque noise from ``default_rng([seed, 1])``. Both pass through the same filter. A sensor
+at another ``frame`` measures the torque about that frame's origin ``p_s``:
+:func:`wrench_about` moves a wrench from one origin to another.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import math
 import numpy as np
 
 from vicontrol.config.defaults import constructor_defaults
-from vicontrol.config.engine import Float, Int, Section, Vector
+from vicontrol.config.engine import Float, Int, Section, Str, Vector
 from vicontrol.environment.base import check_real
 from vicontrol.exceptions import ParameterError
 
@@ -33,17 +35,25 @@ class ForceSensor:
         seed: Seed of ``numpy.random.default_rng``.
         torque_noise_std: Standard deviation of the torque noise per axis [N m], ``>= 0``.
         torque_bias: Constant torque offset [N m], a scalar or shape (3,); ``None`` for none.
+        frame: The frame whose origin the sensor measures the torque about (world axes);
+            ``None``: the task frame. The simulator moves the measured wrench to the task frame
+            (``tau_o = tau_s - (p_o - p_s) x f``), so the force noise reaches the task torque
+            through the lever arm.
     """
 
     __slots__ = ("noise_std", "bias", "torque_noise_std", "torque_bias", "cutoff_hz", "seed",
-                 "_rng", "_torque_rng", "_y", "_ty", "_dt", "_alpha")
+                 "frame", "_rng", "_torque_rng", "_y", "_ty", "_dt", "_alpha")
 
     def __init__(self, noise_std: float = 0.0, bias=None, cutoff_hz: float | None = None, seed=0,
-                 torque_noise_std: float = 0.0, torque_bias=None):
+                 torque_noise_std: float = 0.0, torque_bias=None, frame: str | None = None):
         self.noise_std = check_real("noise_std", noise_std, 0.0)
         self.bias = _bias("bias", bias, "N")
         self.torque_noise_std = check_real("torque_noise_std", torque_noise_std, 0.0)
         self.torque_bias = _bias("torque_bias", torque_bias, "N m")
+        if frame is not None and not isinstance(frame, str):
+            raise ParameterError("frame", frame, "a frame name of the robot, or None (the task "
+                                 "frame)")
+        self.frame = frame
         self.cutoff_hz = (
             None if cutoff_hz is None else check_real("cutoff_hz", cutoff_hz, 0.0, strict=True)
         )
@@ -56,7 +66,7 @@ class ForceSensor:
     def from_config(cls, cfg: dict) -> ForceSensor:
         """From a validated ``sensing`` section."""
         return cls(cfg["noise_std"], cfg["bias"], cfg["cutoff_hz"], cfg["seed"],
-                   cfg["torque_noise_std"], cfg["torque_bias"])
+                   cfg["torque_noise_std"], cfg["torque_bias"], cfg["frame"])
 
     def reset(self) -> None:
         """Restore the initial state: the same noise sequences again and empty filters."""
@@ -117,8 +127,16 @@ class ForceSensor:
             f"ForceSensor(noise_std={self.noise_std!r}, bias={self.bias.tolist()}, "
             f"cutoff_hz={self.cutoff_hz!r}, seed={self.seed!r}, "
             f"torque_noise_std={self.torque_noise_std!r}, "
-            f"torque_bias={self.torque_bias.tolist()})"
+            f"torque_bias={self.torque_bias.tolist()}, frame={self.frame!r})"
         )
+
+
+def wrench_about(wrench, origin, new_origin) -> np.ndarray:
+    """The wrench ``[f; tau]`` about ``origin`` [m, world] taken about ``new_origin``:
+    ``[f; tau + (origin - new_origin) x f]`` (world axes)."""
+    w = np.asarray(wrench, float)
+    r = np.asarray(origin, float) - np.asarray(new_origin, float)
+    return np.concatenate([w[:3], w[3:] + np.cross(r, w[:3])])
 
 
 def _bias(name: str, value, unit: str) -> np.ndarray:
@@ -150,4 +168,7 @@ SCHEMA = Section({
                               default=_D["torque_noise_std"], min=0.0),
     "torque_bias": Vector("constant torque bias (world axes, or one)", unit="N m",
                           scalar_ok=True, default=_D["torque_bias"]),
+    "frame": Str("frame about whose origin the sensor measures the torque (world axes; the "
+                 "wrench is moved to the task frame for the controller); null: the task frame",
+                 default=_D["frame"]),
 }, "6-axis force/torque sensor at the task frame", default={})

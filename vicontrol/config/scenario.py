@@ -379,6 +379,13 @@ def build_simulator(cfg: dict, source: str | None = None):
                                                                   plant.nv)
     with _at("sensing", source):
         sensor = ForceSensor.from_config(cfg["sensing"])
+        if sensor.frame is not None:
+            from vicontrol.robot.task_frame import task_frame_id
+
+            try:
+                task_frame_id(plant.model, sensor.frame)
+            except VicontrolError as exc:
+                raise ConfigError(str(exc), "frame") from None
     init = cfg["initial"]
     with _at("initial", source):
         context.check_size("q", init["q"], tuple({plant.nq, plant.nv}), "joint",

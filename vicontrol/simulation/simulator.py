@@ -40,8 +40,8 @@ from vicontrol.environment.surface import Surface
 from vicontrol.exceptions import ParameterError, SimulationStopped
 from vicontrol.generators.base import Reference, ReferenceGenerator
 from vicontrol.robot.model import RobotModel
-from vicontrol.robot.task_frame import task_force_direction
-from vicontrol.sensing import ForceSensor
+from vicontrol.robot.task_frame import task_force_direction, task_frame_id
+from vicontrol.sensing import ForceSensor, wrench_about
 from vicontrol.simulation.plant import Plant
 from vicontrol.simulation.recorder import Recorder
 from vicontrol.simulation.result import SIGNALS, SimulationResult
@@ -89,6 +89,8 @@ class Simulator:
         self.force_desired = force_desired
         self.disturbance = disturbance or NoDisturbance()
         self.sensor = sensor or ForceSensor()
+        self._sensor_frame = (None if self.sensor.frame is None
+                              else task_frame_id(nominal.model, self.sensor.frame))
         self.settings = settings or SimulationSettings()
         self.meta = dict(meta or {})
         #: Warnings of the checks before running (the scenario builder adds them).
@@ -180,6 +182,7 @@ class Simulator:
         has_rotation = bool(np.any(task_rows >= 3))
         orientation_at = self.orientation_at
         frame_id = nominal.frame_id
+        sensor_frame = self._sensor_frame
         zero3 = np.zeros(3)
         nan = float("nan")
         # with rx, ry and rz all task axes, |X rotation rows| = |log3(R R_d^T)|
@@ -211,22 +214,7 @@ class Simulator:
         try:
             for k in range(n_steps):
                 t = k * period
-                # --- measure
-                depth, force_normal = true_plant.contact(q, v)
-                if follow:
-                    normal = true_plant.contact_normal(q, v)
-                force_world = force_normal * -normal if normal is not None else np.zeros(3)
-                # the wrench at the task frame: the contact point is its origin, no torque
-                wrench = np.concatenate([force_world, zero3]) if has_rotation else force_world
-                if self.sensor.is_perfect:
-                    wrench_measured, force_normal_measured = wrench, force_normal
-                else:
-                    wrench_measured = (self.sensor.measure_wrench(wrench, period) if has_rotation
-                                       else self.sensor.measure(force_world, period))
-                    force_normal_measured = (float(-(normal @ wrench_measured[:3]))
-                                             if normal is not None else 0.0)
-                force_task_measured = wrench_measured[rows]
-                # --- reference and control
+                # --- state (the orientation reference first: R_d(t))
                 if orientation_at is not None:
                     X_d, Xdot_d, Xddot_d, R_d = self.trajectory.sample_pose(t)
                     nominal.orientation_reference = R_d
@@ -238,6 +226,30 @@ class Simulator:
                 if orientation_at is not None and not full_rotation:
                     R = nominal.data.oMf[frame_id].rotation
                     orientation_error = float(np.linalg.norm(pin.log3(R_d @ R.T)))
+                # --- measure
+                depth, force_normal = true_plant.contact(q, v)
+                if follow:
+                    normal = true_plant.contact_normal(q, v)
+                force_world = force_normal * -normal if normal is not None else np.zeros(3)
+                # the wrench at the task frame: the contact point is its origin, no torque
+                wrench = np.concatenate([force_world, zero3]) if has_rotation else force_world
+                if self.sensor.is_perfect:
+                    wrench_measured, force_normal_measured = wrench, force_normal
+                else:
+                    if not has_rotation:
+                        wrench_measured = self.sensor.measure(force_world, period)
+                    elif sensor_frame is None:
+                        wrench_measured = self.sensor.measure_wrench(wrench, period)
+                    else:  # measured about the sensor frame's origin, moved to the task frame
+                        p_o = nominal.data.oMf[frame_id].translation
+                        p_s = pin.updateFramePlacement(nominal.model, nominal.data,
+                                                       sensor_frame).translation
+                        wrench_measured = wrench_about(self.sensor.measure_wrench(
+                            wrench_about(wrench, p_o, p_s), period), p_s, p_o)
+                    force_normal_measured = (float(-(normal @ wrench_measured[:3]))
+                                             if normal is not None else 0.0)
+                force_task_measured = wrench_measured[rows]
+                # --- reference and control
                 if self.generator is not None:
                     if follow:
                         d = task_force_direction(normal, task_rows)
