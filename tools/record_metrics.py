@@ -1,6 +1,10 @@
 """Record the metrics of every shipped scenario (the refactor guard of tests/test_numbers_kept.py).
 
 Usage: python tools/record_metrics.py [--out tests/data/scenario_metrics.json] [--jobs 2]
+       [--duration S] [--merge] [files...]
+
+With ``--merge`` the scenarios given are recorded into the existing table and every other
+entry is kept (a new scenario gets its numbers without re-recording the old ones).
 
 Every YAML under configs/ that is a full scenario (base files and sweep-only files included as
 long as they load) is simulated in full; its scalar metrics are written to a JSON table keyed
@@ -55,10 +59,14 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--duration", type=float, default=None,
                     help="simulate only the first DURATION seconds of each scenario")
+    ap.add_argument("--merge", action="store_true",
+                    help="keep the other entries of the existing table --out")
     ap.add_argument("files", nargs="*", help="scenario files (default: every shipped one)")
     a = ap.parse_args(argv)
     files = a.files or scenario_files()
     table = {}
+    if a.merge and Path(a.out).exists():
+        table = json.loads(Path(a.out).read_text(encoding="utf-8"))
     with ProcessPoolExecutor(a.jobs) as pool:
         for rel, metrics in pool.map(one, files, [a.duration] * len(files)):
             table[rel] = metrics

@@ -1,7 +1,7 @@
 """Compliant environments: a contact surface (plane, sphere, cylinder, box, convex mesh) and
 force laws (linear, Duffing, Hunt-Crossley)."""
 
-from vicontrol.config.engine import Float, OneOf, Section
+from vicontrol.config.engine import Bool, Float, OneOf, Section
 from vicontrol.environment.base import ContactModel, ContactState, Environment
 from vicontrol.environment.duffing import Duffing
 from vicontrol.environment.hunt_crossley import HuntCrossley
@@ -52,6 +52,10 @@ SCHEMA = Section({
     "tool_radius": Float("radius of the tool tip, a ball centred on the task frame's origin "
                          "(0: a point); the depth is the ball's, along the local normal",
                          unit="m", min=0.0, default=0.0),
+    "follow_normal": Bool("on a curved surface the force direction of the generator and the "
+                          "controller follows the local normal at the contact point every "
+                          "step; false: the reference tangent plane's, fixed (a plane has one "
+                          "normal)", default=True),
 }, "the contact environment; null for free space", default=None)
 
 __all__ = [
