@@ -75,7 +75,8 @@ def _run_one(sc, sim, out: Path, plots: bool, viewer=None, realtime: bool = Fals
     if callback is not None and callback.error is not None:
         result.warnings.append(f"viewer lost during the run: {callback.error}")
     result.meta["wall_time_s"] = wall
-    write_run(result, sc, out, plots=plots, overwrite=True)
+    write_run(result, sc, out, plots=plots, overwrite=True,
+              stage=None if progress is None else progress.stage)
     if progress is not None:
         progress.written()
     return result, wall

@@ -46,9 +46,10 @@ class RunProgress(_ProgressLine):
         self.enabled = self.tty if enabled is None else enabled
         self.label = label
         self.t_written: float | None = None  # start of the second stage [s, perf_counter]
+        self.stages: list[tuple[str, float]] = []  # (name, start [s, perf_counter])
 
     #: What the second stage writes, shown once the simulation reaches 100 %.
-    WRITING = "writing signals.csv, figures, replay and index.html"
+    WRITING = "writing the run folder"
 
     def __call__(self, frac: float) -> None:
         self.write(f"\r{self.label} {progress_bar(frac, 1.0, 30)} {100 * frac:5.1f}% "
@@ -57,10 +58,30 @@ class RunProgress(_ProgressLine):
             self.t_written = time.perf_counter()
             self.write(f"{self.label} {self.WRITING} ...")
 
+    def stage(self, name: str) -> None:
+        """The run folder's writing moved on to ``name`` (``"figures"``, ``"csv"``,
+        ``"replay"``, ...): the line shows it with the time the writing has taken so far."""
+        now = time.perf_counter()
+        if self.t_written is None:
+            self.t_written = now
+        self.stages.append((name, now))
+        self.write(f"\r{self.label} {self.WRITING}: {name} ({now - self.t_written:.1f} s)"
+                   + ("\033[K" if self.tty else ""))
+
     def written(self) -> None:
-        """End the second stage: the run folder is written (with the time it took)."""
-        if self.t_written is not None:
-            self.write(f" done in {time.perf_counter() - self.t_written:.1f} s\n")
+        """End the second stage: the run folder is written, with the time it took and that of
+        each stage."""
+        if self.t_written is None:
+            return
+        now = time.perf_counter()
+        if not self.stages:
+            self.write(f" done in {now - self.t_written:.1f} s\n")
+            return
+        ends = [t for _, t in self.stages[1:]] + [now]
+        parts = ", ".join(f"{name} {end - start:.1f} s"
+                          for (name, start), end in zip(self.stages, ends, strict=True))
+        self.write(f"\r{self.label} wrote the run folder in {now - self.t_written:.1f} s"
+                   + f" ({parts})" + ("\033[K" if self.tty else "") + "\n")
 
 
 class SweepProgress(_ProgressLine):

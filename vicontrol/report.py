@@ -109,7 +109,7 @@ def write_replay(run_dir, timeout: float = 10.0) -> Path:
     return run_dir / REPLAY_FILE
 
 
-def write_run_report(run_dir, replay: bool = True) -> Path:
+def write_run_report(run_dir, replay: bool = True, stage=None) -> Path:
     """Write ``index.html`` of a run folder (and ``replay.html`` when ``replay``); return it.
 
     The run's ``run.json``, ``metrics.json``, ``scenario.yaml`` and ``figures/`` are read from
@@ -119,6 +119,7 @@ def write_run_report(run_dir, replay: bool = True) -> Path:
     Args:
         run_dir: A folder written by :func:`vicontrol.runner.write_run`.
         replay: Also write and embed the 3D replay (starts a meshcat server for a moment).
+        stage: Called with ``"replay"`` and ``"report"`` as each part starts, or None.
     """
     from vicontrol.tables import metrics_table
 
@@ -145,6 +146,8 @@ def write_run_report(run_dir, replay: bool = True) -> Path:
     body.append("<h2>3D replay</h2>")
     why = ""
     if replay:
+        if stage is not None:
+            stage("replay")
         try:
             write_replay(run_dir)
         except Exception as exc:  # the page matters more than its replay
@@ -157,6 +160,8 @@ def write_run_report(run_dir, replay: bool = True) -> Path:
         body.append("<p>No replay" + (f" ({html.escape(why)})" if why else "")
                     + ": write one with <code>vicontrol view RUN_FOLDER --html "
                     f"RUN_FOLDER/{REPLAY_FILE}</code>.</p>")
+    if stage is not None:
+        stage("report")
     body.append("<h2>Figures</h2>")
     body += _figures(run_dir)
     scenario = run_dir / "scenario.yaml"

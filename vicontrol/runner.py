@@ -249,7 +249,9 @@ def run_folder_names(paths) -> list[str]:
 
 
 def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
-                    plots: bool) -> None:
+                    plots: bool, stage=None, replay: bool | None = None) -> None:
+    stage = stage or (lambda name: None)
+    stage("inputs")
     write_text_atomic(out / "scenario.yaml", yaml.safe_dump(scenario.config, sort_keys=False))
     if scenario.files:
         inputs = out / "inputs"
@@ -259,6 +261,7 @@ def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
     if plots and scenario.config["outputs"]["plots"] and result.n_samples > 1:
         from vicontrol.plots import plot_run
 
+        stage("figures")
         # figures go to a hidden folder first, then each one replaces its old version
         try:
             with files_atomic(out / "figures") as fig_tmp:
@@ -266,12 +269,14 @@ def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
         except Exception as exc:  # the record matters more than its figures
             result.warnings.append(f"figures not written: {type(exc).__name__}: {exc}")
     # the record last: run.json (with any warning above) marks a complete folder
-    result.save(out, csv_signals=scenario.config["outputs"]["csv"])
-    write_run_report(out, replay=plots and scenario.config["outputs"]["plots"])
+    result.save(out, csv_signals=scenario.config["outputs"]["csv"], stage=stage)
+    plotted = plots and scenario.config["outputs"]["plots"]
+    write_run_report(out, replay=plotted if replay is None else replay, stage=stage)
 
 
 def write_run(result: SimulationResult, scenario: Scenario, out_dir, plots: bool = True,
-              overwrite: bool = False, extra: dict[str, str] | None = None) -> Path:
+              overwrite: bool = False, extra: dict[str, str] | None = None,
+              stage=None, replay: bool | None = None) -> Path:
     """Write the run folder: inputs, signals, metrics and (optionally) figures.
 
     Layout: ``scenario.yaml`` (the validated document, defaults filled in, enough to rerun),
@@ -289,6 +294,10 @@ def write_run(result: SimulationResult, scenario: Scenario, out_dir, plots: bool
 
     Args:
         extra: File name -> text, written into the folder with the run (a sweep's markers).
+        stage: Called with the name of each part as its writing starts (``"inputs"``,
+            ``"figures"``, ``"npz"``, ``"csv"``, ``"metrics"``, ``"replay"``, ``"report"``):
+            :meth:`vicontrol.progress.RunProgress.stage` shows them; None: nothing.
+        replay: Write the 3D replay (``replay.html``); None: when the figures are written.
     """
     out = check_out_dir(out_dir, overwrite)
     if "t" not in result.signals:  # no sample recorded: keep an empty, loadable record
@@ -297,7 +306,7 @@ def write_run(result: SimulationResult, scenario: Scenario, out_dir, plots: bool
     with folder_lock(out), folder_atomic(out) as tmp:
         for name, text in (extra or {}).items():
             write_text_atomic(tmp / name, text)
-        _write_contents(result, scenario, tmp, plots)
+        _write_contents(result, scenario, tmp, plots, stage, replay)
     return out
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 
+from vicontrol.plots.envelope import line
 from vicontrol.plots.panels import force_error_axis, impedance_row, ordered_runs
 from vicontrol.plots.robot import torque
 from vicontrol.plots.series import (
@@ -48,12 +49,12 @@ def _cmp_force(curves, o: _Out) -> None:
     shade(b, first.t, contact_phase(first), label=False)
     errors = []
     for c in curves:
-        a.plot(c.result.t, c.result.signals["force_normal"], label=c.label, **c.style())
+        line(a, c.result.t, c.result.signals["force_normal"], label=c.label, **c.style())
         errors.append(force_error(c.result))
         if errors[-1] is not None:
-            b.plot(c.result.t, errors[-1], label=c.label, **c.style())
+            line(b, c.result.t, errors[-1], label=c.label, **c.style())
     if "force_normal_desired" in first.signals:
-        a.plot(first.t, first.signals["force_normal_desired"], label="f_d (desired)", **REF)
+        line(a, first.t, first.signals["force_normal_desired"], label="f_d (desired)", **REF)
     b.axhline(0.0, **LINE["zero"])
     force_error_axis(b, [c.result for c in curves], errors)
     a.set_title("(a) normal contact force f")
@@ -77,16 +78,16 @@ def _cmp_position(curves, o: _Out) -> None:
             if name not in axes:
                 continue
             j, s, t = axes.index(name), c.result.signals, c.result.t
-            a.plot(t, k * column(s["X"], j), label=f"{c.label}: {name}", **c.style())
+            line(a, t, k * column(s["X"], j), label=f"{c.label}: {name}", **c.style())
             if "X_r" in s:
-                a.plot(t, k * column(s["X_r"], j), label=f"{c.label}: {name}_r",
+                line(a, t, k * column(s["X_r"], j), label=f"{c.label}: {name}_r",
                        **{**c.style(), **LINE["reference"], "lw": 1.0})
             if "X_d" in s:
-                b.plot(t, k * (column(s["X"], j) - column(s["X_d"], j)), label=c.label,
+                line(b, t, k * (column(s["X"], j) - column(s["X_d"], j)), label=c.label,
                        **c.style())
         if "X_d" in first.signals:
             j = axes_names(first).index(name)
-            a.plot(first.t, k * column(first.signals["X_d"], j), label=f"{name}_d (desired)",
+            line(a, first.t, k * column(first.signals["X_d"], j), label=f"{name}_d (desired)",
                    **REF)
         b.axhline(0.0, **LINE["zero"])
         a.set_title(f"(a) actual and reference position, {name} axis")
@@ -141,7 +142,7 @@ def _cmp_fls(curves, o: _Out) -> None:
     first = have[0].result
     shade(axs[0], first.t, contact_phase(first))
     for c in have:
-        axs[0].plot(c.result.t, c.result.signals["ctrl_theta_norm"], label=c.label,
+        line(axs[0], c.result.t, c.result.signals["ctrl_theta_norm"], label=c.label,
                     **c.style())
     axs[0].set_title("(a) Frobenius norm of the FLS weights ||Theta||")
     finish(axs[0], "||Theta|| [-]", xlabel=not with_out)
@@ -154,7 +155,7 @@ def _cmp_fls(curves, o: _Out) -> None:
             names = axes_names(c.result)
             for j in range(a.shape[1] if a.ndim > 1 else 1):
                 nm = names[j] if j < len(names) else str(j)
-                ax.plot(c.result.t, column(a, j), label=f"{c.label}: {nm}",
+                line(ax, c.result.t, column(a, j), label=f"{c.label}: {nm}",
                         **{**c.style(), "ls": styles[j % len(styles)]})
         ax.axhline(0.0, **LINE["zero"])
         ax.set_title("(b) FLS output per axis (line style = axis)")

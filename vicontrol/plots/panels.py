@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vicontrol.plots.envelope import line
 from vicontrol.plots.series import ENTRY_TRANSIENT, entry_transient
 from vicontrol.plots.style import (
     LINE,
@@ -106,7 +107,7 @@ def impedance_row(ax, lines_used: list, lines_online: list, sym: str, osym: str 
         The twin axis, or None when there is no online value.
     """
     for t, v, kw in lines_used:
-        ax.plot(t, v, **kw)
+        line(ax, t, v, **kw)
     lim = robust_range([v for _, v, _ in lines_used], 0.0, 100.0)
     if lim is not None:
         ax.set_ylim(*lim)
@@ -121,7 +122,7 @@ def _online_axis(ax, lines_online: list, osym: str, unit: str):
     """The twin axis on the right with the online Eq. (17) values."""
     twin = ax.twinx()
     for t, v, kw in lines_online:
-        twin.plot(t, v, **{**kw, **LINE["online"]})
+        line(twin, t, v, **{**kw, **LINE["online"]})
     lim = robust_range([v for _, v, _ in lines_online])
     if lim is not None:
         twin.set_ylim(*lim)

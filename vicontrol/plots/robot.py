@@ -7,6 +7,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from vicontrol.plots.envelope import line
 from vicontrol.plots.panels import ordered_runs
 from vicontrol.plots.series import contact_phase, position_limits
 from vicontrol.plots.style import LINE, SPAN, figure, finish, robust_range, shade, shade_spans
@@ -64,11 +65,11 @@ def torque(results: dict, heading: Callable[[str], str]):
         for c in curves:
             tau = _per_joint(c.result, "tau_applied")
             if j < tau.shape[1]:
-                ax.plot(c.result.t, tau[:, j], label="applied" if single else c.label,
+                line(ax, c.result.t, tau[:, j], label="applied" if single else c.label,
                         **c.style())
         cmd = _per_joint(first, "tau_commanded") if single else None
         if cmd is not None and j < cmd.shape[1]:
-            ax.plot(first.t, cmd[:, j], color="k", label="commanded (cut to the axis)",
+            line(ax, first.t, cmd[:, j], color="k", label="commanded (cut to the axis)",
                     **LINE["secondary"])
         if sat is not None and j < sat.shape[1] and sat[:, j].any():
             shade_spans(ax, first.t, sat[:, j].astype(bool), "saturated",
@@ -105,7 +106,7 @@ def joint_angles(results: dict, heading: Callable[[str], str]):
         for c in curves:
             q = _per_joint(c.result, "q")
             if j < q.shape[1]:
-                ax.plot(c.result.t, q[:, j], label=f"q ({joints[j]})" if len(curves) == 1
+                line(ax, c.result.t, q[:, j], label=f"q ({joints[j]})" if len(curves) == 1
                         else c.label, **c.style())
         if lim is not None:
             _limits(ax, lim[0][j], lim[1][j])

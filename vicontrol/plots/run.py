@@ -10,6 +10,7 @@ import matplotlib
 import numpy as np
 
 from vicontrol.plots.contact import force_penetration
+from vicontrol.plots.envelope import line
 from vicontrol.plots.panels import force_error_axis, impedance_row, ordered_runs
 from vicontrol.plots.robot import joint_angles, torque
 from vicontrol.plots.series import (
@@ -48,18 +49,18 @@ def _run_force(result, o: _Out) -> None:
     fig, (a, b) = figure(2)
     fig.suptitle(o.title("force", "Force tracking and force error"))
     shade(a, t, phase)
-    a.plot(t, s["force_normal"], color=o.colour, label="f (actual)", **LINE["single"])
+    line(a, t, s["force_normal"], color=o.colour, label="f (actual)", **LINE["single"])
     if "force_normal_measured" in s and not np.allclose(s["force_normal_measured"],
                                                         s["force_normal"], equal_nan=True):
-        a.plot(t, s["force_normal_measured"], color="C1", label="f_meas", **LINE["secondary"])
+        line(a, t, s["force_normal_measured"], color="C1", label="f_meas", **LINE["secondary"])
     if "force_normal_desired" in s:
-        a.plot(t, s["force_normal_desired"], label="f_d (desired)", **REF)
+        line(a, t, s["force_normal_desired"], label="f_d (desired)", **REF)
     a.set_title("(a) normal contact force")
     finish(a, "force [N]")
     shade(b, t, phase)
     e = force_error(result)
     if e is not None:
-        b.plot(t, e, color=o.colour, label="f - f_d", **LINE["single"])
+        line(b, t, e, color=o.colour, label="f - f_d", **LINE["single"])
         b.axhline(0.0, **LINE["zero"])
         force_error_axis(b, [result], [e])
     b.set_title("(b) force error during contact phases")
@@ -75,18 +76,18 @@ def _run_position(result, o: _Out) -> None:
         fig.suptitle(o.title(f"position_{name}",
                              f"Position in the {name} axis and position error"))
         shade(a, t, phase)
-        a.plot(t, k * column(s["X"], j), color=o.colour, label=f"{name} (actual)",
+        line(a, t, k * column(s["X"], j), color=o.colour, label=f"{name} (actual)",
                **LINE["single"])
         if "X_r" in s:
-            a.plot(t, k * column(s["X_r"], j), color="C2", label=f"{name}_r (reference)",
+            line(a, t, k * column(s["X_r"], j), color="C2", label=f"{name}_r (reference)",
                    **LINE["reference"])
         if "X_d" in s:
-            a.plot(t, k * column(s["X_d"], j), label=f"{name}_d (desired)", **REF)
+            line(a, t, k * column(s["X_d"], j), label=f"{name}_d (desired)", **REF)
         a.set_title(f"(a) actual, desired and reference position, {name} axis")
         finish(a, f"{name} [{unit}]")
         shade(b, t, phase)
         if "X_d" in s:
-            b.plot(t, k * (column(s["X"], j) - column(s["X_d"], j)), color=o.colour,
+            line(b, t, k * (column(s["X"], j) - column(s["X_d"], j)), color=o.colour,
                    label=f"{name} - {name}_d", **LINE["single"])
             b.axhline(0.0, **LINE["zero"])
         b.set_title(f"(b) position error, {name} axis")
@@ -124,7 +125,7 @@ def _run_fls(result, o: _Out) -> None:
     fig, axs = figure(1 + len(extra))
     fig.suptitle(o.title("fls", "Adaptive parameters of the fuzzy logic system"))
     shade(axs[0], t, phase)
-    axs[0].plot(t, s["ctrl_theta_norm"], color=o.colour, label="||Theta||_F", **LINE["single"])
+    line(axs[0], t, s["ctrl_theta_norm"], color=o.colour, label="||Theta||_F", **LINE["single"])
     axs[0].set_title("(a) Frobenius norm of the FLS weights")
     finish(axs[0], "||Theta|| [-]", xlabel=not extra)
     titles = {"ctrl_fls_output": ("FLS output", "FLS output [N]"),
@@ -134,7 +135,7 @@ def _run_fls(result, o: _Out) -> None:
         a = np.asarray(s[key], float)
         for j in range(a.shape[1] if a.ndim > 1 else 1):
             nm = names[j] if j < len(names) else str(j)
-            ax.plot(t, column(a, j), color=f"C{j}", label=f"{titles[key][0]}, {nm}")
+            line(ax, t, column(a, j), color=f"C{j}", label=f"{titles[key][0]}, {nm}")
         ax.axhline(0.0, **LINE["zero"])
         ax.set_title(f"({chr(97 + k)}) {titles[key][0]} per axis")
         finish(ax, titles[key][1], xlabel=k == len(extra))

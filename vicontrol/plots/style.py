@@ -25,13 +25,16 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from vicontrol.simulation.metrics import contact_phases  # noqa: E402
 
-__all__ = ["DPI", "LINE", "METHOD_COLOURS", "RC", "REF", "SPAN", "figure", "finish",
+__all__ = ["DPI", "LINE", "MARGIN", "METHOD_COLOURS", "RC", "REF", "SPAN", "figure", "finish",
+           "fit",
            "method_of", "prepare", "robust_range", "save", "shade", "shade_spans", "title"]
 
 #: Resolution of every PNG [dots per inch] (the default of ``dpi`` arguments).
 DPI = 120
 #: The matplotlib rcParams of every figure (use with :func:`matplotlib.rc_context`).
-RC = {"font.size": 10, "axes.titlesize": 11, "axes.labelsize": 10, "legend.fontsize": 9,
+#: (``axes.titley`` fixed: matplotlib then does not measure the tick labels to place titles.)
+RC = {"font.size": 10, "axes.titlesize": 11, "axes.titley": 1.0, "axes.labelsize": 10,
+      "legend.fontsize": 9,
       "xtick.labelsize": 9, "ytick.labelsize": 9, "lines.linewidth": 1.3,
       "axes.grid": True, "grid.alpha": 0.4, "figure.titlesize": 12,
       "axes.prop_cycle": matplotlib.cycler(color=["#1f4e9c", "#e07b00", "#2a9d3a", "#7b3fa0",
@@ -82,24 +85,83 @@ def method_of(label: str | None, meta: dict | None = None) -> str | None:
     return ctrl if ctrl in METHOD_COLOURS else None
 
 
+#: The fixed margins of every figure [inches]: left (y tick labels and label), bottom (time
+#: tick labels and label), the gap between rows (a panel title), the room of the axes titles
+#: under the figure title, and the free edge right of the widest legend.
+MARGIN = {"left": 0.85, "bottom": 0.55, "gap": 0.42, "title": 0.32, "edge": 0.08}
+
+
 def figure(nrows: int, ncols: int = 1, height: float = 2.6, width: float = 9.5,
            sharex: bool = True):
-    """A constrained-layout figure of ``nrows`` by ``ncols`` axes (sharing x unless told), and
-    the flat list of its axes (``height`` per row and ``width`` in inches)."""
-    fig = Figure(figsize=(width, 0.6 + height * nrows), layout="constrained")
+    """A figure of ``nrows`` by ``ncols`` axes (the same time range unless ``sharex`` is
+    False; only the last row labels it), and the flat list of its axes (``height`` per row and
+    ``width`` in inches).
+
+    The layout is :func:`fit` at :func:`save`: fixed margins (:data:`MARGIN`) and the room the
+    widest legend needs on the right, measured once, not matplotlib's constrained layout
+    (which measures every tick label of every axes twice a figure: most of a figure's cost).
+    The axes are not matplotlib-shared (sharing makes every row measure the tick labels of
+    every other row); :func:`save` gives them the union of their time ranges.
+    """
+    fig = Figure(figsize=(width, 0.6 + height * nrows))
     FigureCanvasAgg(fig)
-    axs = fig.subplots(nrows, ncols, sharex=sharex, squeeze=False)
-    return fig, [ax for row in axs for ax in row]
+    axs = fig.subplots(nrows, ncols, squeeze=False)
+    flat = [ax for row in axs for ax in row]
+    fig._vicontrol_rows = nrows
+    if sharex:
+        for row in axs[:-1]:
+            for ax in row:
+                ax.tick_params(labelbottom=False)
+        fig._vicontrol_shared_x = flat
+    return fig, flat
+
+
+def _union_xlim(fig: Figure) -> None:
+    """The axes of a ``sharex`` :func:`figure` all take the union of their x ranges."""
+    shared = getattr(fig, "_vicontrol_shared_x", None)
+    if not shared:
+        return
+    lims = [ax.get_xlim() for ax in shared]
+    lo, hi = min(lim[0] for lim in lims), max(lim[1] for lim in lims)
+    for ax in shared:
+        ax.set_xlim(lo, hi)
+
+
+def fit(fig: Figure) -> None:
+    """Place the axes of a :func:`figure`: :data:`MARGIN` on the left, at the bottom and
+    between rows, the figure title's height (measured) on top, and on the right the room the
+    widest legend (outside the axes, see :func:`finish`) and a twin axis need."""
+    renderer = fig.canvas.get_renderer()
+    w, h = fig.get_size_inches()
+    px = fig.dpi
+    rows = getattr(fig, "_vicontrol_rows", 1)
+    suptitle = fig._suptitle  # noqa: SLF001 - no public accessor of the Text itself
+    top = MARGIN["title"] + 0.1
+    if suptitle is not None and suptitle.get_text():
+        top += suptitle.get_window_extent(renderer).height / px
+    left = MARGIN["left"]
+    axes_width = w - left - MARGIN["edge"]
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is None:
+            continue
+        anchor = legend.get_bbox_to_anchor()
+        a = (anchor.x0 - ax.bbox.x0) / max(ax.bbox.width, 1e-9)  # in axes widths
+        lw = legend.get_window_extent(renderer).width / px
+        axes_width = min(axes_width, (w - left - lw - MARGIN["edge"]) / max(a, 1.0))
+    axes_width = max(axes_width, 0.3 * w)
+    row_h = (h - top - MARGIN["bottom"] - (rows - 1) * MARGIN["gap"]) / rows
+    fig.subplots_adjust(left=left / w, right=(left + axes_width) / w, top=1 - top / h,
+                        bottom=MARGIN["bottom"] / h, hspace=MARGIN["gap"] / max(row_h, 1e-3))
 
 
 def save(fig: Figure, path: Path, written: list[Path], dpi: float = DPI) -> None:
-    """Write ``fig`` to ``path`` at ``dpi``, append the path to ``written``, then clear the
-    figure (also when writing fails)."""
-    try:
-        fig.savefig(path, dpi=dpi)
-        written.append(path)
-    finally:
-        fig.clear()
+    """Lay out ``fig`` (:func:`fit`), write it to ``path`` at ``dpi`` and append the path to
+    ``written``. Nothing keeps the figure: it is garbage once the caller drops it."""
+    _union_xlim(fig)
+    fit(fig)
+    fig.savefig(path, dpi=dpi)
+    written.append(path)
 
 
 def shade_spans(ax, t: np.ndarray, mask, role: str, label: str | None = None) -> None:

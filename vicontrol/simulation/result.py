@@ -95,6 +95,9 @@ RENAMED: dict[str, str] = {
     "f_d": "force_normal_desired", "contact": "in_contact",
 }
 
+#: Rows of ``signals.csv`` formatted at once (bounds the memory of the formatting).
+CSV_BLOCK = 5000
+
 _SHAPES = {"": "(N,)", "nv": "(N, nv)", "m": "(N, m)"}
 
 
@@ -268,19 +271,24 @@ class SimulationResult:
         return self._metrics
 
     # ------------------------------------------------------------------ files
-    def save(self, folder: str | os.PathLike, csv_signals: bool = True) -> Path:
+    def save(self, folder: str | os.PathLike, csv_signals: bool = True, stage=None) -> Path:
         """Write ``signals.npz``, ``signals.csv``, ``metrics.json`` and ``run.json`` to ``folder``.
 
         Each file is written atomically. A record without any sample (a fault at the first
-        step) gets a ``signals.csv`` with its header line only.
+        step) gets a ``signals.csv`` with its header line only. ``stage`` (or None) is called
+        with ``"npz"``, ``"csv"`` and ``"metrics"`` as each part starts (a progress line).
         """
+        stage = stage or (lambda name: None)
         out = Path(folder)
         out.mkdir(parents=True, exist_ok=True)
         run_id = self.meta.get("run_id")
+        stage("npz")
         write_npz_atomic(out / "signals.npz", self.signals if run_id is None else
                          {**self.signals, RUN_ID_ENTRY: np.array(str(run_id))})
         if csv_signals:
+            stage("csv")
             write_text_atomic(out / "signals.csv", self._csv_text())
+        stage("metrics")
         write_text_atomic(out / "metrics.json",
                           json.dumps(json_clean(self.metrics), indent=2, default=_json_default)
                           + "\n")
@@ -293,23 +301,26 @@ class SimulationResult:
 
     def _csv_text(self) -> str:
         """The signals as CSV: one column per scalar (``q[0]``, ``q[1]``, ...), one row per
-        sample; only the header for an empty record."""
+        sample, each value as ``%.9g`` (flags as 0 and 1); only the header for an empty record.
+
+        Formatted a block of :data:`CSV_BLOCK` rows at a time by one ``%`` of a row template
+        repeated over the block (no Python loop per row or per value)."""
         import io
 
-        cols, names = [], []
+        blocks, names = [], []
         for k, a in self.signals.items():
             a = np.asarray(a)
             width = int(np.prod(a.shape[1:])) if a.ndim > 1 else 1
-            a2 = a.reshape(a.shape[0], width)
-            for j in range(a2.shape[1]):
-                names.append(k if a2.shape[1] == 1 else f"{k}[{j}]")
-                cols.append(a2[:, j].astype(float))
+            names += [k] if width == 1 else [f"{k}[{j}]" for j in range(width)]
+            blocks.append(a.reshape(a.shape[0], width).astype(float))
         buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(names)
-        if cols and cols[0].size:
-            for row in np.column_stack(cols):
-                w.writerow([f"{x:.9g}" for x in row])
+        csv.writer(buf, lineterminator="\n").writerow(names)
+        table = np.hstack(blocks) if blocks else np.zeros((0, 0))
+        if table.size:
+            row = ",".join(["%.9g"] * table.shape[1]) + "\n"
+            for start in range(0, table.shape[0], CSV_BLOCK):
+                part = table[start:start + CSV_BLOCK]
+                buf.write((row * part.shape[0]) % tuple(part.ravel().tolist()))
         return buf.getvalue()
 
     @classmethod
