@@ -212,7 +212,7 @@ def cmd_sweep(args) -> int:
         res = run_sweep(args.scenario, grid=args.grid, monte_carlo=args.monte_carlo,
                         seed=args.seed, out_dir=args.out, engine=args.engine,
                         scheduler=args.scheduler, workers=args.workers,
-                        plots=not args.no_plots)
+                        plots=not args.no_plots, sample_figures=args.sample_figures)
     print(res.table(), end="")
     n_ok = sum(s.status == "completed" for s in res.samples)
     print(f"{n_ok} of {len(res.samples)} samples completed ({len(res.ran)} run now, "
@@ -317,6 +317,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--monte-carlo", type=int, metavar="N", help="number of Monte Carlo samples")
     s.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
     _add_output_options(s, "sweep folder (default runs/sweep-<scenario>)", overwrite=False)
+    s.add_argument("--sample-figures", action="store_true",
+                   help="also write each sample's figures and 3D replay (off by default: they "
+                   "cost about as much as the sample's simulation; the summary figures are "
+                   "written either way, unless --no-plots)")
     s.add_argument("--engine", choices=("local", "dask"), default="local",
                    help="local process pool (default) or a Dask cluster")
     s.add_argument("--scheduler", metavar="ADDRESS",

@@ -29,7 +29,8 @@ __all__ = ["run_sweep"]
 
 def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: int = 0,
               out_dir=None, engine: str = "local", scheduler=None, workers: int | None = None,
-              plots: bool = True, progress: bool = True) -> SweepResult:
+              plots: bool = True, progress: bool = True,
+              sample_figures: bool = False) -> SweepResult:
     """Run a grid or Monte Carlo sweep of a scenario file (see the module docs).
 
     Args:
@@ -44,8 +45,12 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
         scheduler: Dask scheduler address (``tcp://host:8786``) or a ``distributed.Client``;
             ``None`` with ``engine="dask"`` starts a ``LocalCluster``.
         workers: Processes (local) or LocalCluster workers; default: all cores.
-        plots: Write each run's figures and the summary figures.
+        plots: Write the summary figures (and, with ``sample_figures``, each run's).
         progress: Show a progress line on stderr.
+        sample_figures: Also write each sample's figures and 3D replay (``replay.html``), as
+            ``vicontrol run`` does; off by default: they cost about as much as a sample's
+            simulation, and the summary figures are what a sweep is read by
+            (``vicontrol sweep --sample-figures``).
 
     Returns:
         A :class:`SweepResult`.
@@ -77,7 +82,8 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
         raise VicontrolError(f"folder {out} exists, is not empty and is not a sweep folder: "
                              "choose another --out")
     with folder_lock(out, what="sweep folder"):  # one sweep per folder at a time
-        return _run_locked(plan, out, engine, scheduler, workers, plots, progress)
+        return _run_locked(plan, out, engine, scheduler, workers, plots, progress,
+                           sample_figures)
 
 
 def _recover(todo: list[Sample], sdir: Path, results: dict[int, dict]) -> None:
@@ -101,7 +107,7 @@ def _recover(todo: list[Sample], sdir: Path, results: dict[int, dict]) -> None:
 
 
 def _run_locked(plan, out: Path, engine: str, scheduler, workers, plots: bool,
-                progress: bool) -> SweepResult:
+                progress: bool, sample_figures: bool = False) -> SweepResult:
     """:func:`run_sweep` once its folder is checked and locked."""
     source, files, samples = plan.source, plan.files, plan.samples
     sdir = out / "samples"
@@ -130,7 +136,8 @@ def _run_locked(plan, out: Path, engine: str, scheduler, workers, plots: bool,
 
     tasks = [{"index": s.index, "name": s.name, "overrides": s.overrides, "doc": s.doc,
               "source": source, "files": list(files), "folder": str(sdir / s.name),
-              "plots": bool(plots), "fingerprint": s.fingerprint} for s in todo]
+              "plots": bool(plots and sample_figures), "fingerprint": s.fingerprint}
+             for s in todo]
     results: dict[int, dict] = {}
     bar = SweepProgress(len(tasks), len(samples), progress)
     if progress:
