@@ -4,7 +4,8 @@
                                        [--duration 20] [--repeat 3]
 
 Every stage runs on the same result, in this one process, ``--repeat`` times (the median is
-printed): ``simulate`` (``Simulator.run``), ``metrics`` (``compute_metrics``), ``npz``
+printed, wall and CPU time of this process, the latter less sensitive to other load on the
+machine): ``simulate`` (``Simulator.run``), ``metrics`` (``compute_metrics``), ``npz``
 (``signals.npz``), ``csv`` (the text of ``signals.csv`` and its write), ``figures``
 (``plot_run``: every figure ``vicontrol run`` writes), ``replay`` (``replay.html``, the meshcat
 animation; skipped with a line when meshcat cannot start) and ``report`` (``index.html``
@@ -24,12 +25,17 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "configs" / "paper" / "example2_fbavic.yaml"
 
 
-def _timed(fn, repeat: int) -> tuple[float, list[float]]:
-    walls = []
+CPU: dict[str, float] = {}  # stage -> median CPU time of this process [s]
+
+
+def _timed(fn, repeat: int, name: str = "") -> tuple[float, list[float]]:
+    walls, cpus = [], []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
         walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    CPU[name] = statistics.median(cpus)
     return statistics.median(walls), walls
 
 
@@ -65,35 +71,40 @@ def main() -> int:
 
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
-        rows.append(("metrics", *_timed(lambda: compute_metrics(result), args.repeat)))
+        rows.append(("metrics", *_timed(lambda: compute_metrics(result), args.repeat,
+                                        "metrics")))
         result.metrics  # noqa: B018 - computed once, as the run does
         rows.append(("npz", *_timed(lambda: write_npz_atomic(out / "signals.npz",
-                                                              result.signals), args.repeat)))
+                                                              result.signals), args.repeat,
+                                    "npz")))
         rows.append(("csv", *_timed(lambda: write_text_atomic(out / "signals.csv",
-                                                               result._csv_text()), args.repeat)))
+                                                               result._csv_text()), args.repeat,
+                                    "csv")))
         from vicontrol.plots import plot_run
 
         t0 = time.perf_counter()
         plot_run(result, out / "figures", label=sc.name)
         rows.append(("figures (first call)", time.perf_counter() - t0, None))
         rows.append(("figures", *_timed(lambda: plot_run(result, out / "figures",
-                                                          label=sc.name), args.repeat)))
+                                                          label=sc.name), args.repeat,
+                                        "figures")))
         import yaml
 
         (out / "scenario.yaml").write_text(yaml.safe_dump(sc.config, sort_keys=False))
         result.save(out)  # the digests of run.json cover scenario.yaml
         try:
-            rows.append(("replay", *_timed(lambda: write_replay(out), args.repeat)))
+            rows.append(("replay", *_timed(lambda: write_replay(out), args.repeat, "replay")))
         except Exception as exc:  # noqa: BLE001 - no meshcat here: say so and go on
             print(f"replay skipped: {type(exc).__name__}: {exc}")
         rows.append(("report", *_timed(lambda: write_run_report(out, replay=False),
-                                       args.repeat)))
+                                       args.repeat, "report")))
         n_figs = len(list((out / "figures").glob("*.png")))
 
-    print(f"{'stage':24s} {'median [s]':>10s}   runs [s]")
+    print(f"{'stage':24s} {'wall [s]':>9s} {'cpu [s]':>8s}   wall of each run [s]")
     for name, med, walls in rows:
         runs = "" if walls is None else " ".join(f"{w:.3f}" for w in walls)
-        print(f"{name:24s} {med:10.3f}   {runs}")
+        cpu = f"{CPU[name]:8.3f}" if name in CPU else " " * 8
+        print(f"{name:24s} {med:9.3f} {cpu}   {runs}")
     outputs = sum(med for name, med, _ in rows
                   if name in ("metrics", "npz", "csv", "figures", "replay", "report"))
     print(f"outputs after the simulation (metrics .. report): {outputs:.3f} s; "

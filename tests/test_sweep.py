@@ -188,3 +188,22 @@ def test_resume_reruns_a_sample_whose_files_do_not_match_its_record(scenario, tm
     tampered.write_text(tampered.read_text().replace('"status"', '"status" ', 1))
     again = run_sweep(scenario, grid=grid, out_dir=out, workers=1, plots=False)
     assert again.ran == [1] and again.skipped == [0]
+
+
+def test_sample_figures_off_by_default_on_when_asked(tmp_path):
+    """A sample's figures and replay cost about its simulation: a sweep writes them only with
+    sample_figures=True (--sample-figures); the summary figures are written either way."""
+    path = tmp_path / "plotted.yaml"
+    doc = {"extends": str(PAPER / "tuned" / "example2_fbavic.yaml"),
+           "simulation": {"duration": 0.05}, "outputs": {"csv": False}}
+    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    lean = run_sweep(path, grid=["controller.k_s=300"], out_dir=tmp_path / "lean", workers=1,
+                     progress=False)
+    folder = lean.samples[0].folder
+    assert lean.ok and (folder / "signals.npz").is_file() and (folder / "index.html").is_file()
+    assert not (folder / "figures").exists() and not (folder / "replay.html").exists()
+    assert any((lean.out_dir / "figures").glob("*.png"))  # the sweep's own figures
+    full = run_sweep(path, grid=["controller.k_s=300"], out_dir=tmp_path / "full", workers=1,
+                     progress=False, sample_figures=True)
+    assert {p.name for p in (full.samples[0].folder / "figures").glob("*.png")} >= {
+        "force.png", "torque.png"}

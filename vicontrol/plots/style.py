@@ -160,7 +160,8 @@ def save(fig: Figure, path: Path, written: list[Path], dpi: float = DPI) -> None
     ``written``. Nothing keeps the figure: it is garbage once the caller drops it."""
     _union_xlim(fig)
     fit(fig)
-    fig.savefig(path, dpi=dpi)
+    # zlib level 1: a third less encoding time than the default 6, files about 15 % larger
+    fig.savefig(path, dpi=dpi, pil_kwargs={"compress_level": 1})
     written.append(path)
 
 
