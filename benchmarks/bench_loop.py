@@ -287,6 +287,18 @@ def split(path: Path, duration: float) -> None:
 
 
 # ------------------------------------------------------------------ main
+def cpu_model() -> str:
+    """The processor's model name (``lscpu``'s "Model name", from /proc/cpuinfo)."""
+    try:
+        with open("/proc/cpuinfo", encoding="ascii", errors="replace") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown processor"
+
+
 def _line(name: str, us: float, ref: float | None) -> None:
     ratio = f"{us / ref:8.2f}x the Python floor" if ref else ""
     print(f"  {name:44s} {us:9.1f} us/step  {ratio}")
@@ -351,7 +363,7 @@ def main() -> int:
     ap.add_argument("--split", action="store_true", help="time the Python loop's parts")
     args = ap.parse_args()
 
-    print(f"machine: {platform.machine()} {platform.processor() or ''}, {os.cpu_count()} "
+    print(f"machine: {cpu_model()} ({platform.machine()}), {os.cpu_count()} "
           f"cores, Python {platform.python_version()}, Pinocchio {pin.__version__}, numpy "
           f"{np.__version__}; {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
     two = bench_arm("two-link arm, Example 2 (FBAVIC + PBAVITG)", TWO_LINK, args.duration,

@@ -134,7 +134,7 @@ def _killed_while_overwriting(tmp_path, capfd):
 
     real = SimulationResult.save
 
-    def half_save(self, folder, csv_signals=True):
+    def half_save(self, folder, csv_signals=True, **_progress):
         (Path(folder) / "signals.npz").write_bytes(b"new, half")
         crash()
 

@@ -130,7 +130,10 @@ def _union_xlim(fig: Figure) -> None:
 def fit(fig: Figure) -> None:
     """Place the axes of a :func:`figure`: :data:`MARGIN` on the left, at the bottom and
     between rows, the figure title's height (measured) on top, and on the right the room the
-    widest legend (outside the axes, see :func:`finish`) and a twin axis need."""
+    widest legend (outside the axes, see :func:`finish`) and a twin axis need. A figure with
+    a layout engine of its own (a sweep's summary figures) is left to it."""
+    if fig.get_layout_engine() is not None:
+        return
     renderer = fig.canvas.get_renderer()
     w, h = fig.get_size_inches()
     px = fig.dpi
