@@ -259,9 +259,9 @@ def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
         for f in scenario.files:
             copy_atomic(f, inputs / os.path.basename(f))
     if plots and scenario.config["outputs"]["plots"] and result.n_samples > 1:
+        stage("figures")  # with the import of matplotlib, in a fresh process
         from vicontrol.plots import plot_run
 
-        stage("figures")
         # figures go to a hidden folder first, then each one replaces its old version
         try:
             with files_atomic(out / "figures") as fig_tmp:
