@@ -5,7 +5,7 @@ fixed colour per method across all figures), :data:`LINE` (the look of each line
 proposed method, a baseline, the desired value, a limit) and the shading of contact phases,
 saturated samples and joint limits. Figures are :class:`matplotlib.figure.Figure` objects on an
 Agg canvas, so the global pyplot state and the interactive backend (if any) are left alone;
-:func:`save` clears a figure after writing it, so nothing stays registered.
+:func:`save` lays a figure out (:func:`fit`) and writes it; no registry keeps it.
 """
 
 from __future__ import annotations
@@ -129,7 +129,8 @@ def _union_xlim(fig: Figure) -> None:
 
 def fit(fig: Figure) -> None:
     """Place the axes of a :func:`figure`: :data:`MARGIN` on the left, at the bottom and
-    between rows, the figure title's height (measured) on top, and on the right the room the
+    between rows, the figure title's height (measured; a title wider than the figure is set
+    smaller to fit) on top, and on the right the room the
     widest legend (outside the axes, see :func:`finish`) and a twin axis need. A figure with
     a layout engine of its own (a sweep's summary figures) is left to it."""
     if fig.get_layout_engine() is not None:
@@ -141,7 +142,11 @@ def fit(fig: Figure) -> None:
     suptitle = fig._suptitle  # noqa: SLF001 - no public accessor of the Text itself
     top = MARGIN["title"] + 0.1
     if suptitle is not None and suptitle.get_text():
-        top += suptitle.get_window_extent(renderer).height / px
+        box = suptitle.get_window_extent(renderer)
+        if box.width > 0.98 * w * px:  # a title wider than the figure: smaller, not cut
+            suptitle.set_fontsize(suptitle.get_fontsize() * 0.98 * w * px / box.width)
+            box = suptitle.get_window_extent(renderer)
+        top += box.height / px
     left = MARGIN["left"]
     axes_width = w - left - MARGIN["edge"]
     for ax in fig.axes:
