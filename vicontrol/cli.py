@@ -75,7 +75,8 @@ def _run_one(sc, sim, out: Path, plots: bool, viewer=None, realtime: bool = Fals
     if callback is not None and callback.error is not None:
         result.warnings.append(f"viewer lost during the run: {callback.error}")
     result.meta["wall_time_s"] = wall
-    write_run(result, sc, out, plots=plots, overwrite=True)
+    write_run(result, sc, out, plots=plots, overwrite=True,
+              stage=None if progress is None else progress.stage)
     if progress is not None:
         progress.written()
     return result, wall
@@ -211,7 +212,7 @@ def cmd_sweep(args) -> int:
         res = run_sweep(args.scenario, grid=args.grid, monte_carlo=args.monte_carlo,
                         seed=args.seed, out_dir=args.out, engine=args.engine,
                         scheduler=args.scheduler, workers=args.workers,
-                        plots=not args.no_plots)
+                        plots=not args.no_plots, sample_figures=args.sample_figures)
     print(res.table(), end="")
     n_ok = sum(s.status == "completed" for s in res.samples)
     print(f"{n_ok} of {len(res.samples)} samples completed ({len(res.ran)} run now, "
@@ -316,6 +317,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--monte-carlo", type=int, metavar="N", help="number of Monte Carlo samples")
     s.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
     _add_output_options(s, "sweep folder (default runs/sweep-<scenario>)", overwrite=False)
+    s.add_argument("--sample-figures", action="store_true",
+                   help="also write each sample's figures and 3D replay (off by default: they "
+                   "cost about as much as the sample's simulation; the summary figures are "
+                   "written either way, unless --no-plots)")
     s.add_argument("--engine", choices=("local", "dask"), default="local",
                    help="local process pool (default) or a Dask cluster")
     s.add_argument("--scheduler", metavar="ADDRESS",
