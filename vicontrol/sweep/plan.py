@@ -16,7 +16,7 @@ from vicontrol.config.scenario import SCENARIO, SCENARIO_PATH_KEYS, Scenario
 from vicontrol.exceptions import ConfigError
 from vicontrol.io import RunFolderError
 from vicontrol.naming import slug
-from vicontrol.simulation.result import check_digests
+from vicontrol.simulation.digests import check_digests
 from vicontrol.sweep.params import apply_overrides, draw_monte_carlo, parse_grid
 
 __all__ = ["DONE", "OVERRIDES", "PLAN", "Sample", "SweepPlan", "check_sample", "finished",
