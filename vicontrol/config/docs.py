@@ -15,7 +15,7 @@ from vicontrol.config.engine import Field, ListOf, Mapping, OneOf, Section, join
 __all__ = ["INTRO", "config_markdown", "main", "schema_markdown"]
 
 INTRO = """\
-This page is generated from the schema (`vicontrol/config/scenario.py`) by
+This page is generated from the schema (`vicontrol/config/sections.py`) by
 `vicontrol config-docs -o docs/config.md`; a test fails when it is out of date.
 
 A scenario is one YAML file. Rules that hold for every key:
