@@ -10,6 +10,7 @@ from vicontrol.exceptions import ParameterError
 
 INTEGRATORS = ("rk4", "euler")
 LIMIT_POLICIES = ("stop", "warn", "ignore")
+ENGINES = ("compiled", "python")
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,9 @@ class SimulationSettings:
             than this share of its time ends ``completed_degraded`` [%].
         velocity_breaches_tolerated: A run with more episodes of a joint above its URDF
             velocity limit ends ``completed_degraded``.
+        engine: The loop that runs: ``"compiled"`` (the C++ core; it falls back to the Python
+            loop, with a warning, for what it does not cover) or ``"python"`` (the readable
+            reference loop).
     """
 
     duration: float = 20.0
@@ -50,6 +54,7 @@ class SimulationSettings:
     manipulability_warning: float | None = 1e-3
     saturation_tolerance_pct: float = 1.0
     velocity_breaches_tolerated: int = 0
+    engine: str = "compiled"
 
     def __post_init__(self):
         for name in ("duration", "dt", "control_period", "divergence_bound"):
@@ -86,6 +91,8 @@ class SimulationSettings:
                 and self.velocity_breaches_tolerated >= 0):
             raise ParameterError("velocity_breaches_tolerated", self.velocity_breaches_tolerated,
                                  "a non-negative whole number")
+        if self.engine not in ENGINES:
+            raise ParameterError("engine", self.engine, " or ".join(map(repr, ENGINES)))
         mw = self.manipulability_warning
         if mw is not None and not (math.isfinite(mw) and mw >= 0):
             raise ParameterError("manipulability_warning", mw, "a non-negative number or None")
@@ -131,4 +138,7 @@ SCHEMA = Section({
     "velocity_breaches_tolerated": Int(
         "a run with more episodes of a joint above its URDF velocity limit ends "
         "completed_degraded", default=_D["velocity_breaches_tolerated"], min=0),
+    "engine": Str("the loop: compiled (the C++ core, falling back to python with a warning for "
+                  "what it does not cover) or python (the reference loop)",
+                  default=_D["engine"], choices=ENGINES),
 }, "time and safety", default={})

@@ -138,18 +138,59 @@ class Simulator:
             callback: Callable[[float, np.ndarray], None] | None = None) -> SimulationResult:
         """Run to the end (or to a safe stop) and return the record.
 
+        ``settings.engine`` chooses the loop: ``"compiled"`` (the C++ core,
+        :mod:`vicontrol.simulation.compiled`) or ``"python"`` (this module). The compiled engine
+        falls back to the Python loop, with a warning in the record saying why, for what it does
+        not cover and when ``callback`` is given (a per-step callback needs the Python loop).
+        The record's ``meta["engine"]`` says which loop ran.
+
         Args:
             progress: Called with the fraction done, about a hundred times per run.
             callback: Called with ``(t, q)`` after every controller step (live viewers).
         """
+        from vicontrol.simulation import compiled
+
+        st = self.settings
+        plant = self.plant
+        warnings = self.build_warnings
+        safety = SafetyChecks(st, plant, warnings)
+        engine, fallback = "python", None
+        if st.engine == "compiled":
+            fallback = ("a per-step callback (live viewer) needs the Python loop"
+                        if callback is not None else compiled.unsupported(self))
+            if fallback is None:
+                engine = "compiled"
+            else:
+                if not compiled.available():
+                    compiled.warn_unavailable()
+                warnings.append(f"engine: ran the Python loop, not the compiled core: {fallback}")
+        if engine == "compiled":
+            signals, status, reason, message = compiled.run(self, safety, progress)
+        else:
+            signals, status, reason, message = self._run_python(safety, progress, callback)
+        if progress is not None:
+            progress(1.0)
+        if status == "completed":
+            why = degradation(st, plant, signals)
+            if why:
+                status, reason, message = "completed_degraded", "actuator_limits", why
+                warnings.append(f"degraded: {why}")
+        meta = self._meta()
+        meta["engine"] = engine
+        if fallback is not None:
+            meta["engine_fallback"] = fallback
+        meta.update(self.meta)
+        return SimulationResult(signals=signals, meta=meta, status=status,
+                                stop_reason=reason, stop_message=message, warnings=warnings)
+
+    def _run_python(self, safety: SafetyChecks, progress, callback):
+        """The reference loop: ``(signals, status, stop_reason, stop_message)``."""
         st = self.settings
         period = st.control_period
         n_steps = int(math.floor(st.duration / period + 1e-9)) + 1
         plant, nominal, true_plant = self.plant, self.nominal, self.true_plant
         normal = self.environment.surface.normal if self.environment is not None else None
         rows = plant._row_sel
-        warnings = self.build_warnings
-        safety = SafetyChecks(st, plant, warnings)
         recorder = Recorder(n_steps)
         nv, m = plant.nv, plant.n_task
         for name, signal in SIGNALS.items():
@@ -228,15 +269,12 @@ class Simulator:
         except Exception as exc:  # keep the record of a run that fails mid-way
             status, reason = "error", type(exc).__name__
             message = f"{type(exc).__name__} at step {k}: {exc}"
-        if progress is not None:
-            progress(1.0)
-        signals = recorder.signals()
-        if status == "completed":
-            why = degradation(st, plant, signals)
-            if why:
-                status, reason, message = "completed_degraded", "actuator_limits", why
-                warnings.append(f"degraded: {why}")
-        meta = {
+        return recorder.signals(), status, reason, message
+
+    def _meta(self) -> dict:
+        """The record's description of the run (before the caller's ``meta``)."""
+        st, plant = self.settings, self.plant
+        return {
             "task_axes": list(plant.task_axes),
             "joint_names": plant.joint_names,
             "force_direction": self.force_direction.tolist(),
@@ -250,6 +288,3 @@ class Simulator:
             "summary_signals": {name: f"ctrl_{name}" for name in getattr(
                 getattr(self.controller, "law", None), "summary_signals", {})},
         }
-        meta.update(self.meta)
-        return SimulationResult(signals=signals, meta=meta, status=status,
-                                stop_reason=reason, stop_message=message, warnings=warnings)

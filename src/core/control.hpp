@@ -1,0 +1,331 @@
+// The controller: nominal-model terms, task-space dynamics with the damped inverse, the task
+// laws (FBAVIC/FBIC with their FLS and adaptive law, impedance), the null-space posture and
+// the torque limits (vicontrol/robot/model.py, task_dynamics.py, vicontrol/controllers,
+// vicontrol/fuzzy), step for step.
+#pragma once
+
+#include <pinocchio/algorithm/compute-all-terms.hpp>
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
+
+#include <vector>
+
+#include "plant.hpp"
+
+namespace vc {
+
+// What a task law sees: the nominal terms at the measured (q, v), task rows only.
+struct NominalState {
+  Vec q, v, G, X, Xdot;
+  Mat Minv, C, J, Jdot;
+};
+
+struct TaskDynamics {
+  Mat M_x, C_x, J_bar;
+  Vec G_x;
+  double manipulability = 0, damping = 0;
+};
+
+struct NominalModel {
+  pin::Model model;
+  pin::Data data;
+  pin::FrameIndex fid = 0;
+  std::vector<int> rows;
+  pin::Data::Matrix6x J6, Jd6;
+  void init() {
+    data = pin::Data(model);
+    J6 = pin::Data::Matrix6x::Zero(6, model.nv);
+    Jd6 = pin::Data::Matrix6x::Zero(6, model.nv);
+  }
+  void compute(const Vec& q, const Vec& v, NominalState& s) {
+    const int m = int(rows.size()), nv = model.nv;
+    s.q = q;
+    s.v = v;
+    pin::computeMinverse(model, data, q);
+    s.Minv = data.Minv;
+    s.Minv.triangularView<Eigen::StrictlyLower>() = s.Minv.transpose().triangularView<Eigen::StrictlyLower>();
+    s.C = pin::computeCoriolisMatrix(model, data, q, v);
+    s.G = pin::computeGeneralizedGravity(model, data, q);
+    pin::computeJointJacobiansTimeVariation(model, data, q, v);
+    pin::updateFramePlacement(model, data, fid);
+    J6.setZero();
+    Jd6.setZero();
+    pin::getFrameJacobian(model, data, fid, pin::LOCAL_WORLD_ALIGNED, J6);
+    pin::getFrameJacobianTimeVariation(model, data, fid, pin::LOCAL_WORLD_ALIGNED, Jd6);
+    s.J.resize(m, nv);
+    s.Jdot.resize(m, nv);
+    s.X.resize(m);
+    const auto& p = data.oMf[fid].translation();
+    for (int i = 0; i < m; ++i) {
+      s.J.row(i) = J6.row(rows[i]);
+      s.Jdot.row(i) = Jd6.row(rows[i]);
+      s.X[i] = p[rows[i]];
+    }
+    s.Xdot = s.J * v;
+  }
+};
+
+// damped_inverse, manipulability and task_space_dynamics of vicontrol/robot/task_dynamics.py
+inline void task_dynamics(const NominalState& s, double threshold, double max_damping, TaskDynamics& td) {
+  const Eigen::Index m = s.J.rows();
+  Mat Minv_JT = s.Minv * s.J.transpose();
+  Mat A = s.J * Minv_JT;
+  double s_min, d = 0.0, a = 0, b = 0, c = 0;
+  if (m == 2) {
+    a = A(0, 0); b = 0.5 * (A(0, 1) + A(1, 0)); c = A(1, 1);
+    double half_tr = 0.5 * (a + c);
+    s_min = half_tr - std::sqrt(std::max(half_tr * half_tr - (a * c - b * b), 0.0));
+  } else {
+    A = (0.5 * (A + A.transpose())).eval();
+    Eigen::SelfAdjointEigenSolver<Mat> es(A, Eigen::EigenvaluesOnly);
+    s_min = es.eigenvalues()(0);
+  }
+  if (s_min < threshold) {
+    double r = 1.0 - std::max(s_min, 0.0) / threshold;
+    d = max_damping * r * r;
+  }
+  if (m == 2) {
+    double a_ = a + d, c_ = c + d, det = a_ * c_ - b * b;
+    td.M_x.resize(2, 2);
+    td.M_x << c_ / det, -b / det, -b / det, a_ / det;
+  } else {
+    Mat Ad = A + d * Mat::Identity(m, m);
+    Mat inv = Ad.inverse();
+    td.M_x = 0.5 * (inv + inv.transpose());
+  }
+  td.damping = d;
+  td.J_bar = Minv_JT * td.M_x;
+  td.C_x = td.J_bar.transpose() * s.C * td.J_bar - td.M_x * s.Jdot * td.J_bar;
+  td.G_x = td.J_bar.transpose() * s.G;
+  Mat JJ = s.J * s.J.transpose();
+  if (m == 2) td.manipulability = std::sqrt(std::max(JJ(0, 0) * JJ(1, 1) - JJ(0, 1) * JJ(1, 0), 0.0));
+  else td.manipulability = std::sqrt(std::max(JJ.determinant(), 0.0));
+}
+
+// The generator's reference at one step (vicontrol/generators/base.py Reference).
+struct Reference {
+  Vec X, Xdot, Xddot, d;
+  bool in_contact = false;
+  double f_d = 0.0;
+};
+
+// FuzzySystem.basis_batch_unchecked of vicontrol/fuzzy/system.py
+struct Fuzzy {
+  bool grid = true;
+  std::vector<int> counts;      // sets per input
+  Vec centers, inv_widths;      // flattened over inputs
+  Eigen::MatrixXi flat_idx;     // (n_inputs, n_rules), for the diagonal rule base
+  long n_rules = 0;
+  // basis of one input vector x (n_inputs) into out (n_rules)
+  void basis(const Vec& x, Vec& out) const {
+    const int n = int(counts.size());
+    if (grid) {
+      Vec e, acc;
+      int off = 0;
+      for (int i = 0; i < n; ++i) {
+        const int qi = counts[i];
+        e.resize(qi);
+        double amax = -std::numeric_limits<double>::infinity();
+        for (int l = 0; l < qi; ++l) {
+          double z = (x[i] - centers[off + l]) * inv_widths[off + l];
+          e[l] = -(z * z);
+          amax = std::max(amax, e[l]);
+        }
+        double sum = 0.0;
+        for (int l = 0; l < qi; ++l) { e[l] = std::exp(e[l] - amax); sum += e[l]; }
+        for (int l = 0; l < qi; ++l) e[l] /= sum;
+        if (i == 0) acc = e;
+        else {
+          Vec nxt(acc.size() * qi);
+          for (Eigen::Index r = 0; r < acc.size(); ++r)
+            for (int l = 0; l < qi; ++l) nxt[r * qi + l] = acc[r] * e[l];
+          acc.swap(nxt);
+        }
+        off += qi;
+      }
+      out = acc;
+      return;
+    }
+    // diagonal: a_j = sum_i log mu_{i, l_i(j)}(x_i)
+    Vec logmu(centers.size());
+    int off = 0;
+    for (int i = 0; i < n; ++i) {
+      for (int l = 0; l < counts[i]; ++l) {
+        double z = (x[i] - centers[off + l]) * inv_widths[off + l];
+        logmu[off + l] = -(z * z);
+      }
+      off += counts[i];
+    }
+    out.resize(n_rules);
+    for (long r = 0; r < n_rules; ++r) {
+      double a = 0.0;
+      for (int i = 0; i < n; ++i) a += logmu[flat_idx(i, r)];
+      out[r] = a;
+    }
+    double amax = out.maxCoeff();
+    out.array() -= amax;
+    out = out.array().exp();
+    out /= out.sum();
+  }
+};
+
+struct Limit {
+  bool rate = false;  // RateLimit, else EffortLimit
+  Vec value;
+  bool has_prev = false;
+  Vec prev;
+  void apply(Vec& tau, double period) const {
+    if (rate) {
+      if (!has_prev) return;
+      Vec step = value * period;
+      tau = tau.cwiseMax(prev - step).cwiseMin(prev + step);
+    } else {
+      tau = tau.cwiseMax(-value).cwiseMin(value);
+    }
+  }
+  void applied(const Vec& tau) { if (rate) { prev = tau; has_prev = true; } }
+};
+
+// BoundPosture.add_torque of vicontrol/controllers/posture.py
+struct Posture {
+  bool on = false;
+  double stiffness = 0, damping = 0, limit_stiffness = 0;
+  Vec target, target_q, lo_edge, hi_edge;
+  bool band = false;
+  void add_torque(const pin::Model& model, Vec& tau0, const Vec& q, const Vec& v,
+                  const std::vector<int>& cont_iq, const std::vector<int>& cont_flag) const {
+    Vec angles;
+    if (model.nq != model.nv) {
+      Vec diff = pin::difference(model, q, target_q);
+      tau0 += stiffness * diff - damping * v;
+      angles.resize(model.nv);
+      for (int j = 0; j < model.nv; ++j)
+        angles[j] = cont_flag[j] ? std::atan2(q[cont_iq[j] + 1], q[cont_iq[j]]) : q[cont_iq[j]];
+    } else {
+      tau0 += stiffness * (target - q) - damping * v;
+      angles = q;
+    }
+    if (band) {
+      Vec push = (lo_edge - angles).cwiseMax(0.0) - (angles - hi_edge).cwiseMax(0.0);
+      tau0 += limit_stiffness * push;
+    }
+  }
+};
+
+struct LawInfo {  // the recorded ctrl_ values of one step
+  Vec s, fls_output;
+  double theta_norm = NaN;
+};
+
+struct Law {
+  enum Kind { FBAVIC, IMPEDANCE } kind = FBAVIC;
+  int m = 0;
+  // FBAVIC
+  Vec k_s, w0;
+  double lambda_free = 2, lambda_contact = 0.1, lambda_contact_motion = 0.1, robust_width = 0.01;
+  int robust = 0;  // 0 sign, 1 sat, 2 tanh
+  bool model_ff = true, force_ff = true, contact_force_error = true;
+  Fuzzy fls;
+  double gamma = 100, eta = 0.01, theta_bound = NaN;
+  int anti_windup = 0;  // 0 conditional, 1 leakage, 2 none
+  Mat theta;            // (p, m)
+  bool has_prev_force_error = false;
+  double prev_force_error = 0;
+  Mat xi;               // (m, p) of the last wrench
+  Vec s_last;
+  bool pending = false;
+  // impedance
+  Vec K, D, zeta;
+  bool has_D = false;
+
+  void reset() {
+    if (kind == FBAVIC) theta = Mat::Zero(fls.n_rules, m);
+    has_prev_force_error = false;
+    pending = false;
+  }
+
+  Vec wrench(const NominalState& st, const TaskDynamics& td, const Reference& ref,
+             const Vec& force_task_measured, double force_normal_measured, double period,
+             LawInfo& info) {
+    if (kind == IMPEDANCE) {
+      Vec Dv = has_D ? D : Vec(2.0 * zeta.array() * (K.array() * td.M_x.diagonal().array()).sqrt());
+      Vec w = td.M_x * ref.Xddot + td.C_x * ref.Xdot + td.G_x + Vec(K.cwiseProduct(ref.X - st.X))
+              + Vec(Dv.cwiseProduct(ref.Xdot - st.Xdot));
+      if (force_ff) w = w + force_task_measured;
+      return w;
+    }
+    Vec e_s = ref.X - st.X, e_s_dot = ref.Xdot - st.Xdot, lambda_e, lambda_e_dot;
+    const Vec& d = ref.d;
+    if (ref.in_contact && contact_force_error) {
+      Vec e_t = e_s - d * d.dot(e_s);
+      Vec e_t_dot = e_s_dot - d * d.dot(e_s_dot);
+      double fe = ref.f_d - force_normal_measured;
+      double fe_dot = has_prev_force_error ? (fe - prev_force_error) / period : 0.0;
+      prev_force_error = fe;
+      has_prev_force_error = true;
+      lambda_e = lambda_contact_motion * e_t + d * (lambda_contact * fe);
+      lambda_e_dot = lambda_contact_motion * e_t_dot + d * (lambda_contact * fe_dot);
+    } else if (ref.in_contact) {
+      has_prev_force_error = false;
+      lambda_e = lambda_contact_motion * (e_s - d * d.dot(e_s)) + d * (lambda_free * d.dot(e_s));
+      lambda_e_dot = lambda_contact_motion * (e_s_dot - d * d.dot(e_s_dot)) + d * (lambda_free * d.dot(e_s_dot));
+    } else {
+      has_prev_force_error = false;
+      lambda_e = lambda_free * e_s;
+      lambda_e_dot = lambda_free * e_s_dot;
+    }
+    Vec s = e_s_dot + lambda_e;
+    xi.resize(m, fls.n_rules);
+    Vec x(3), b;
+    Vec fls_output(m);
+    for (int j = 0; j < m; ++j) {
+      x << st.X[j], st.Xdot[j], lambda_e[j];
+      fls.basis(x, b);
+      xi.row(j) = b.transpose();
+      fls_output[j] = b.dot(theta.col(j));
+    }
+    Vec u(m);
+    for (int j = 0; j < m; ++j) {
+      if (robust == 0) u[j] = w0[j] * double((s[j] > 0) - (s[j] < 0));
+      else if (robust == 1) u[j] = w0[j] * std::min(std::max(s[j] / robust_width, -1.0), 1.0);
+      else u[j] = w0[j] * std::tanh(s[j] / robust_width);
+      if (std::isnan(s[j])) u[j] = NaN;
+    }
+    Vec w = k_s.cwiseProduct(s) + fls_output + u;
+    if (force_ff) w = w + force_task_measured;
+    if (model_ff) w = w + td.M_x * (ref.Xddot + lambda_e_dot) + td.C_x * (ref.Xdot + lambda_e) + td.G_x;
+    s_last = s;
+    pending = true;
+    info.s = s;
+    info.fls_output = fls_output;
+    return w;
+  }
+
+  // after_limits: Eq. (41) with anti-windup, then ||Theta||_F
+  void after_limits(bool saturated, double period, LawInfo& info) {
+    if (kind != FBAVIC) return;
+    if (pending) {
+      pending = false;
+      bool skip = false;
+      Vec s = s_last;
+      if (saturated && anti_windup != 2) {
+        if (anti_windup == 0) skip = true;
+        else s.setZero();
+      }
+      if (!skip) {
+        const double g = period * gamma;
+        for (Eigen::Index p = 0; p < theta.rows(); ++p)
+          for (Eigen::Index j = 0; j < theta.cols(); ++j)
+            theta(p, j) += g * (xi(j, p) * s[j] - eta * theta(p, j));
+        if (!std::isnan(theta_bound)) {
+          double norm = std::sqrt(theta.squaredNorm());
+          if (norm > theta_bound) theta *= theta_bound / norm;
+        }
+      }
+    }
+    info.theta_norm = std::sqrt(theta.squaredNorm());
+  }
+};
+
+}  // namespace vc
