@@ -21,7 +21,7 @@ find_package(nanobind CONFIG REQUIRED)
 find_package(pinocchio CONFIG REQUIRED)
 find_package(Boost REQUIRED COMPONENTS serialization)
 
-nanobind_add_module(_vicontrol_core NB_STATIC src/core/module.cpp)
+nanobind_add_module(_vicontrol_core NB_STATIC NOMINSIZE src/core/module.cpp)
 target_link_libraries(_vicontrol_core PRIVATE pinocchio::pinocchio_headers Boost::serialization)
 # the wheel's libraries live in the cmeel prefix; find them at run time from site-packages
 set_target_properties(_vicontrol_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")

@@ -137,16 +137,15 @@ def simulate(scenario, progress=None, callback=None, simulator=None) -> Simulati
     sim = sc.build() if simulator is None else simulator
     stops: list[StopSignal] = []
 
-    def checked(t, q) -> None:  # a SIGTERM/SIGHUP noted by vicontrol.interrupts stops here
+    def checked() -> None:  # a SIGTERM/SIGHUP noted by vicontrol.interrupts stops here
         try:
             stop_check()
         except StopSignal as stop:
             stops.append(stop)
             raise
-        if callback is not None:
-            callback(t, q)
 
-    result = sim.run(progress=progress, callback=checked)
+    # the stop check is not a per-step callback, so it keeps the compiled engine
+    result = sim.run(progress=progress, callback=callback, stop_check=checked)
     signum = stops[0].signum if stops else pending()  # noted, or raised in the loop
     if signum is not None and result.status == "interrupted":
         name = StopSignal(signum).name

@@ -54,6 +54,7 @@ struct Loop {
   bool redundant = false;
   std::vector<int> rows, cont_iq, cont_flag;
   Vec q0, v0, lower, upper, force_direction;
+  Eigen::Vector3d record_normal = Eigen::Vector3d::Zero();  // the surface's reference normal
   RowMat X_d, Xdot_d, Xddot_d;  // (n_steps, m)
   Vec f_d;                      // (n_steps)
   // sensor
@@ -106,6 +107,20 @@ struct Loop {
       plant.has_env = true;
       plant.normal = vec(e, "normal").head<3>();
       plant.normal_offset = num(e, "normal_offset");
+      record_normal = vec(e, "record_normal").head<3>();
+      std::string surface = text(e, "surface");
+      Solid& S = plant.solid;
+      S.kind = surface == "plane" ? Solid::PLANE : surface == "sphere" ? Solid::SPHERE
+             : surface == "cylinder" ? Solid::CYLINDER : Solid::BOX;
+      if (S.kind != Solid::PLANE) {
+        S.centre = vec(e, "centre").head<3>();
+        S.radius = num(e, "radius");
+        S.length = num(e, "length");
+        S.axis = vec(e, "axis").head<3>();
+        S.on_axis = vec(e, "on_axis").head<3>();
+        S.half = vec(e, "half_extents").head<3>();
+        S.R = mat(e, "rotation");
+      }
       std::string kind = text(e, "model");
       ContactLaw& L = plant.law;
       if (kind == "duffing") { L.kind = ContactLaw::DUFFING; L.a1 = num(e, "a1"); L.a2 = num(e, "a2"); }
@@ -235,7 +250,7 @@ struct Loop {
     }
   }
 
-  nb::dict run(nb::object progress, long max_steps) {
+  nb::dict run(nb::object progress, long max_steps, nb::object stop_check) {
     const int nv = plant.model.nv, m = int(rows.size());
     long N = max_steps > 0 ? std::min(max_steps, n_steps) : n_steps;
     Record rec{{}, N};
@@ -280,14 +295,9 @@ struct Loop {
     Reference ref;
     GenInfo ginfo;
     LawInfo linfo;
-    const Eigen::Vector3d minus_n = -plant.normal;
+    const Eigen::Vector3d minus_n = -record_normal;
     auto t0 = std::chrono::steady_clock::now();
     for (k = 0; k < N; ++k) {
-      if ((k & 255) == 0 && PyErr_CheckSignals() != 0) {
-        PyErr_Clear();
-        status = "interrupted";
-        break;
-      }
       const double t = double(k) * period;
       double depth, fn;
       plant.contact(q, v, depth, fn);
@@ -301,7 +311,7 @@ struct Loop {
           if (!has_y) { y = x; has_y = true; fwm = x; }
           else { y += sensor_alpha * (x - y); fwm = y; }
         } else fwm = x;
-        fnm = plant.has_env ? -(plant.normal.dot(fwm)) : 0.0;
+        fnm = plant.has_env ? -(record_normal.dot(fwm)) : 0.0;
       }
       Vec ftm(m), ft(m);
       for (int i = 0; i < m; ++i) { ftm[i] = fwm[rows[i]]; ft[i] = fw[rows[i]]; }
@@ -342,6 +352,22 @@ struct Loop {
       rec.put(S_mu, k, td.manipulability); rec.put(S_damp, k, td.damping);
       count = k + 1;
       if (!progress.is_none() && k % every == 0) progress(double(k) / double(n_steps));
+      if ((k & 63) == 0) {  // Ctrl-C (Python's handlers run here) and the caller's stop check
+        bool stopped = false;
+        if (PyErr_CheckSignals() != 0) {
+          if (!PyErr_ExceptionMatches(PyExc_KeyboardInterrupt)) throw nb::python_error();
+          PyErr_Clear();
+          stopped = true;
+        } else if (!stop_check.is_none()) {
+          try {
+            stop_check();
+          } catch (nb::python_error& e) {
+            if (!e.matches(PyExc_KeyboardInterrupt)) throw;
+            stopped = true;
+          }
+        }
+        if (stopped) { status = "interrupted"; break; }
+      }
       // safety.after_control
       if (!warned_manip && !std::isnan(manipulability_warning) && td.manipulability < manipulability_warning) {
         warned_manip = true;
@@ -426,11 +452,12 @@ struct Loop {
 NB_MODULE(_vicontrol_core, mod) {
   namespace nb = nanobind;
   mod.attr("pinocchio_version") = PINOCCHIO_VERSION;
-  mod.def("run", [](nb::dict params, nb::object progress, long max_steps) {
+  mod.def("run", [](nb::dict params, nb::object progress, long max_steps, nb::object stop_check) {
     vc::Loop loop;
     loop.parse(params);
-    return loop.run(progress, max_steps);
+    return loop.run(progress, max_steps, stop_check);
   }, nb::arg("params"), nb::arg("progress") = nb::none(), nb::arg("max_steps") = -1,
+     nb::arg("stop_check") = nb::none(),
      "Run the loop on plain parameters; returns the record and the safety findings.");
   mod.def("floor_seconds", [](nb::dict params, long steps) {
     vc::Loop loop;

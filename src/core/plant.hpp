@@ -62,6 +62,56 @@ struct Disturbance {
   }
 };
 
+// The analytic solids of vicontrol/environment/solids.py: signed distance (positive outside)
+// and the unit outward normal at the closest surface point.
+struct Solid {
+  enum Kind { PLANE, SPHERE, CYLINDER, BOX } kind = PLANE;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero(), axis = Eigen::Vector3d::UnitZ(),
+                  on_axis = Eigen::Vector3d::UnitX(), half = Eigen::Vector3d::Ones();
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  double radius = 1, length = NaN;  // NaN: an infinite cylinder
+  double distance_and_normal(const Eigen::Vector3d& p, Eigen::Vector3d& n) const {
+    if (kind == SPHERE) {
+      Eigen::Vector3d r = p - centre;
+      double len = std::sqrt(r.dot(r));
+      if (len == 0.0) { n = Eigen::Vector3d::UnitZ(); return -radius; }
+      n = r / len;
+      return len - radius;
+    }
+    if (kind == CYLINDER) {
+      Eigen::Vector3d r = p - centre;
+      double along = r.dot(axis);
+      Eigen::Vector3d radial = r - along * axis;
+      double rho = std::sqrt(radial.dot(radial));
+      Eigen::Vector3d e_rho = rho > 0.0 ? Eigen::Vector3d(radial / rho) : on_axis;
+      double d_side = rho - radius;
+      if (std::isnan(length)) { n = e_rho; return d_side; }
+      Eigen::Vector3d e_cap = along >= 0.0 ? axis : Eigen::Vector3d(-axis);
+      double d_cap = std::fabs(along) - 0.5 * length;
+      if (d_side > 0.0 && d_cap > 0.0) {
+        double dist = std::hypot(d_side, d_cap);
+        n = (d_side * e_rho + d_cap * e_cap) / dist;
+        return dist;
+      }
+      if (d_cap > d_side) { n = e_cap; return d_cap; }
+      n = e_rho;
+      return d_side;
+    }
+    // BOX
+    Eigen::Vector3d local = R.transpose() * (p - centre);
+    Eigen::Vector3d q = local.cwiseAbs() - half, sign, outside = q.cwiseMax(0.0);
+    for (int i = 0; i < 3; ++i) sign[i] = local[i] >= 0.0 ? 1.0 : -1.0;
+    double dist = std::sqrt(outside.dot(outside));
+    if (dist > 0.0) { n = R * Eigen::Vector3d(sign.cwiseProduct(outside) / dist); return dist; }
+    int ax = 0;
+    for (int i = 1; i < 3; ++i) if (q[i] > q[ax]) ax = i;
+    Eigen::Vector3d nl = Eigen::Vector3d::Zero();
+    nl[ax] = sign[ax];
+    n = R * nl;
+    return q[ax];
+  }
+};
+
 struct Plant {
   pin::Model model;
   pin::Data data;
@@ -69,6 +119,8 @@ struct Plant {
   bool has_env = false;
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
   double normal_offset = 0;
+  Solid solid;
+  Eigen::Vector3d local_normal = Eigen::Vector3d::Zero();  // of the last contact evaluation
   ContactLaw law;
   Disturbance dist;
   double dt = 1e-3;
@@ -89,12 +141,18 @@ struct Plant {
     force = 0.0;
     if (!has_env) return;
     pin::forwardKinematics(model, data, q, v);
-    const auto& p = pin::updateFramePlacement(model, data, fid).translation();
-    double signed_distance = normal.dot(p) - normal_offset;
+    const Eigen::Vector3d p = pin::updateFramePlacement(model, data, fid).translation();
+    double signed_distance;
+    if (solid.kind == Solid::PLANE) {
+      signed_distance = normal.dot(p) - normal_offset;
+      local_normal = normal;
+    } else {
+      signed_distance = solid.distance_and_normal(p, local_normal);
+    }
     if (signed_distance >= 0.0) return;
     Eigen::Vector3d vel = pin::getFrameVelocity(model, data, fid, pin::LOCAL_WORLD_ALIGNED).linear();
     depth = -signed_distance;
-    force = law.force(depth, -normal.dot(vel));
+    force = law.force(depth, -local_normal.dot(vel));
   }
 
   void acceleration(const Vec& q, const Vec& v, const Vec& tau, Vec& a) {
@@ -104,7 +162,7 @@ struct Plant {
       if (force > 0.0) {
         J6.setZero();
         pin::computeFrameJacobian(model, data, q, fid, pin::LOCAL_WORLD_ALIGNED, J6);
-        Vec t2 = tau + force * (normal.transpose() * J6.topRows<3>()).transpose();
+        Vec t2 = tau + force * (local_normal.transpose() * J6.topRows<3>()).transpose();
         a = pin::aba(model, data, q, v, t2);
         return;
       }

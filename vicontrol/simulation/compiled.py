@@ -38,6 +38,7 @@ from vicontrol.disturbance import (
 from vicontrol.environment.duffing import Duffing
 from vicontrol.environment.hunt_crossley import HuntCrossley
 from vicontrol.environment.linear import LinearSpringDamper
+from vicontrol.environment.solids import Box, Cylinder, Sphere
 from vicontrol.environment.surface import Surface
 from vicontrol.exceptions import SimulationStopped
 from vicontrol.generators.avitg import AVITG
@@ -65,6 +66,44 @@ else:
 
 _warned = False
 
+
+def _methods() -> dict[tuple[type, str], object]:
+    """The Python methods the core reproduces: a test or a user that replaces one (fault
+    injection, a patched law) gets the Python loop, which runs the replacement."""
+    from vicontrol.controllers.limits import TorqueLimit
+    from vicontrol.fuzzy.adaptive import AdaptiveLaw
+    from vicontrol.fuzzy.system import FuzzySystem
+    from vicontrol.generators.base import ReferenceGenerator
+    from vicontrol.robot.model import RobotModel
+    from vicontrol.simulation.plant import Plant
+
+    names = {
+        FBAVIC: ("task_wrench", "after_limits", "reset"),
+        ImpedanceController: ("task_wrench", "_damping"),
+        TaskSpaceController: ("__call__", "_null_space_torque", "reset"),
+        BoundPosture: ("add_torque",), EffortLimit: ("apply",), TorqueLimit: ("applied",),
+        RateLimit: ("apply", "applied", "reset"), FuzzySystem: ("basis_batch_unchecked",),
+        AdaptiveLaw: ("update", "step_inplace"),
+        ReferenceGenerator: ("step", "reset", "_free_info"),
+        ConstantImpedanceGenerator: ("_contact_step", "_enter_contact"),
+        AVITG: ("_contact_step", "_enter_contact"),
+        PBAVITG: ("_contact_step", "_enter_contact", "_law_may_start", "_force_law_may_start",
+                  "_handover_depth", "_approach_step", "_start_force_law", "_eq17", "_g",
+                  "_force"),
+        Duffing: ("force", "depth_for_force"), LinearSpringDamper: ("force",),
+        HuntCrossley: ("force",), Sphere: ("distance_and_normal",),
+        Cylinder: ("distance_and_normal",), Box: ("distance_and_normal",),
+        RobotModel: ("compute_unchecked", "task_dynamics"),
+        Plant: ("integrate", "acceleration", "_contact_eval", "contact"),
+        ForceSensor: ("measure",), PaperDisturbance: ("torque",),
+        ConstantDisturbance: ("torque",), SinusoidDisturbance: ("torque",),
+    }
+    return {(cls, name): getattr(cls, name) for cls, attrs in names.items() for name in attrs}
+
+
+#: The methods as shipped, taken when vicontrol.simulation is imported.
+_PORTED = _methods()
+
 #: The ``ctrl_`` values recorded as one number per step (the others hold one per task axis).
 _SCALAR_INFO = ("ctrl_theta_norm", "ctrl_manipulability", "ctrl_damping")
 
@@ -87,6 +126,9 @@ def unsupported(sim) -> str | None:
     """Why the compiled core cannot run ``sim`` (``None``: it can)."""
     if _core is None:
         return UNAVAILABLE
+    for (cls, name), method in _PORTED.items():
+        if getattr(cls, name) is not method:
+            return f"{cls.__name__}.{name} was replaced (the core runs the shipped code)"
     plant = sim.plant
     if any(r >= 3 for r in plant.rows):
         return "rotation task axes (" + ", ".join(plant.task_axes) + ")"
@@ -105,8 +147,9 @@ def unsupported(sim) -> str | None:
         return f"the generator {type(gen).__name__}"
     env = sim.environment
     if env is not None:
-        if type(env.surface) is not Surface:
-            return f"the contact surface {type(env.surface).__name__} (only a plane)"
+        if type(env.surface) not in (Surface, Sphere, Cylinder, Box):
+            return (f"the contact surface {type(env.surface).__name__} (a plane, sphere, "
+                    "cylinder or box only)")
         if type(env.model) not in (Duffing, LinearSpringDamper, HuntCrossley):
             return f"the contact model {type(env.model).__name__}"
     if type(sim.sensor) is not ForceSensor:
@@ -187,6 +230,25 @@ def _generator(sim, q0, v0) -> dict | None:
     return out
 
 
+def _surface(surface) -> dict:
+    """The surface's parameters; ``record_normal`` is the reference normal the record uses."""
+    normal = np.array(surface.normal, float)
+    out = {"surface": {Surface: "plane", Sphere: "sphere", Cylinder: "cylinder",
+                       Box: "box"}[type(surface)], "record_normal": normal, "normal": normal,
+           "normal_offset": float(normal @ surface.point)}
+    if type(surface) is not Surface:
+        cyl = type(surface) is Cylinder
+        out.update({
+            "centre": np.array(surface.centre, float),
+            "radius": getattr(surface, "radius", 1.0),
+            "length": surface.length if cyl else None,
+            "axis": np.array(surface.axis if cyl else (0.0, 0.0, 1.0), float),
+            "on_axis": np.array(surface._on_axis if cyl else (1.0, 0.0, 0.0), float),
+            "half_extents": np.array(getattr(surface, "half_extents", (1.0, 1.0, 1.0)), float),
+            "rotation": np.array(getattr(surface, "rotation", np.eye(3)), float)})
+    return out
+
+
 def _law(law) -> dict:
     if type(law) is ImpedanceController:
         return {"kind": "impedance", "K": law.K, "D": law.D, "zeta": law.zeta,
@@ -260,9 +322,9 @@ def parameters(sim) -> dict:
     env = None
     if sim.environment is not None:
         law = sim.environment.model
-        env = {"normal": sim.true_plant._normal, "normal_offset": sim.true_plant._normal_offset,
-               "model": {Duffing: "duffing", LinearSpringDamper: "linear",
-                         HuntCrossley: "hunt_crossley"}[type(law)]}
+        env = _surface(sim.environment.surface)
+        env.update({"model": {Duffing: "duffing", LinearSpringDamper: "linear",
+                         HuntCrossley: "hunt_crossley"}[type(law)]})
         env.update({Duffing: lambda: {"a1": law.a1, "a2": law.a2},
                     LinearSpringDamper: lambda: {"k": law.k, "b": law.b},
                     HuntCrossley: lambda: {"k": law.k, "n": law.n, "lam": law.lam}}[type(law)]())
@@ -299,7 +361,7 @@ def _raised(call) -> SimulationStopped | None:
 def _signals(answer: dict) -> dict[str, np.ndarray]:
     out = {}
     count = answer["count"]
-    for name, width, data in answer["signals"]:
+    for name, _width, data in answer["signals"]:
         if count == 0 and (name.startswith("gen_") or name.startswith("ctrl_")):
             continue  # the Python record makes these at their first value
         scalar = (SIGNALS[name].shape == "" if name in SIGNALS
@@ -311,11 +373,12 @@ def _signals(answer: dict) -> dict[str, np.ndarray]:
     return out
 
 
-def run(sim, safety, progress=None) -> tuple[dict, str, str, str]:
+def run(sim, safety, progress=None, stop_check=None) -> tuple[dict, str, str, str]:
     """Run ``sim`` in the core: ``(signals, status, stop_reason, stop_message)``; the warnings
-    of the checks go to ``safety.warnings`` (the run's list)."""
+    of the checks go to ``safety.warnings`` (the run's list). Ctrl-C and ``stop_check`` (a
+    ``KeyboardInterrupt`` it raises) are looked at every 64 controller steps."""
     params = parameters(sim)
-    answer = _core.run(params, progress)
+    answer = _core.run(params, progress, -1, stop_check)
     signals = _signals(answer)
     period = sim.settings.control_period
     nv, m = sim.plant.nv, sim.plant.n_task
@@ -371,7 +434,7 @@ def benchmark(simulator, n_steps: int) -> dict:
     if why:
         raise RuntimeError(f"the compiled core cannot run this scenario: {why}")
     params = parameters(simulator)
-    answer = _core.run(params, None, int(n_steps))
+    answer = _core.run(params, None, int(n_steps), None)
     steps = int(answer["steps_run"])
     floor = _core.floor_seconds(params, steps)
     return {"loop_us_per_step": 1e6 * answer["loop_seconds"] / max(steps, 1),

@@ -135,7 +135,8 @@ class Simulator:
 
     # ------------------------------------------------------------------ loop
     def run(self, progress: Callable[[float], None] | None = None,
-            callback: Callable[[float, np.ndarray], None] | None = None) -> SimulationResult:
+            callback: Callable[[float, np.ndarray], None] | None = None,
+            stop_check: Callable[[], None] | None = None) -> SimulationResult:
         """Run to the end (or to a safe stop) and return the record.
 
         ``settings.engine`` chooses the loop: ``"compiled"`` (the C++ core,
@@ -147,6 +148,9 @@ class Simulator:
         Args:
             progress: Called with the fraction done, about a hundred times per run.
             callback: Called with ``(t, q)`` after every controller step (live viewers).
+            stop_check: Called after controller steps (every step in the Python loop, every
+                64th in the compiled one); a ``KeyboardInterrupt`` it raises ends the run as
+                ``interrupted`` (the SIGTERM/SIGHUP checks of :mod:`vicontrol.interrupts`).
         """
         from vicontrol.simulation import compiled
 
@@ -165,9 +169,10 @@ class Simulator:
                     compiled.warn_unavailable()
                 warnings.append(f"engine: ran the Python loop, not the compiled core: {fallback}")
         if engine == "compiled":
-            signals, status, reason, message = compiled.run(self, safety, progress)
+            signals, status, reason, message = compiled.run(self, safety, progress, stop_check)
         else:
-            signals, status, reason, message = self._run_python(safety, progress, callback)
+            signals, status, reason, message = self._run_python(safety, progress, callback,
+                                                                stop_check)
         if progress is not None:
             progress(1.0)
         if status == "completed":
@@ -183,7 +188,7 @@ class Simulator:
         return SimulationResult(signals=signals, meta=meta, status=status,
                                 stop_reason=reason, stop_message=message, warnings=warnings)
 
-    def _run_python(self, safety: SafetyChecks, progress, callback):
+    def _run_python(self, safety: SafetyChecks, progress, callback, stop_check=None):
         """The reference loop: ``(signals, status, stop_reason, stop_message)``."""
         st = self.settings
         period = st.control_period
@@ -247,6 +252,8 @@ class Simulator:
                     contact_phase=bool(ref.in_contact))
                 recorder.put_info(k, "gen_", ref.info)
                 recorder.put_info(k, "ctrl_", out.info)
+                if stop_check is not None:
+                    stop_check()
                 if callback is not None:
                     callback(t, q)
                 if progress is not None and k % every == 0:

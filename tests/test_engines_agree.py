@@ -1,0 +1,180 @@
+"""The compiled core and the Python loop give the same record on every shipped scenario.
+
+Each scenario runs on both engines (``simulation.engine: python`` and ``compiled``); every
+recorded signal must agree to ``RTOL`` relative to the signal's largest magnitude over the run,
+NaN where the other has NaN, flags exactly; the status, stop reason, stop message and warnings
+must be the same. The short runs (``SHORT`` seconds) run always; the full lengths are ``slow``.
+
+Tolerance: both engines do the same IEEE operations in the same order wherever the code allows
+(element-wise vector arithmetic is bit-identical); they differ only in the summation order of
+matrix products and dot products (OpenBLAS against Eigen), a few ulps per step. Those grow
+through the closed loop; measured on the short runs the worst signal agrees to 3e-10 of its
+scale (the PBAVITG diagnostic ``gen_M_d_t``, which divides by a reference acceleration near
+zero), every other to 4e-11, so ``RTOL = 1e-9``. Over the full 20 s runs the differences grow
+as the closed loop amplifies them; the slow test allows ``RTOL_FULL`` and, for the diagnostics
+of Eq. (17) (which divide by quantities that cross zero) and the flags (a saturation decided by
+a rounding), reports them only where the measured signals themselves agree.
+
+``NOT_COVERED`` lists the scenarios the core does not run, with the reason the simulator gives:
+for those the test checks that the compiled engine falls back to the Python loop and says why.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tools.record_metrics import scenario_files
+from vicontrol import load_scenario
+from vicontrol.simulation import compiled
+
+ROOT = Path(__file__).resolve().parents[1]
+SHORT = 0.5
+RTOL = 1e-9
+RTOL_FULL = 1e-6
+#: Signals that divide by quantities crossing zero (the online M_d(t), B_d(t), K_d(t) of Eq. 17,
+#: AVITG's B_d(t)): compared where both engines define them, with the tolerance of the full runs.
+DIAGNOSTICS = ("gen_M_d_t", "gen_B_d_t", "gen_K_d_t")
+
+#: Shipped scenarios the compiled core does not cover, and why (the fallback's reason).
+NOT_COVERED: dict[str, str] = {}
+
+_REQUIRE = os.environ.get("VICONTROL_REQUIRE_CORE", "") not in ("", "0")
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _core_built():
+    if not compiled.available():
+        if _REQUIRE:
+            pytest.fail(f"VICONTROL_REQUIRE_CORE is set: {compiled.UNAVAILABLE}")
+        pytest.skip(compiled.UNAVAILABLE)
+
+
+def _run(rel: str, engine: str, duration: float | None):
+    scenario = load_scenario(str(ROOT / rel))
+    if duration is not None:
+        scenario.config["simulation"]["duration"] = duration
+    scenario.config["simulation"]["engine"] = engine
+    return scenario.build().run()
+
+
+def _compare(a, b, rtol: float, lenient=()) -> dict[str, float]:
+    """Largest relative difference per signal above ``rtol``, and the mismatches."""
+    assert sorted(a.signals) == sorted(b.signals)
+    bad = {}
+    for name, x in a.signals.items():
+        y = b.signals[name]
+        assert x.shape == y.shape, (name, x.shape, y.shape)
+        if x.dtype == bool:
+            if name not in lenient and not np.array_equal(x, y):
+                bad[name] = float(np.mean(x != y))
+            continue
+        nan_x, nan_y = np.isnan(x), np.isnan(y)
+        both = ~(nan_x | nan_y)
+        if name not in lenient and not np.array_equal(nan_x, nan_y):
+            bad[name + " (NaN)"] = float(np.mean(nan_x != nan_y))
+        if not both.any():
+            continue
+        scale = max(float(np.max(np.abs(x[both]))), 1e-300)
+        err = float(np.max(np.abs(x[both] - y[both]))) / scale
+        if err > rtol:
+            bad[name] = err
+    return bad
+
+
+def _check(rel: str, duration: float | None, rtol: float, lenient=()):
+    a = _run(rel, "python", duration)
+    b = _run(rel, "compiled", duration)
+    assert a.meta["engine"] == "python"
+    if rel in NOT_COVERED:
+        assert b.meta["engine"] == "python"
+        assert NOT_COVERED[rel] in b.meta["engine_fallback"]
+        return
+    assert b.meta["engine"] == "compiled", b.meta.get("engine_fallback")
+    assert (a.status, a.stop_reason, a.stop_message) == (b.status, b.stop_reason, b.stop_message)
+    assert a.warnings == b.warnings
+    assert _compare(a, b, rtol, lenient) == {}
+
+
+@pytest.mark.parametrize("rel", scenario_files())
+def test_short_runs_agree(rel):
+    _check(rel, SHORT, RTOL)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rel", scenario_files())
+def test_full_runs_agree(rel):
+    _check(rel, None, RTOL_FULL, lenient=DIAGNOSTICS + ("saturated",))
+
+
+def test_not_covered_names_only_shipped_scenarios():
+    assert set(NOT_COVERED) <= set(scenario_files())
+
+
+def test_python_engine_is_the_reference_loop():
+    """``engine: python`` runs the Python loop without a fallback note."""
+    result = _run("configs/paper/example2_fbavic.yaml", "python", 0.01)
+    assert result.meta["engine"] == "python" and "engine_fallback" not in result.meta
+
+
+def test_a_per_step_callback_falls_back_to_python():
+    scenario = load_scenario(str(ROOT / "configs/paper/example2_fbavic.yaml"))
+    scenario.config["simulation"]["duration"] = 0.01
+    seen = []
+    result = scenario.build().run(callback=lambda t, q: seen.append(t))
+    assert result.meta["engine"] == "python" and "callback" in result.meta["engine_fallback"]
+    assert len(seen) == len(result.signals["t"]) == 11
+    assert any("callback" in w for w in result.warnings)
+
+
+def test_benchmark_reports_the_loop_and_the_floor():
+    scenario = load_scenario(str(ROOT / "configs/paper/example2_fbavic.yaml"))
+    scenario.config["simulation"]["duration"] = 0.05
+    out = compiled.benchmark(scenario.build(), 20)
+    assert out["steps"] == 20
+    assert out["loop_us_per_step"] > 0 and out["floor_us_per_step"] > 0
+
+
+def _continuous_pair(engine: str):
+    """An arm with a continuous shoulder (nq = 4, nv = 3) on two task axes, so the null-space
+    posture (its error by pin.difference) acts too, following a circle past +-pi."""
+    from vicontrol import RobotModel, SimulationSettings, Simulator
+    from vicontrol.controllers.impedance import ImpedanceController
+    from vicontrol.trajectory.paths import Sinusoid
+
+    urdf = ROOT / "tests" / "fixtures" / "continuous_shoulder_arm.urdf"
+    plant = RobotModel.from_urdf(urdf, "tool", ("x", "y"))
+    nominal = RobotModel.from_urdf(urdf, "tool", ("x", "y"))
+    circle = Sinusoid(amplitude=[0.5, 0.5], omega=2.5, phase=[np.pi / 2, 0.0])
+    q0 = plant.inverse_kinematics(circle.sample(0.0)[0], plant.configuration([0.0, 0.5, 0.8]))
+    settings = SimulationSettings(duration=1.6, engine=engine, joint_limits="warn")
+    return Simulator(plant, nominal, ImpedanceController(nominal, stiffness=3000.0), circle,
+                     settings=settings, q0=q0).run()
+
+
+def test_continuous_joints_agree():
+    a, b = _continuous_pair("python"), _continuous_pair("compiled")
+    assert b.meta["engine"] == "compiled", b.meta.get("engine_fallback")
+    assert a.status == b.status and a.warnings == b.warnings
+    assert _compare(a, b, RTOL) == {}
+
+
+def test_missing_core_falls_back_with_one_warning(monkeypatch):
+    """Without the core the Python loop runs; the record and one warning line say why."""
+    monkeypatch.setattr(compiled, "_core", None)
+    monkeypatch.setattr(compiled, "UNAVAILABLE", "the compiled core is missing (test); build "
+                        "it with `pip install -e .`")
+    monkeypatch.setattr(compiled, "_warned", False)
+    scenario = load_scenario(str(ROOT / "configs/paper/example2_fbavic.yaml"))
+    scenario.config["simulation"]["duration"] = 0.01
+    with pytest.warns(RuntimeWarning, match="pip install -e") as record:
+        first = scenario.build().run()
+        second = scenario.build().run()
+    assert len(record) == 1
+    for result in (first, second):
+        assert result.meta["engine"] == "python"
+        assert "pip install -e ." in result.meta["engine_fallback"]
+        assert any(w.startswith("engine: ran the Python loop") for w in result.warnings)
