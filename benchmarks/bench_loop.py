@@ -74,6 +74,7 @@ def main() -> int:
     for _ in range(args.repeat):
         sc = vc.load_scenario(args.scenario)
         sc.config["simulation"]["duration"] = args.duration
+        sc.config["simulation"]["engine"] = "python"
         sim = sc.build()
         t0 = time.perf_counter()
         r = sim.run()
@@ -90,6 +91,7 @@ def main() -> int:
     # split, in one instrumented run (the wrappers add a little overhead of their own)
     sc = vc.load_scenario(args.scenario)
     sc.config["simulation"]["duration"] = args.duration
+    sc.config["simulation"]["engine"] = "python"
     sim = sc.build()
     b: dict[str, float] = {}
     timed(sim.true_plant, "integrate", b)
@@ -132,6 +134,20 @@ def main() -> int:
     print(f"\nPinocchio floor (bare calls of one step: controller terms + {stages} x (FK + ABA)): "
           f"{1e6 * fl:.1f} us")
     print(f"ratio loop / floor: {wall / steps / fl:.1f}x")
+
+    from vicontrol.simulation import compiled
+
+    if compiled.available():
+        sc = vc.load_scenario(args.scenario)
+        sc.config["simulation"]["duration"] = args.duration
+        runs = [compiled.benchmark(sc.build(), steps) for _ in range(args.repeat)]
+        loop = statistics.median(r["loop_us_per_step"] for r in runs)
+        floor_c = statistics.median(r["floor_us_per_step"] for r in runs)
+        print(f"\ncompiled loop: {loop:.1f} us per controller step; C++ Pinocchio floor "
+              f"{floor_c:.1f} us; loop / floor {loop / floor_c:.2f}x; Python loop / compiled "
+              f"{1e6 * wall / steps / loop:.1f}x")
+    else:
+        print(f"\ncompiled loop: not available ({compiled.UNAVAILABLE})")
     return 0
 
 

@@ -129,6 +129,14 @@ def unsupported(sim) -> str | None:
     for (cls, name), method in _PORTED.items():
         if getattr(cls, name) is not method:
             return f"{cls.__name__}.{name} was replaced (the core runs the shipped code)"
+    parts = (sim.true_plant, sim.nominal, sim.controller, getattr(sim.controller, "law", None),
+             sim.generator, sim.sensor, sim.environment)
+    for part in parts:
+        ported = {name for cls, name in _PORTED if isinstance(part, cls)}
+        replaced = ported & set(getattr(part, "__dict__", {}))
+        if replaced:
+            return (f"{type(part).__name__}.{min(replaced)} was replaced on the object (the "
+                    "core runs the shipped code)")
     plant = sim.plant
     if any(r >= 3 for r in plant.rows):
         return "rotation task axes (" + ", ".join(plant.task_axes) + ")"
