@@ -21,13 +21,12 @@ find_package(nanobind CONFIG REQUIRED)
 find_package(pinocchio CONFIG REQUIRED)
 find_package(Boost REQUIRED COMPONENTS serialization)
 
-nanobind_add_module(_vicontrol_core NB_STATIC NOMINSIZE src/core/module.cpp)
-option(VICONTROL_PINOCCHIO_DEFAULT "link the wheel's prebuilt pinocchio_default (its explicit template instantiations) instead of compiling every algorithm" OFF)
-if(VICONTROL_PINOCCHIO_DEFAULT)
-  target_link_libraries(_vicontrol_core PRIVATE pinocchio::pinocchio_default Boost::serialization)
-else()
-  target_link_libraries(_vicontrol_core PRIVATE pinocchio::pinocchio_headers Boost::serialization)
-endif()
+# three translation units, so that the two Pinocchio-heavy ones compile in parallel
+nanobind_add_module(_vicontrol_core NB_STATIC NOMINSIZE src/core/module.cpp src/core/plant.cpp
+                    src/core/nominal.cpp)
+# header-only: linking the prebuilt pinocchio_default (its explicit instantiations) cut the
+# compile by only 13 % (259 s against 298 s of CPU), not worth its ABI coupling
+target_link_libraries(_vicontrol_core PRIVATE pinocchio::pinocchio_headers Boost::serialization)
 # the wheel's libraries live in the cmeel prefix; find them at run time from site-packages
 set_target_properties(_vicontrol_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 install(TARGETS _vicontrol_core LIBRARY DESTINATION vicontrol)

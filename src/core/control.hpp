@@ -4,11 +4,6 @@
 // vicontrol/fuzzy), step for step.
 #pragma once
 
-#include <pinocchio/algorithm/compute-all-terms.hpp>
-#include <pinocchio/algorithm/crba.hpp>
-#include <pinocchio/algorithm/rnea.hpp>
-#include <pinocchio/algorithm/rnea-derivatives.hpp>
-
 #include <vector>
 
 #include "plant.hpp"
@@ -33,37 +28,8 @@ struct NominalModel {
   pin::FrameIndex fid = 0;
   std::vector<int> rows;
   pin::Data::Matrix6x J6, Jd6;
-  void init() {
-    data = pin::Data(model);
-    J6 = pin::Data::Matrix6x::Zero(6, model.nv);
-    Jd6 = pin::Data::Matrix6x::Zero(6, model.nv);
-  }
-  void compute(const Vec& q, const Vec& v, NominalState& s) {
-    const int m = int(rows.size()), nv = model.nv;
-    s.q = q;
-    s.v = v;
-    pin::computeMinverse(model, data, q);
-    s.Minv = data.Minv;
-    s.Minv.triangularView<Eigen::StrictlyLower>() = s.Minv.transpose().triangularView<Eigen::StrictlyLower>();
-    s.C = pin::computeCoriolisMatrix(model, data, q, v);
-    s.G = pin::computeGeneralizedGravity(model, data, q);
-    pin::computeJointJacobiansTimeVariation(model, data, q, v);
-    pin::updateFramePlacement(model, data, fid);
-    J6.setZero();
-    Jd6.setZero();
-    pin::getFrameJacobian(model, data, fid, pin::LOCAL_WORLD_ALIGNED, J6);
-    pin::getFrameJacobianTimeVariation(model, data, fid, pin::LOCAL_WORLD_ALIGNED, Jd6);
-    s.J.resize(m, nv);
-    s.Jdot.resize(m, nv);
-    s.X.resize(m);
-    const auto& p = data.oMf[fid].translation();
-    for (int i = 0; i < m; ++i) {
-      s.J.row(i) = J6.row(rows[i]);
-      s.Jdot.row(i) = Jd6.row(rows[i]);
-      s.X[i] = p[rows[i]];
-    }
-    s.Xdot = s.J * v;
-  }
+  void init();
+  void compute(const Vec& q, const Vec& v, NominalState& s);
 };
 
 // damped_inverse, manipulability and task_space_dynamics of vicontrol/robot/task_dynamics.py
@@ -194,23 +160,7 @@ struct Posture {
   Vec target, target_q, lo_edge, hi_edge;
   bool band = false;
   void add_torque(const pin::Model& model, Vec& tau0, const Vec& q, const Vec& v,
-                  const std::vector<int>& cont_iq, const std::vector<int>& cont_flag) const {
-    Vec angles;
-    if (model.nq != model.nv) {
-      Vec diff = pin::difference(model, q, target_q);
-      tau0 += stiffness * diff - damping * v;
-      angles.resize(model.nv);
-      for (int j = 0; j < model.nv; ++j)
-        angles[j] = cont_flag[j] ? std::atan2(q[cont_iq[j] + 1], q[cont_iq[j]]) : q[cont_iq[j]];
-    } else {
-      tau0 += stiffness * (target - q) - damping * v;
-      angles = q;
-    }
-    if (band) {
-      Vec push = (lo_edge - angles).cwiseMax(0.0) - (angles - hi_edge).cwiseMax(0.0);
-      tau0 += limit_stiffness * push;
-    }
-  }
+                  const std::vector<int>& cont_iq, const std::vector<int>& cont_flag) const;
 };
 
 struct LawInfo {  // the recorded ctrl_ values of one step

@@ -428,16 +428,7 @@ struct Loop {
     double sink = 0;
     auto t0 = std::chrono::steady_clock::now();
     for (long k = 0; k < steps; ++k) {
-      for (int e = 0; e < evals; ++e) {
-        if (plant.has_env) {
-          pin::forwardKinematics(plant.model, plant.data, q, v);
-          pin::updateFramePlacement(plant.model, plant.data, plant.fid);
-          sink += pin::getFrameVelocity(plant.model, plant.data, plant.fid, pin::LOCAL_WORLD_ALIGNED).linear()[0];
-          pin::computeFrameJacobian(plant.model, plant.data, q, plant.fid, pin::LOCAL_WORLD_ALIGNED, plant.J6);
-        }
-        a = pin::aba(plant.model, plant.data, q, v, tau);
-        sink += a[0];
-      }
+      for (int e = 0; e < evals; ++e) sink += plant.bare_evaluation(q, v, tau);
       nominal.compute(q, v, st);
       sink += st.X[0];
     }

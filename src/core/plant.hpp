@@ -2,11 +2,6 @@
 // integrated by RK4 or semi-implicit Euler (vicontrol/simulation/plant.py, step for step).
 #pragma once
 
-#include <pinocchio/algorithm/aba.hpp>
-#include <pinocchio/algorithm/frames.hpp>
-#include <pinocchio/algorithm/jacobian.hpp>
-#include <pinocchio/algorithm/joint-configuration.hpp>
-#include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/multibody/data.hpp>
 #include <pinocchio/multibody/model.hpp>
 
@@ -129,85 +124,15 @@ struct Plant {
   pin::Data::Matrix6x J6;
   Vec tau_eff, dq;
 
-  void init() {
-    data = pin::Data(model);
-    J6 = pin::Data::Matrix6x::Zero(6, model.nv);
-    continuous = model.nq != model.nv;
-  }
-
-  // (depth, force) at (q, v); the force acts along `normal` on the robot
-  void contact(const Vec& q, const Vec& v, double& depth, double& force) {
-    depth = 0.0;
-    force = 0.0;
-    if (!has_env) return;
-    pin::forwardKinematics(model, data, q, v);
-    const Eigen::Vector3d p = pin::updateFramePlacement(model, data, fid).translation();
-    double signed_distance;
-    if (solid.kind == Solid::PLANE) {
-      signed_distance = normal.dot(p) - normal_offset;
-      local_normal = normal;
-    } else {
-      signed_distance = solid.distance_and_normal(p, local_normal);
-    }
-    if (signed_distance >= 0.0) return;
-    Eigen::Vector3d vel = pin::getFrameVelocity(model, data, fid, pin::LOCAL_WORLD_ALIGNED).linear();
-    depth = -signed_distance;
-    force = law.force(depth, -local_normal.dot(vel));
-  }
-
-  void acceleration(const Vec& q, const Vec& v, const Vec& tau, Vec& a) {
-    if (has_env) {
-      double depth, force;
-      contact(q, v, depth, force);
-      if (force > 0.0) {
-        J6.setZero();
-        pin::computeFrameJacobian(model, data, q, fid, pin::LOCAL_WORLD_ALIGNED, J6);
-        Vec t2 = tau + force * (local_normal.transpose() * J6.topRows<3>()).transpose();
-        a = pin::aba(model, data, q, v, t2);
-        return;
-      }
-    }
-    a = pin::aba(model, data, q, v, tau);
-  }
-
-  void add(const Vec& q, const Vec& d, Vec& out) const {
-    if (continuous) out = pin::integrate(model, q, d);
-    else out = q + d;
-  }
-
+  void init();
+  // (depth, force) at (q, v); the force acts along `local_normal` on the robot
+  void contact(const Vec& q, const Vec& v, double& depth, double& force);
+  void acceleration(const Vec& q, const Vec& v, const Vec& tau, Vec& a);
+  void add(const Vec& q, const Vec& d, Vec& out) const;
   // `substeps` steps of dt from (q, v) at time t with tau held (controller step k)
-  void integrate(Vec& q, Vec& v, const Vec& tau, double t, long substeps, long k) {
-    Vec a1, a2, a3, a4, q2, q3, q4, v2, v3, v4, tau_h, tau1, qn;
-    if (euler) {
-      for (long i = 0; i < substeps; ++i) {
-        dist.apply(tau_eff, tau, t + i * dt, k, i, 0);
-        acceleration(q, v, tau_eff, a1);
-        v = v + dt * a1;
-        add(q, dt * v, qn);
-        q = qn;
-      }
-      return;
-    }
-    for (long i = 0; i < substeps; ++i) {
-      double ti = t + i * dt;
-      dist.apply(tau_eff, tau, ti, k, i, 0);
-      dist.apply(tau_h, tau, ti + 0.5 * dt, k, i, 1);
-      dist.apply(tau1, tau, ti + dt, k, i, 2);
-      acceleration(q, v, tau_eff, a1);
-      add(q, 0.5 * dt * v, q2);
-      v2 = v + 0.5 * dt * a1;
-      acceleration(q2, v2, tau_h, a2);
-      add(q, 0.5 * dt * v2, q3);
-      v3 = v + 0.5 * dt * a2;
-      acceleration(q3, v3, tau_h, a3);
-      add(q, dt * v3, q4);
-      v4 = v + dt * a3;
-      acceleration(q4, v4, tau1, a4);
-      add(q, dt / 6.0 * (v + 2 * v2 + 2 * v3 + v4), qn);
-      q = qn;
-      v = v + dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4);
-    }
-  }
+  void integrate(Vec& q, Vec& v, const Vec& tau, double t, long substeps, long k);
+  // the bare Pinocchio calls of one dynamics evaluation (for the floor benchmark)
+  double bare_evaluation(const Vec& q, const Vec& v, const Vec& tau);
 };
 
 }  // namespace vc

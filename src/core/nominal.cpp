@@ -1,0 +1,64 @@
+// The controller's Pinocchio calls: the nominal terms and the posture's pin::difference (one
+// translation unit of its own, compiled in parallel).
+#include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+
+#include "control.hpp"
+
+namespace vc {
+
+void NominalModel::init() {
+  data = pin::Data(model);
+  J6 = pin::Data::Matrix6x::Zero(6, model.nv);
+  Jd6 = pin::Data::Matrix6x::Zero(6, model.nv);
+}
+void NominalModel::compute(const Vec& q, const Vec& v, NominalState& s) {
+  const int m = int(rows.size()), nv = model.nv;
+  s.q = q;
+  s.v = v;
+  pin::computeMinverse(model, data, q);
+  s.Minv = data.Minv;
+  s.Minv.triangularView<Eigen::StrictlyLower>() = s.Minv.transpose().triangularView<Eigen::StrictlyLower>();
+  s.C = pin::computeCoriolisMatrix(model, data, q, v);
+  s.G = pin::computeGeneralizedGravity(model, data, q);
+  pin::computeJointJacobiansTimeVariation(model, data, q, v);
+  pin::updateFramePlacement(model, data, fid);
+  J6.setZero();
+  Jd6.setZero();
+  pin::getFrameJacobian(model, data, fid, pin::LOCAL_WORLD_ALIGNED, J6);
+  pin::getFrameJacobianTimeVariation(model, data, fid, pin::LOCAL_WORLD_ALIGNED, Jd6);
+  s.J.resize(m, nv);
+  s.Jdot.resize(m, nv);
+  s.X.resize(m);
+  const auto& p = data.oMf[fid].translation();
+  for (int i = 0; i < m; ++i) {
+    s.J.row(i) = J6.row(rows[i]);
+    s.Jdot.row(i) = Jd6.row(rows[i]);
+    s.X[i] = p[rows[i]];
+  }
+  s.Xdot = s.J * v;
+}
+
+void Posture::add_torque(const pin::Model& model, Vec& tau0, const Vec& q, const Vec& v,
+                         const std::vector<int>& cont_iq, const std::vector<int>& cont_flag) const {
+    Vec angles;
+    if (model.nq != model.nv) {
+      Vec diff = pin::difference(model, q, target_q);
+      tau0 += stiffness * diff - damping * v;
+      angles.resize(model.nv);
+      for (int j = 0; j < model.nv; ++j)
+        angles[j] = cont_flag[j] ? std::atan2(q[cont_iq[j] + 1], q[cont_iq[j]]) : q[cont_iq[j]];
+    } else {
+      tau0 += stiffness * (target - q) - damping * v;
+      angles = q;
+    }
+    if (band) {
+      Vec push = (lo_edge - angles).cwiseMax(0.0) - (angles - hi_edge).cwiseMax(0.0);
+      tau0 += limit_stiffness * push;
+    }
+  }
+
+}  // namespace vc
