@@ -181,3 +181,23 @@ def test_missing_core_falls_back_with_one_warning(monkeypatch):
         assert result.meta["engine"] == "python"
         assert "pip install -e ." in result.meta["engine_fallback"]
         assert any(w.startswith("engine: ran the Python loop") for w in result.warnings)
+
+
+@pytest.mark.parametrize("engine", ["python", "compiled"])
+def test_a_stop_check_interrupts_both_engines_alike(engine):
+    """A ``KeyboardInterrupt`` from ``stop_check`` (how ``vicontrol run`` acts on SIGTERM)
+    ends the run ``interrupted`` with the samples so far; the compiled loop looks every 64
+    steps, so a stop asked at step 0 is seen at step 0 by both."""
+    scenario = load_scenario(str(ROOT / "configs/paper/example2_fbavic.yaml"))
+    scenario.config["simulation"].update(duration=0.2, engine=engine)
+    calls = []
+
+    def stop_check():
+        calls.append(1)
+        raise KeyboardInterrupt
+
+    result = scenario.build().run(stop_check=stop_check)
+    assert result.meta["engine"] == engine
+    assert (result.status, result.stop_reason) == ("interrupted", "keyboard_interrupt")
+    assert result.stop_message == "interrupted by the user at step 0"
+    assert len(result.signals["t"]) == 1 and len(calls) == 1
