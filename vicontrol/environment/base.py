@@ -15,6 +15,13 @@ import numpy as np
 
 from vicontrol.environment.surface import ContactSurface
 from vicontrol.exceptions import ParameterError
+from vicontrol.robot.task_frame import task_force_direction
+
+
+def task_point(point, task_rows) -> np.ndarray:
+    """A world point [m] in task coordinates: its x, y, z on the translational rows, 0 on the
+    rotation rows (3-5)."""
+    return np.concatenate([np.asarray(point, float), np.zeros(3)])[np.asarray(task_rows)]
 
 
 def check_real(name: str, value: object, minimum: float = 0.0, strict: bool = False) -> float:
@@ -88,16 +95,28 @@ class ContactState:
 
 
 class Environment:
-    """A surface with a contact model.
+    """A surface with a contact model, touched by a ball-ended tool.
+
+    The tool tip is a ball of radius ``tool_radius`` centred on the contact point (the task
+    frame's origin; radius 0: the point itself). Its depth is ``tool_radius`` minus the
+    signed distance of its centre, along the same normal: exactly the contact of the ball with
+    a convex solid (the centre against the solid grown by the radius, rounded edges included),
+    and the plane's half-space moved out by the radius.
 
     Args:
         surface: The contact surface (a plane, a solid or a mesh).
         model: The normal-force law, along the local normal.
+        tool_radius: Radius of the tool tip [m], ``>= 0``.
+        follow_normal: On a curved surface, whether the force direction of the generator and
+            the controller follows the local normal at the contact point every control step
+            (else it stays that of the reference tangent plane, ``surface.normal``). A plane
+            has one normal: no effect.
     """
 
-    __slots__ = ("surface", "model")
+    __slots__ = ("surface", "model", "tool_radius", "follow_normal")
 
-    def __init__(self, surface: ContactSurface, model: ContactModel):
+    def __init__(self, surface: ContactSurface, model: ContactModel, tool_radius: float = 0.0,
+                 follow_normal: bool = True):
         if not isinstance(surface, ContactSurface):
             raise ParameterError("surface", surface, "a vicontrol.environment.ContactSurface "
                                  "(Surface, Sphere, Cylinder, Box, ConvexMesh)")
@@ -105,12 +124,16 @@ class Environment:
             raise ParameterError("model", model, "a vicontrol.environment.ContactModel")
         self.surface = surface
         self.model = model
+        self.tool_radius = check_real("tool_radius", tool_radius)
+        self.follow_normal = bool(follow_normal)
 
     def contact(self, p, v) -> ContactState:
-        """Contact state of the contact point at world position ``p`` [m], velocity ``v`` [m/s]:
-        depth and rate along the outward normal at its closest surface point, the force along
-        that normal."""
+        """Contact state of the tool tip centred at world position ``p`` [m], velocity ``v``
+        [m/s]: depth and rate along the outward normal at the surface point closest to ``p``,
+        the force along that normal."""
         signed, normal = self.surface.distance_and_normal(p)
+        if self.tool_radius:
+            signed = signed - self.tool_radius
         depth = -signed if signed < 0.0 else 0.0
         rate = self.surface.penetration_rate(v, p)
         f = self.model.force(depth, rate)
@@ -139,35 +162,43 @@ class Environment:
             model = CONTACT_MODELS[cfg["model"]["type"]].from_config(cfg["model"])
         except ParameterError as exc:
             raise ConfigError(exc.detail, f"model.{exc.name}") from None
-        return cls(surface, model)
+        return cls(surface, model, cfg.get("tool_radius", 0.0),
+                   cfg.get("follow_normal", True))
 
     def force_direction(self, task_rows, near=None) -> np.ndarray:
-        """The unit task-space direction into the environment, ``-n`` on the task axes
-        ``task_rows`` (indices into world x, y, z), normalised.
+        """The unit task-space direction into the environment: ``-n`` on the translational
+        task axes among ``task_rows`` (rows of the 6-row frame Jacobian: 0-2 are x, y, z),
+        0 on the rotation axes (rows 3-5), normalised
+        (:func:`~vicontrol.robot.task_frame.task_force_direction`).
 
         ``n`` is the normal of the surface's reference tangent plane (``surface.normal``; the
         plane's own normal), or with ``near`` [m, world] the normal at the surface point closest
-        to it. One fixed direction for a whole run: on a curved surface it holds only near that
-        point (until the task space follows the local normal per step).
+        to it. The simulator follows the local normal at the contact point every step on a
+        curved surface (``environment.follow_normal``); this is the direction it starts from.
 
         Raises:
-            ParameterError: The normal has no component along the task axes.
+            ParameterError: The normal has no component along the task's translational axes.
         """
         normal = self.surface.tangent_plane(near).normal if near is not None else (
             self.surface.normal)
-        direction = -normal[task_rows]
-        norm = float(np.linalg.norm(direction))
-        if norm < 1e-9:
+        direction = task_force_direction(normal, task_rows)
+        if direction is None:
             raise ParameterError("surface.normal", normal.tolist(),
-                                 "a normal with a component along the task axes")
-        return direction / norm
+                                 "a normal with a component along the task's translational "
+                                 "axes (x, y, z)")
+        return direction
 
     def surface_offset(self, task_rows, near=None) -> float:
         """The surface's position along :meth:`force_direction` [m] (of the same tangent
-        plane)."""
-        point = self.surface.tangent_plane(near).point if near is not None else (
-            self.surface.point)
-        return float(self.force_direction(task_rows, near) @ point[task_rows])
+        plane), as the tool tip's centre meets it: moved out along the normal by the tip's
+        radius; ``d . P`` with ``P`` that point in task coordinates (0 on rotation rows, where
+        ``d`` is 0)."""
+        plane = self.surface.tangent_plane(near) if near is not None else self.surface
+        point = plane.point
+        if self.tool_radius:
+            point = point + self.tool_radius * plane.normal
+        return float(self.force_direction(task_rows, near) @ task_point(point, task_rows))
 
     def __repr__(self) -> str:
-        return f"Environment({self.surface!r}, {self.model!r})"
+        tip = f", tool_radius={self.tool_radius!r}" if self.tool_radius else ""
+        return f"Environment({self.surface!r}, {self.model!r}{tip})"

@@ -160,8 +160,20 @@ def unsupported(sim) -> str | None:
                     "cylinder or box only)")
         if type(env.model) not in (Duffing, LinearSpringDamper, HuntCrossley):
             return f"the contact model {type(env.model).__name__}"
+        if getattr(env, "tool_radius", 0.0) != 0.0:
+            return f"a tool radius ({env.tool_radius:g} m)"
+        if (getattr(env, "follow_normal", False) and type(env.surface) is not Surface
+                and gen is not None):
+            return "a curved surface followed per step (environment.follow_normal)"
     if type(sim.sensor) is not ForceSensor:
         return f"the sensor {type(sim.sensor).__name__}"
+    if getattr(sim, "_sensor_frame", None) is not None:
+        return "a force sensor at another frame (sensing.frame)"
+    if getattr(sim.sensor, "torque_noise_std", 0.0) or np.any(
+            getattr(sim.sensor, "torque_bias", 0.0)):
+        return "a torque channel of the sensor (torque noise or bias)"
+    if getattr(sim, "orientation_at", None) is not None:
+        return "a desired orientation"
     if sim.nominal.frame_id != plant.frame_id or plant.nq != sim.nominal.nq:
         return "a nominal model with other frames or joints than the plant"
     return None
@@ -366,9 +378,13 @@ def _raised(call) -> SimulationStopped | None:
     return None
 
 
-def _signals(answer: dict) -> dict[str, np.ndarray]:
-    out = {}
+def _signals(answer: dict, nv: int, m: int) -> dict[str, np.ndarray]:
+    """The record in the order of the Python recorder: :data:`SIGNALS`, then ``gen_`` and
+    ``ctrl_``. A signal the core does not make is one it only runs without (the
+    ``orientation_error`` of rotation task axes): NaN, or False for a flag, as the Python
+    recorder leaves it."""
     count = answer["count"]
+    made = {}
     for name, _width, data in answer["signals"]:
         if count == 0 and (name.startswith("gen_") or name.startswith("ctrl_")):
             continue  # the Python record makes these at their first value
@@ -377,7 +393,15 @@ def _signals(answer: dict) -> dict[str, np.ndarray]:
         arr = np.ascontiguousarray(data).reshape(count) if scalar else np.array(data)
         if name in SIGNALS and SIGNALS[name].dtype is bool:
             arr = arr.astype(bool)
-        out[name] = arr
+        made[name] = arr
+    out = {}
+    for name, sig in SIGNALS.items():
+        if name in made:
+            out[name] = made.pop(name)
+        else:
+            shape = (count,) + {"nv": (nv,), "m": (m,), "": ()}[sig.shape]
+            out[name] = (np.zeros(shape, bool) if sig.dtype is bool else np.full(shape, np.nan))
+    out.update(made)
     return out
 
 
@@ -387,9 +411,9 @@ def run(sim, safety, progress=None, stop_check=None) -> tuple[dict, str, str, st
     ``KeyboardInterrupt`` it raises) are looked at every 64 controller steps."""
     params = parameters(sim)
     answer = _core.run(params, progress, -1, stop_check)
-    signals = _signals(answer)
-    period = sim.settings.control_period
     nv, m = sim.plant.nv, sim.plant.n_task
+    signals = _signals(answer, nv, m)
+    period = sim.settings.control_period
     for kind, k, t, *rest in answer["events"]:
         if kind == "manipulability":
             mu, damping = rest

@@ -13,9 +13,11 @@ from typing import NamedTuple
 import numpy as np
 
 from vicontrol.io import RunFolderError, write_npz_atomic, write_text_atomic
+from vicontrol.simulation.digests import check_digests, content_digests
 from vicontrol.simulation.metrics import (
     actuator_metrics,
     force_metrics,
+    orientation_metrics,
     position_metrics,
     torque_metrics,
 )
@@ -78,6 +80,9 @@ SIGNALS: dict[str, Signal] = {
     "in_contact": Signal("", "-", "true where the robot touches the environment "
                          "(depth > 0)", bool),
     "contact_phase": Signal("", "-", "true in the generator's contact phase", bool),
+    "orientation_error": Signal("", "rad", "angle of log3(R_d R^T), the rotation from the "
+                                "task frame's orientation R to its target R_d (NaN without "
+                                "rotation task axes)"),
 }
 
 #: Families of signals named by a prefix and a key of the component's ``info``.
@@ -94,6 +99,9 @@ RENAMED: dict[str, str] = {
     "F_meas": "force_task_measured", "f": "force_normal", "f_meas": "force_normal_measured",
     "f_d": "force_normal_desired", "contact": "in_contact",
 }
+
+#: Rows of ``signals.csv`` formatted at once (bounds the memory of the formatting).
+CSV_BLOCK = 5000
 
 _SHAPES = {"": "(N,)", "nv": "(N, nv)", "m": "(N, m)"}
 
@@ -123,56 +131,6 @@ def _unknown_signal(name: str, available) -> KeyError:
         return KeyError(f"signal {name!r} was renamed {RENAMED[name]!r}")
     listed = ", ".join(f"{k} [{SIGNALS[k].unit}]" if k in SIGNALS else k for k in available)
     return KeyError(f"no signal {name!r}; available: {listed}")
-
-
-#: Files of a run folder that are not in its digest list: the record itself, and the report
-#: pages written after it.
-UNDIGESTED = ("run.json", "index.html", "replay.html")
-#: Files that belong to one run: present but not in the digest list means another run's.
-RECORD_FILES = ("signals.npz", "signals.csv", "metrics.json", "scenario.yaml")
-
-
-def _sha256(path: Path) -> str:
-    import hashlib
-
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
-def content_digests(folder: Path) -> dict[str, str]:
-    """``{relative path: sha256}`` of every file of a run folder but :data:`UNDIGESTED` and
-    hidden ones (recorded in ``run.json``, checked by :func:`check_digests`)."""
-    folder = Path(folder)
-    out = {}
-    for path in sorted(folder.rglob("*")):
-        rel = path.relative_to(folder).as_posix()
-        if path.is_file() and rel not in UNDIGESTED and not any(
-                part.startswith(".") for part in path.relative_to(folder).parts):
-            out[rel] = _sha256(path)
-    return out
-
-
-def check_digests(folder: Path, digests: dict | None) -> None:
-    """Refuse a folder whose files do not belong together: a listed file missing or changed,
-    or a record file of another run beside them. Folders written before digests pass."""
-    if digests is None:
-        return
-    folder = Path(folder)
-    for rel, digest in digests.items():
-        path = folder / rel
-        if not path.is_file():
-            raise RunFolderError(path, "missing: the folder is not the run its run.json records")
-        if _sha256(path) != digest:
-            raise RunFolderError(path, "changed since the run wrote it (its content digest "
-                                 "differs from run.json's): the folder mixes two runs; rerun "
-                                 "the scenario into a new folder")
-    for name in RECORD_FILES:
-        if (folder / name).is_file() and name not in digests:
-            raise RunFolderError(folder / name, "not of the run that run.json records (a file "
-                                 "left by another run): rerun the scenario into a new folder")
 
 
 def reached_end(status: str) -> bool:
@@ -268,19 +226,24 @@ class SimulationResult:
         return self._metrics
 
     # ------------------------------------------------------------------ files
-    def save(self, folder: str | os.PathLike, csv_signals: bool = True) -> Path:
+    def save(self, folder: str | os.PathLike, csv_signals: bool = True, stage=None) -> Path:
         """Write ``signals.npz``, ``signals.csv``, ``metrics.json`` and ``run.json`` to ``folder``.
 
         Each file is written atomically. A record without any sample (a fault at the first
-        step) gets a ``signals.csv`` with its header line only.
+        step) gets a ``signals.csv`` with its header line only. ``stage`` (or None) is called
+        with ``"npz"``, ``"csv"`` and ``"metrics"`` as each part starts (a progress line).
         """
+        stage = stage or (lambda name: None)
         out = Path(folder)
         out.mkdir(parents=True, exist_ok=True)
         run_id = self.meta.get("run_id")
+        stage("npz")
         write_npz_atomic(out / "signals.npz", self.signals if run_id is None else
                          {**self.signals, RUN_ID_ENTRY: np.array(str(run_id))})
         if csv_signals:
+            stage("csv")
             write_text_atomic(out / "signals.csv", self._csv_text())
+        stage("metrics")
         write_text_atomic(out / "metrics.json",
                           json.dumps(json_clean(self.metrics), indent=2, default=_json_default)
                           + "\n")
@@ -293,23 +256,26 @@ class SimulationResult:
 
     def _csv_text(self) -> str:
         """The signals as CSV: one column per scalar (``q[0]``, ``q[1]``, ...), one row per
-        sample; only the header for an empty record."""
+        sample, each value as ``%.9g`` (flags as 0 and 1); only the header for an empty record.
+
+        Formatted a block of :data:`CSV_BLOCK` rows at a time by one ``%`` of a row template
+        repeated over the block (no Python loop per row or per value)."""
         import io
 
-        cols, names = [], []
+        blocks, names = [], []
         for k, a in self.signals.items():
             a = np.asarray(a)
             width = int(np.prod(a.shape[1:])) if a.ndim > 1 else 1
-            a2 = a.reshape(a.shape[0], width)
-            for j in range(a2.shape[1]):
-                names.append(k if a2.shape[1] == 1 else f"{k}[{j}]")
-                cols.append(a2[:, j].astype(float))
+            names += [k] if width == 1 else [f"{k}[{j}]" for j in range(width)]
+            blocks.append(a.reshape(a.shape[0], width).astype(float))
         buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(names)
-        if cols and cols[0].size:
-            for row in np.column_stack(cols):
-                w.writerow([f"{x:.9g}" for x in row])
+        csv.writer(buf, lineterminator="\n").writerow(names)
+        table = np.hstack(blocks) if blocks else np.zeros((0, 0))
+        if table.size:
+            row = ",".join(["%.9g"] * table.shape[1]) + "\n"
+            for start in range(0, table.shape[0], CSV_BLOCK):
+                part = table[start:start + CSV_BLOCK]
+                buf.write((row * part.shape[0]) % tuple(part.ravel().tolist()))
         return buf.getvalue()
 
     @classmethod
@@ -372,7 +338,10 @@ def compute_metrics(result: SimulationResult) -> dict:
     inside the environment). ``tracking`` gives ``X - X_r`` (how well the inner loop follows
     the reference) on every axis. Each entry ``metric: signal`` of ``meta["summary_signals"]``
     (bounded weights a law declares, e.g. ``theta_norm: ctrl_theta_norm``) adds
-    ``<metric>_max`` (over the run) and ``<metric>_final`` (last sample).
+    ``<metric>_max`` (over the run) and ``<metric>_final`` (last sample). A task with
+    rotation axes adds ``orientation_error_max_deg`` and ``orientation_rms_error_deg``, the
+    angle of ``log3(R_d R^T)`` over the contact phases [deg] (its position entries of the
+    rotation axes are in rad).
     """
     s, meta = result.signals, result.meta
     t = s["t"]
@@ -401,6 +370,8 @@ def compute_metrics(result: SimulationResult) -> dict:
         pos[a]["role"] = "force" if abs(d[j]) > 1e-9 else "motion"
     out["position"] = pos
     out["position_rms_error_m"] = {a: pos[a]["rms_error_m"] for a in axes}
+    if any(str(a).startswith("r") for a in axes) and "orientation_error" in s:
+        out.update(orientation_metrics(s["orientation_error"], phase))
     out.update(torque_metrics(t, s["tau_applied"], s["saturated"]))
     velocity_limit = meta.get("velocity_limit", np.inf)
     out.update(actuator_metrics(t, s["tau_commanded"], s["tau_applied"], s["saturated"],
