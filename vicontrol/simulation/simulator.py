@@ -161,13 +161,61 @@ class Simulator:
 
     # ------------------------------------------------------------------ loop
     def run(self, progress: Callable[[float], None] | None = None,
-            callback: Callable[[float, np.ndarray], None] | None = None) -> SimulationResult:
+            callback: Callable[[float, np.ndarray], None] | None = None,
+            stop_check: Callable[[], None] | None = None) -> SimulationResult:
         """Run to the end (or to a safe stop) and return the record.
+
+        ``settings.engine`` chooses the loop: ``"compiled"`` (the C++ core,
+        :mod:`vicontrol.simulation.compiled`) or ``"python"`` (this module). The compiled engine
+        falls back to the Python loop, with a warning in the record saying why, for what it does
+        not cover and when ``callback`` is given (a per-step callback needs the Python loop).
+        The record's ``meta["engine"]`` says which loop ran.
 
         Args:
             progress: Called with the fraction done, about a hundred times per run.
             callback: Called with ``(t, q)`` after every controller step (live viewers).
+            stop_check: Called after controller steps (every step in the Python loop, every
+                64th in the compiled one); a ``KeyboardInterrupt`` it raises ends the run as
+                ``interrupted`` (the SIGTERM/SIGHUP checks of :mod:`vicontrol.interrupts`).
         """
+        from vicontrol.simulation import compiled
+
+        st = self.settings
+        plant = self.plant
+        warnings = self.build_warnings
+        safety = SafetyChecks(st, plant, warnings)
+        engine, fallback = "python", None
+        if st.engine == "compiled":
+            fallback = ("a per-step callback (live viewer) needs the Python loop"
+                        if callback is not None else compiled.unsupported(self))
+            if fallback is None:
+                engine = "compiled"
+            else:
+                if not compiled.available():
+                    compiled.warn_unavailable()
+                warnings.append(f"engine: ran the Python loop, not the compiled core: {fallback}")
+        if engine == "compiled":
+            signals, status, reason, message = compiled.run(self, safety, progress, stop_check)
+        else:
+            signals, status, reason, message = self._run_python(safety, progress, callback,
+                                                                stop_check)
+        if progress is not None:
+            progress(1.0)
+        if status == "completed":
+            why = degradation(st, plant, signals)
+            if why:
+                status, reason, message = "completed_degraded", "actuator_limits", why
+                warnings.append(f"degraded: {why}")
+        meta = self._meta()
+        meta["engine"] = engine
+        if fallback is not None:
+            meta["engine_fallback"] = fallback
+        meta.update(self.meta)
+        return SimulationResult(signals=signals, meta=meta, status=status,
+                                stop_reason=reason, stop_message=message, warnings=warnings)
+
+    def _run_python(self, safety: SafetyChecks, progress, callback, stop_check=None):
+        """The reference loop: ``(signals, status, stop_reason, stop_message)``."""
         st = self.settings
         period = st.control_period
         n_steps = int(math.floor(st.duration / period + 1e-9)) + 1
@@ -188,8 +236,6 @@ class Simulator:
         # with rx, ry and rz all task axes, |X rotation rows| = |log3(R R_d^T)|
         rotation_rows = np.where(task_rows >= 3)[0]
         full_rotation = len(rotation_rows) == 3
-        warnings = self.build_warnings
-        safety = SafetyChecks(st, plant, warnings)
         recorder = Recorder(n_steps)
         nv, m = plant.nv, plant.n_task
         for name, signal in SIGNALS.items():
@@ -280,6 +326,8 @@ class Simulator:
                     contact_phase=bool(ref.in_contact), orientation_error=orientation_error)
                 recorder.put_info(k, "gen_", ref.info)
                 recorder.put_info(k, "ctrl_", out.info)
+                if stop_check is not None:
+                    stop_check()
                 if callback is not None:
                     callback(t, q)
                 if progress is not None and k % every == 0:
@@ -302,15 +350,12 @@ class Simulator:
         except Exception as exc:  # keep the record of a run that fails mid-way
             status, reason = "error", type(exc).__name__
             message = f"{type(exc).__name__} at step {k}: {exc}"
-        if progress is not None:
-            progress(1.0)
-        signals = recorder.signals()
-        if status == "completed":
-            why = degradation(st, plant, signals)
-            if why:
-                status, reason, message = "completed_degraded", "actuator_limits", why
-                warnings.append(f"degraded: {why}")
-        meta = {
+        return recorder.signals(), status, reason, message
+
+    def _meta(self) -> dict:
+        """The record's description of the run (before the caller's ``meta``)."""
+        st, plant = self.settings, self.plant
+        return {
             "task_axes": list(plant.task_axes),
             "joint_names": plant.joint_names,
             "force_direction": self.force_direction.tolist(),
@@ -324,6 +369,3 @@ class Simulator:
             "summary_signals": {name: f"ctrl_{name}" for name in getattr(
                 getattr(self.controller, "law", None), "summary_signals", {})},
         }
-        meta.update(self.meta)
-        return SimulationResult(signals=signals, meta=meta, status=status,
-                                stop_reason=reason, stop_message=message, warnings=warnings)
