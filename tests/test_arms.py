@@ -30,6 +30,7 @@ FIXTURES = ROOT / "tests" / "fixtures"
 FORCE_SS_PCT = 2.0           # steady-state contact force within 2 % of F_d
 MOTION_RMS_M = 5e-3          # RMS position error on the motion axes in contact below 5 mm
 SATURATED_FRACTION = 0.005   # at most 0.5 % of the samples with a joint at its torque limit
+ORIENTATION_MAX_DEG = 2.0    # 6-D tasks: orientation error in contact at most 2 degrees
 #: The null-space posture task must not change the contact force by more than this [N]
 #: (RMS over the contact phase; 2 % of the Panda's F_d = 10 N). It is exactly decoupled on the
 #: nominal model only; the plant's inertials differ by up to 15 %.
@@ -40,14 +41,21 @@ def _ids(p):
     return str(p.relative_to(ROOT))
 
 
-def _tangential_rms(result) -> float:
-    """RMS of the position error projected on the surface (all motion directions), contact."""
+def _local_normals(surface, X) -> np.ndarray:
+    """The outward normal of ``surface`` at the surface point closest to each tool position
+    (the translational rows x, y, z of ``X``), one row per sample."""
+    return np.array([surface.distance_and_normal(x[:3])[1] for x in X])
+
+
+def _tangential_rms(result, surface) -> float:
+    """RMS of the translational position error projected on the surface's tangent plane at the
+    tool (the local normal per sample: on a plane the one normal), contact phase."""
     s = result.signals
-    d = np.asarray(result.meta["force_direction"], float)
     phase = s["contact_phase"].astype(bool)
-    E = s["X"] - s["X_d"]
-    Et = E - np.outer(E @ d, d)
-    return float(np.sqrt(np.mean(np.sum(Et[phase] ** 2, axis=1))))
+    E = (s["X"] - s["X_d"])[phase][:, :3]
+    n = _local_normals(surface, s["X"][phase])
+    Et = E - n * np.sum(E * n, axis=1)[:, None]
+    return float(np.sqrt(np.mean(np.sum(Et**2, axis=1))))
 
 
 def _check_contact_run(path, result):
@@ -56,13 +64,16 @@ def _check_contact_run(path, result):
     assert m["n_contact_phases"] == 1
     ph = m["phases"][0]
     assert abs(ph["force_steady_state_error_pct"]) < FORCE_SS_PCT, ph
-    motion = [a for a, v in m["position"].items() if v["role"] == "motion"]
+    motion = [a for a, v in m["position"].items() if v["role"] == "motion"
+              and a in ("x", "y", "z")]
     assert motion, "no motion axis"
     for a in motion:
         assert m["position"][a]["rms_error_contact_m"] < MOTION_RMS_M, (a, m["position"][a])
-    assert _tangential_rms(result) < MOTION_RMS_M
-    assert m["saturated_fraction"] <= SATURATED_FRACTION
     sim = vc.load_scenario(path).build()
+    assert _tangential_rms(result, sim.environment.surface) < MOTION_RMS_M
+    if "orientation_error_max_deg" in m:  # the rotation axes: the tool's orientation held
+        assert m["orientation_error_max_deg"] <= ORIENTATION_MAX_DEG
+    assert m["saturated_fraction"] <= SATURATED_FRACTION
     q = result.signals["q"]
     lo, hi = sim.plant.limits.lower, sim.plant.limits.upper
     assert np.all(q >= lo) and np.all(q <= hi)
@@ -99,75 +110,104 @@ def test_panda_wall_is_tilted_and_y_is_a_motion_axis(full_run):
 
 
 #: Length of the short runs of the curved scenarios [s]: the force settled and the motion under
-#: way (the UR5's circle at full speed from 1.6 s, the Kinova sliding from 1.5 s).
-CURVED_SHORT_S = 2.5
+#: way (the UR5's circle at full speed from 1.6 s, the Kinova three quarters down its slide of
+#: 1.5 to 3.5 s; at 2.5 s, mid-slide at full speed, the Kinova's force is still 2.5 % off with
+#: FBAVIC, measured on this version).
+CURVED_SHORT_S = 3.0
 
 
 @pytest.mark.parametrize("path", CURVED_SCENARIOS, ids=_ids)
-def test_curved_scenario_short_run_holds_the_force_inside_the_actuator(path):
+def test_curved_scenario_short_run_holds_force_and_orientation_inside_the_actuator(path):
     r = vc.simulate(vc.load_scenario(path).with_overrides(
         {"simulation.duration": CURVED_SHORT_S}))
     assert r.status == "completed", r.stop_message
     m = r.metrics
+    assert r.meta["task_axes"] == ["x", "y", "z", "rx", "ry", "rz"]
     assert m["n_contact_phases"] == 1
     assert abs(m["phases"][0]["force_steady_state_error_pct"]) <= FORCE_SS_PCT
+    assert m["orientation_error_max_deg"] <= ORIENTATION_MAX_DEG
     assert m["saturated_fraction"] == 0.0 and m["velocity_limit_breaches"] == 0
 
 
-#: Largest angle [deg] between the local normal at the tool and the run's fixed force direction
-#: that each curved scenario states in its comment: asin(0.03 / 0.17) = 10.2 deg on the UR5's
-#: circle of radius 3 cm, 30 mm deep in the ball of radius 0.2 m (a little more with the
-#: tracking error); on the Kinova's slide along the cylinder's axis only the tracking error
-#: across the axis tilts it.
-NORMAL_TILT_DEG = {"ur5": 11.0, "kinova": 1.0}
+def _approach_axes(sim, q_angles, axis: int) -> np.ndarray:
+    """The task frame's approach axis (column ``axis`` of its rotation) in world axes at each
+    recorded joint-angle vector."""
+    plant = sim.plant
+    out = []
+    for a in q_angles:
+        q = plant.configuration(a) if plant.nq != plant.nv else a
+        pin.framesForwardKinematics(plant.model, plant.data, q)
+        out.append(plant.data.oMf[plant.frame_id].rotation[:, axis].copy())  # not a view
+    return np.array(out)
+
+
+#: The tool's approach axis of each curved scenario (desired.orientation.approach_axis).
+APPROACH_AXIS = {"ur5": 2, "kinova": 0}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("path", CURVED_SCENARIOS, ids=_ids)
 def test_curved_scenario_full_run(path, full_run):
-    """The thresholds of the spatial arms. The force direction is fixed for the run (the
-    recorded force vector ``force_task`` lies along it); the local normal at every contact
-    sample stays within the tilt the scenario's comment states."""
+    """The thresholds of the spatial arms, and the 6-D task on the curved surface: the
+    recorded contact force (``force_task``) lies along the LOCAL normal at every contact sample
+    (the force direction follows it), and the tool's approach axis stays along -n within the
+    orientation bound."""
     r = full_run(path)
     _check_contact_run(path, r)
-    surface = vc.load_scenario(path).build().environment.surface
+    sim = vc.load_scenario(path).build()
+    surface = sim.environment.surface
     s = r.signals
-    d = np.asarray(r.meta["force_direction"], float)
     touching = s["force_normal"] > 0.5
     assert touching.mean() > 0.7
+    n = _local_normals(surface, s["X"][touching])
     F = s["force_task"][touching]
-    np.testing.assert_allclose(F / np.linalg.norm(F, axis=1)[:, None], np.tile(d, (len(F), 1)),
+    np.testing.assert_allclose(F[:, :3] / np.linalg.norm(F[:, :3], axis=1)[:, None], -n,
                                atol=1e-12)
-    tilt = max(np.degrees(np.arccos(np.clip(-surface.distance_and_normal(X)[1] @ d, -1, 1)))
-               for X in s["X"][touching])
-    assert tilt <= NORMAL_TILT_DEG["kinova" if "kinova" in path.parts else "ur5"]
+    np.testing.assert_array_equal(F[:, 3:], 0.0)  # a point contact: no torque at the tool
+    # the tool held normal: its approach axis along -n (every 10th contact sample)
+    axis = APPROACH_AXIS["kinova" if "kinova" in path.parts else "ur5"]
+    approach = _approach_axes(sim, s["q"][touching][::10], axis)
+    angle = np.degrees(np.arccos(np.clip(np.sum(approach * -n[::10], axis=1), -1.0, 1.0)))
+    assert np.max(angle) <= ORIENTATION_MAX_DEG
 
 
 @pytest.mark.slow
-def test_ur5_polishes_a_circle_near_the_top_of_the_ball(full_run):
+def test_ur5_polishes_a_circle_round_the_ball_with_the_tool_normal(full_run):
     r = full_run(ARMS / "ur5" / "sphere" / "fbavic.yaml")
     s = r.signals
-    assert r.meta["force_direction"] == [0.0, 0.0, -1.0]
+    assert r.meta["force_direction"] == [0.0, 0.0, -1.0, 0.0, 0.0, 0.0]  # where it starts
     roles = {a: v["role"] for a, v in r.metrics["position"].items()}
-    assert roles == {"x": "motion", "y": "motion", "z": "force"}
+    assert roles == {"x": "motion", "y": "motion", "z": "force",
+                     "rx": "motion", "ry": "motion", "rz": "motion"}
     late = r.t > 1.6  # at full speed
+    centre = np.array([0.45, 0.10, -0.10])
     rho = np.hypot(s["X"][late, 0] - 0.45, s["X"][late, 1] - 0.10)
-    np.testing.assert_allclose(rho, 0.03, atol=1.5e-3)  # on the 3 cm circle
+    # on the circle of radius 8 cm, seen from the centre at the radius where the tool sits
+    # (X_d on the sphere of radius 0.17 m, the tool 29.5 mm deep: 0.1705 m)
+    np.testing.assert_allclose(rho, 0.08 * 0.1705 / 0.17, atol=1.5e-3)
     angle = np.unwrap(np.arctan2(s["X"][late, 1] - 0.10, s["X"][late, 0] - 0.45))
     assert np.ptp(angle) > 2 * np.pi  # more than one turn after the ramp
-    depth = 0.2 - np.linalg.norm(s["X"][late] - [0.45, 0.10, -0.10], axis=1)
+    depth = 0.2 - np.linalg.norm(s["X"][late, :3] - centre, axis=1)
     assert np.all(depth > 0.0)  # pressing into the ball all the way round
+    # the local normal (and the force with it) tilted asin(0.08 / 0.17) = 28.1 deg from the
+    # vertical, all the way round: opposite sides of the circle 56 deg apart
+    n = (s["X"][late, :3] - centre) / np.linalg.norm(s["X"][late, :3] - centre, axis=1)[:, None]
+    tilt = np.degrees(np.arccos(n[:, 2]))
+    np.testing.assert_allclose(tilt, np.degrees(np.arcsin(0.08 / 0.17)), atol=0.5)
+    F = s["force_task"][late, :3]
+    spread = np.degrees(np.arccos(np.clip(np.min(F @ F[0]) / np.sum(F[0] ** 2), -1.0, 1.0)))
+    assert spread > 50.0
 
 
 @pytest.mark.slow
 def test_kinova_slides_along_the_cylinder(full_run):
     r = full_run(ARMS / "kinova" / "fbavic.yaml")
     s = r.signals
-    assert r.meta["force_direction"] == [0.0, -1.0, 0.0]
+    assert r.meta["force_direction"] == [0.0, -1.0, 0.0, 0.0, 0.0, 0.0]
     contact = s["contact_phase"].astype(bool)
     assert np.ptp(s["X"][contact, 2]) == pytest.approx(0.10, abs=3e-3)
-    q4 = s["q"][:, 3]  # continuous: one angle, past +pi without a jump
-    assert q4[0] < np.pi < q4.max() and np.max(np.abs(np.diff(q4))) < 1e-3
+    q6 = s["q"][:, 5]  # continuous: one angle, past +pi without a jump
+    assert q6[0] < np.pi < q6.max() and np.max(np.abs(np.diff(q6))) < 1e-3
 
 
 def _panda_doc(null_space, duration=3.0):

@@ -179,16 +179,16 @@ def test_floating_and_planar_joints_refused_naming_the_joint_and_the_fix(kind, w
 
 @pytest.mark.slow
 def test_kinova_scenario_turns_a_continuous_joint_past_pi_through_the_whole_pipeline(tmp_path):
-    """configs/arms/kinova: joint 4 (continuous) starts just below pi and its posture is past
-    it. The record, the CSV and the figures hold one angle per joint (6, not nq = 9), with no
-    2 pi jump, and every signal has the sizes of the arm."""
+    """configs/arms/kinova: joint 6 (continuous) starts 2 mrad below pi and the approach turns
+    it past pi. The record, the CSV and the figures hold one angle per joint (6, not nq = 9),
+    with no 2 pi jump, and every signal has the sizes of the arm and of its 6-D task."""
     from vicontrol.runner import write_run
     from vicontrol.simulation.result import SimulationResult
 
     from .helpers import ARMS
 
     scenario = load_scenario(ARMS / "kinova" / "fbavic.yaml").with_overrides(
-        {"simulation.duration": 0.3})
+        {"simulation.duration": 0.6})
     sim = scenario.build()
     assert (sim.plant.nq, sim.plant.nv) == (9, 6)
     result = simulate(scenario)
@@ -199,9 +199,9 @@ def test_kinova_scenario_turns_a_continuous_joint_past_pi_through_the_whole_pipe
     for key in ("tau_applied", "tau_commanded"):
         assert result.signals[key].shape == (n, 6), key
     for key in ("X", "X_d", "X_r", "force_task"):
-        assert result.signals[key].shape == (n, 3), key
+        assert result.signals[key].shape == (n, 6), key
     np.testing.assert_allclose(q[0], scenario.config["initial"]["q"], atol=1e-12)
-    assert q[0, 3] < np.pi < q[-1, 3]  # turned past +pi
+    assert q[0, 5] < np.pi < q[-1, 5]  # turned past +pi
     assert np.max(np.abs(np.diff(q, axis=0))) < 2e-3  # no 2 pi jump on any joint
     # the same angles in the run folder's CSV and npz, and a joint figure drawn from them
     out = write_run(result, scenario, tmp_path / "run")

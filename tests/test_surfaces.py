@@ -559,9 +559,10 @@ def test_tool_tip_on_a_sphere_is_the_grown_sphere_and_moves_the_generators_plane
 
 def test_tool_tip_in_a_scenario_presses_with_the_ball():
     """The plant and the generator see the tip: the Kinova's press with a 1 cm ball ends with
-    the ball's centre 1 cm further out along the normal, at the same force."""
+    the ball's centre 1 cm further out along the normal, at the same force. The hold before the
+    slide is stretched to 2.5 s so the force (ramped in over 0.4 s) has settled at 2 s."""
     base = vc.load_scenario("configs/arms/kinova/impedance.yaml").with_overrides(
-        {"simulation.duration": 1.4})
+        {"simulation.duration": 2.0, "desired.motion.times": [0.0, 0.8, 2.5, 4.5, 5.5]})
     assert base.config["environment"]["tool_radius"] == 0.0  # the default: a point
     point, ball = (vc.simulate(base.with_overrides({"environment.tool_radius": r}))
                    for r in (0.0, 0.01))
