@@ -316,20 +316,25 @@ def test_ur5_follows_a_slerp_orientation_target_with_its_rates_fed_forward():
 
 
 def test_the_task_space_page_quotes_the_recorded_pose_metrics():
-    """docs/task-space.md's table of the 6-D scenario against tests/data (the numbers recorded
-    by tools/record_metrics.py), to the digits it prints."""
+    """docs/task-space.md's tables of the 6-D scenarios (the Panda's tilted table, the UR5's
+    ball, the Kinova's cylinder) against tests/data (the numbers recorded by
+    tools/record_metrics.py), to the digits they print."""
     import json
 
     from tests.helpers import ROOT
 
     table = json.loads((ROOT / "tests" / "data" / "scenario_metrics.json").read_text("utf-8"))
     page = (ROOT / "docs" / "task-space.md").read_text("utf-8")
-    for label, rel in (("FBAVIC + PBAVITG", "fbavic.yaml"), ("impedance + PBAVITG",
-                                                             "impedance.yaml")):
-        m = table[f"configs/arms/panda/pose/{rel}"]
+    rows = [(f"{prefix}{method} + PBAVITG", f"configs/arms/{folder}/{method.lower()}.yaml")
+            for prefix, folder in (("", "panda/pose"), ("UR5 ball, ", "ur5/sphere"),
+                                   ("Kinova cylinder, ", "kinova"))
+            for method in ("FBAVIC", "impedance")]
+    for label, rel in rows:
+        m = table[rel]
         row = next(line for line in page.splitlines() if line.startswith(f"| {label} |"))
         cells = [c.strip() for c in row.strip("|").split("|")][1:]
         sse, overshoot, orientation, peak, saturated = cells
+        peak = peak.split()[0]  # "63.6 (150)": the URDF's limit in brackets
         o_max, o_rms = (float(x) for x in orientation.split("/"))
 
         def close(text, value):
