@@ -44,12 +44,12 @@ DIAGNOSTICS = ("gen_M_d_t", "gen_B_d_t", "gen_K_d_t")
 
 #: Shipped scenarios the compiled core does not cover, and why (the fallback's reason).
 NOT_COVERED: dict[str, str] = {
-    "configs/arms/kinova/fbavic.yaml": "a curved surface followed per step",
-    "configs/arms/kinova/impedance.yaml": "a curved surface followed per step",
+    "configs/arms/kinova/fbavic.yaml": "rotation task axes",
+    "configs/arms/kinova/impedance.yaml": "rotation task axes",
     "configs/arms/panda/pose/fbavic.yaml": "rotation task axes",
     "configs/arms/panda/pose/impedance.yaml": "rotation task axes",
-    "configs/arms/ur5/sphere/fbavic.yaml": "a curved surface followed per step",
-    "configs/arms/ur5/sphere/impedance.yaml": "a curved surface followed per step",
+    "configs/arms/ur5/sphere/fbavic.yaml": "rotation task axes",
+    "configs/arms/ur5/sphere/impedance.yaml": "rotation task axes",
 }
 
 _REQUIRE = os.environ.get("VICONTROL_REQUIRE_CORE", "") not in ("", "0")
