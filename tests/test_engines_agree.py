@@ -43,14 +43,7 @@ RTOL_FULL = 1e-5
 DIAGNOSTICS = ("gen_M_d_t", "gen_B_d_t", "gen_K_d_t")
 
 #: Shipped scenarios the compiled core does not cover, and why (the fallback's reason).
-NOT_COVERED: dict[str, str] = {
-    "configs/arms/kinova/fbavic.yaml": "a curved surface followed per step",
-    "configs/arms/kinova/impedance.yaml": "a curved surface followed per step",
-    "configs/arms/panda/pose/fbavic.yaml": "rotation task axes",
-    "configs/arms/panda/pose/impedance.yaml": "rotation task axes",
-    "configs/arms/ur5/sphere/fbavic.yaml": "a curved surface followed per step",
-    "configs/arms/ur5/sphere/impedance.yaml": "a curved surface followed per step",
-}
+NOT_COVERED: dict[str, str] = {}
 
 _REQUIRE = os.environ.get("VICONTROL_REQUIRE_CORE", "") not in ("", "0")
 
@@ -118,6 +111,24 @@ def test_short_runs_agree(rel):
 @pytest.mark.parametrize("rel", scenario_files())
 def test_full_runs_agree(rel):
     _check(rel, None, RTOL_FULL, lenient=DIAGNOSTICS + ("saturated",))
+
+
+@pytest.mark.parametrize("rel, radius", [("configs/arms/ur5/sphere/impedance.yaml", 0.01),
+                                         ("configs/arms/panda/pose/fbavic.yaml", 0.005)])
+def test_a_tool_radius_agrees(rel, radius):
+    """A ball-ended tip (no shipped scenario has one) on a sphere followed per step and on a
+    plane: the same record on both engines, and the tip in contact during the run."""
+    runs = []
+    for engine in ("python", "compiled"):
+        scenario = load_scenario(str(ROOT / rel))
+        scenario.config["simulation"].update(duration=SHORT, engine=engine)
+        scenario.config["environment"]["tool_radius"] = radius
+        runs.append(scenario.build().run())
+    a, b = runs
+    assert b.meta["engine"] == "compiled", b.meta.get("engine_fallback")
+    assert (a.status, a.warnings) == (b.status, b.warnings)
+    assert float(np.max(a.signals["depth"])) > 0.0
+    assert _compare(a, b, RTOL) == {}
 
 
 def test_not_covered_names_only_shipped_scenarios():

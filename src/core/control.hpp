@@ -27,6 +27,9 @@ struct NominalModel {
   pin::Data data;
   pin::FrameIndex fid = 0;
   std::vector<int> rows;
+  // the orientation reference R_ref of the rotation rows (rows 3-5): X there is log3(R R_ref^T)
+  bool has_rotation = false;
+  Eigen::Matrix3d R_ref = Eigen::Matrix3d::Identity();
   pin::Data::Matrix6x J6, Jd6;
   void init();
   void compute(const Vec& q, const Vec& v, NominalState& s);

@@ -41,6 +41,9 @@ struct Generator {
   Vec E_t, Ed_t;
   double e_n = 0, ed_n = 0;
   Motion last_ref, last_desired;
+  // the last reference and desired motion as task vectors (re-projected on a new d)
+  Vec last_ref_X, last_ref_Xdot, last_ref_Xddot, last_des_X, last_des_Xdot, last_des_Xddot;
+  double surface_error = 0;
   // AVITG
   double sigma = 0, e = 0, ed = 0, phi = 0, df_prev = 0;
   // PBAVITG
@@ -152,6 +155,20 @@ struct Generator {
     x_r = x_e + Dv; xd_r = xd; xdd_r = xdd;
   }
 
+  // ReferenceGenerator.follow_surface of base.py: the local tangent plane, each step
+  void follow_surface(const Vec& dn, double surface_offset) {
+    x_e = surface_offset + surface_error;
+    if (dn == d) return;
+    Vec E = E_t + d * e_n, Ed = Ed_t + d * ed_n;
+    d = dn;
+    Mat P_t = Mat::Identity(m, m) - d * d.transpose();
+    E_t = P_t * E;
+    Ed_t = P_t * Ed;
+    if (!law_active) { e_n = d.dot(E); ed_n = d.dot(Ed); }
+    last_ref = Motion{d.dot(last_ref_X), d.dot(last_ref_Xdot), d.dot(last_ref_Xddot)};
+    last_desired = Motion{d.dot(last_des_X), d.dot(last_des_Xdot), d.dot(last_des_Xddot)};
+  }
+
   void step(double t, const Vec& X_d, const Vec& Xdot_d, const Vec& Xddot_d, double f_d, double f_meas,
             bool saturated, Reference& ref, GenInfo& info) {
     const double lam = period;
@@ -191,6 +208,8 @@ struct Generator {
     ref.in_contact = in_contact;
     ref.f_d = fd_out;
     ref.d = d;
+    last_ref_X = ref.X; last_ref_Xdot = ref.Xdot; last_ref_Xddot = ref.Xddot;
+    last_des_X = X_d; last_des_Xdot = Xdot_d; last_des_Xddot = Xddot_d;
   }
 };
 

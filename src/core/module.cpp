@@ -3,6 +3,7 @@
 // plain parameters (vicontrol/simulation/compiled.py); the core returns the record arrays and
 // what the safety checks found, and Python writes the messages with its own code.
 #include <pinocchio/serialization/model.hpp>
+#include <pinocchio/spatial/explog.hpp>
 
 #include <nanobind/stl/vector.h>
 
@@ -57,6 +58,12 @@ struct Loop {
   Eigen::Vector3d record_normal = Eigen::Vector3d::Zero();  // the surface's reference normal
   RowMat X_d, Xdot_d, Xddot_d;  // (n_steps, m)
   Vec f_d;                      // (n_steps)
+  // rotation task axes: R_d(t) per step, row-major (n_steps, 9); orientation_error as
+  // simulator.py records it (|X rotation rows| with all of rx, ry, rz, else |log3(R_d R^T)|)
+  bool has_rotation = false, has_orientation = false, full_rotation = false;
+  RowMat R_d;
+  // a curved surface followed per step: the force direction from the local normal
+  bool follow = false;
   // sensor
   bool sensor_perfect = true, sensor_filter = false;
   double noise_std = 0, sensor_alpha = 1;
@@ -90,6 +97,13 @@ struct Loop {
     Vec r = vec(p, "rows");
     for (Eigen::Index i = 0; i < r.size(); ++i) rows.push_back(int(r[i]));
     nominal.rows = rows;
+    int n_rot = 0;
+    for (int r_i : rows) n_rot += r_i >= 3;
+    has_rotation = n_rot > 0;
+    full_rotation = n_rot == 3;
+    nominal.has_rotation = has_rotation;
+    has_orientation = has(p, "R_d");
+    if (has_orientation) R_d = mat(p, "R_d");
     Vec ci = vec(p, "joint_idx_q"), cf = vec(p, "joint_continuous");
     for (Eigen::Index i = 0; i < ci.size(); ++i) { cont_iq.push_back(int(ci[i])); cont_flag.push_back(int(cf[i])); }
     q0 = vec(p, "q0");
@@ -107,6 +121,8 @@ struct Loop {
       plant.has_env = true;
       plant.normal = vec(e, "normal").head<3>();
       plant.normal_offset = num(e, "normal_offset");
+      plant.tool_radius = num(e, "tool_radius");
+      follow = flag(e, "follow");
       record_normal = vec(e, "record_normal").head<3>();
       std::string surface = text(e, "surface");
       Solid& S = plant.solid;
@@ -120,6 +136,8 @@ struct Loop {
         S.on_axis = vec(e, "on_axis").head<3>();
         S.half = vec(e, "half_extents").head<3>();
         S.R = mat(e, "rotation");
+      } else if (plant.tool_radius != 0.0) {
+        plant.normal_offset += plant.tool_radius;  // the tip's centre meets the plane moved out
       }
       std::string kind = text(e, "model");
       ContactLaw& L = plant.law;
@@ -234,6 +252,10 @@ struct Loop {
       gen.min_stiffness = num(g, "min_stiffness");
       gen.model.a1 = num(g, "a1");
       gen.model.a2 = num(g, "a2");
+      gen.surface_error = num(g, "surface_error");
+      gen.last_ref_X = vec(g, "last_ref_X"); gen.last_ref_Xdot = vec(g, "last_ref_Xdot");
+      gen.last_ref_Xddot = vec(g, "last_ref_Xddot"); gen.last_des_X = vec(g, "last_des_X");
+      gen.last_des_Xdot = vec(g, "last_des_Xdot"); gen.last_des_Xddot = vec(g, "last_des_Xddot");
     }
   }
 
@@ -263,6 +285,7 @@ struct Loop {
               S_fm = rec.add("force_normal_measured", 1), S_fd = rec.add("force_normal_desired", 1),
               S_D = rec.add("depth", 1), S_sat = rec.add("saturated", nv), S_in = rec.add("in_contact", 1),
               S_ph = rec.add("contact_phase", 1);
+    const int S_oe = has_orientation ? rec.add("orientation_error", 1) : -1;
     int S_gen = -1;
     if (has_gen) {
       static const char* keys_avitg[] = {"m_d", "b_d", "k_d", "phi", "B_d_t"};
@@ -295,15 +318,18 @@ struct Loop {
     Reference ref;
     GenInfo ginfo;
     LawInfo linfo;
-    const Eigen::Vector3d minus_n = -record_normal;
+    Eigen::Vector3d normal = record_normal;
     auto t0 = std::chrono::steady_clock::now();
     for (k = 0; k < N; ++k) {
       const double t = double(k) * period;
       double depth, fn;
       plant.contact(q, v, depth, fn);
-      Eigen::Vector3d fw = plant.has_env ? Eigen::Vector3d(fn * minus_n) : Eigen::Vector3d::Zero();
+      if (follow) normal = plant.local_normal;
+      Eigen::Vector3d fw = plant.has_env ? Eigen::Vector3d(fn * -normal) : Eigen::Vector3d::Zero();
       Eigen::Vector3d fwm = fw;
       double fnm = fn;
+      double orientation_error = NaN;
+      if (has_orientation) nominal.R_ref = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(R_d.row(k).data());
       if (!sensor_perfect) {
         Eigen::Vector3d x = fw + bias;
         if (noise_std > 0.0) x += noise_std * noise.row(k).transpose();
@@ -311,12 +337,43 @@ struct Loop {
           if (!has_y) { y = x; has_y = true; fwm = x; }
           else { y += sensor_alpha * (x - y); fwm = y; }
         } else fwm = x;
-        fnm = plant.has_env ? -(record_normal.dot(fwm)) : 0.0;
+        fnm = plant.has_env ? -(normal.dot(fwm)) : 0.0;
       }
+      // the wrench at the task frame: the contact point is its origin, no torque (the sensor's
+      // torque channel has no noise or bias here: compiled.unsupported)
       Vec ftm(m), ft(m);
-      for (int i = 0; i < m; ++i) { ftm[i] = fwm[rows[i]]; ft[i] = fw[rows[i]]; }
+      for (int i = 0; i < m; ++i) {
+        ftm[i] = rows[i] < 3 ? fwm[rows[i]] : 0.0;
+        ft[i] = rows[i] < 3 ? fw[rows[i]] : 0.0;
+      }
       nominal.compute(q, v, st);
+      if (has_orientation) {
+        if (full_rotation) {
+          double sq = 0.0;
+          for (int i = 0; i < m; ++i) if (rows[i] >= 3) sq += st.X[i] * st.X[i];
+          orientation_error = std::sqrt(sq);
+        } else {
+          const Eigen::Matrix3d RdRt = nominal.R_ref * nominal.data.oMf[nominal.fid].rotation().transpose();
+          Eigen::Vector3d e = pin::log3(RdRt);
+          orientation_error = std::sqrt(e.dot(e));
+        }
+      }
       Vec Xd = X_d.row(k).transpose(), Xdd = Xdot_d.row(k).transpose(), Xddd = Xddot_d.row(k).transpose();
+      if (has_gen && follow) {  // task_force_direction of robot/task_frame.py, then the surface
+        Vec dn = Vec::Zero(m);
+        for (int i = 0; i < m; ++i) if (rows[i] < 3) dn[i] = -normal[rows[i]];
+        const double norm = std::sqrt(dn.dot(dn));
+        if (!(norm < 1e-9)) {
+          dn = dn / norm;
+          const Eigen::Vector3d p = nominal.data.oMf[nominal.fid].translation();
+          Eigen::Vector3d unused;
+          const double signed_distance = plant.solid.distance_and_normal(p, unused) - plant.tool_radius;
+          const Eigen::Vector3d point = p - signed_distance * normal;
+          Vec tp = Vec::Zero(m);
+          for (int i = 0; i < m; ++i) if (rows[i] < 3) tp[i] = point[rows[i]];
+          gen.follow_surface(dn, dn.dot(tp));
+        }
+      }
       if (has_gen) gen.step(t, Xd, Xdd, Xddd, f_d[k], fnm, saturated_before, ref, ginfo);
       else { ref.X = Xd; ref.Xdot = Xdd; ref.Xddot = Xddd; ref.in_contact = false; ref.f_d = 0.0; ref.d = force_direction; }
       task_dynamics(st, sing_threshold, sing_max_damping, td);
@@ -347,6 +404,7 @@ struct Loop {
       rec.put(S_F, k, ft); rec.put(S_Fm, k, ftm); rec.put(S_f, k, fn); rec.put(S_fm, k, fnm);
       rec.put(S_fd, k, ref.f_d); rec.put(S_D, k, depth); rec.put(S_sat, k, sat);
       rec.put(S_in, k, depth > 0.0 ? 1.0 : 0.0); rec.put(S_ph, k, ref.in_contact ? 1.0 : 0.0);
+      if (S_oe >= 0) rec.put(S_oe, k, orientation_error);
       if (has_gen) for (int i = 0; i < gen.n_info(); ++i) rec.put(S_gen + i, k, ginfo.v[i]);
       if (law.kind == Law::FBAVIC) { rec.put(S_s, k, linfo.s); rec.put(S_fls, k, linfo.fls_output); rec.put(S_th, k, linfo.theta_norm); }
       rec.put(S_mu, k, td.manipulability); rec.put(S_damp, k, td.damping);

@@ -5,6 +5,7 @@
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/spatial/explog.hpp>
 
 #include "control.hpp"
 
@@ -34,10 +35,15 @@ void NominalModel::compute(const Vec& q, const Vec& v, NominalState& s) {
   s.Jdot.resize(m, nv);
   s.X.resize(m);
   const auto& p = data.oMf[fid].translation();
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();
+  if (has_rotation) {  // log3(R R_ref^T), as rotation_task_position of robot/task_frame.py
+    const Eigen::Matrix3d RRt = data.oMf[fid].rotation() * R_ref.transpose();
+    r = pin::log3(RRt);
+  }
   for (int i = 0; i < m; ++i) {
     s.J.row(i) = J6.row(rows[i]);
     s.Jdot.row(i) = Jd6.row(rows[i]);
-    s.X[i] = p[rows[i]];
+    s.X[i] = rows[i] < 3 ? p[rows[i]] : r[rows[i] - 3];
   }
   s.Xdot = s.J * v;
 }

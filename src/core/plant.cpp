@@ -27,6 +27,7 @@ void Plant::contact(const Vec& q, const Vec& v, double& depth, double& force) {
     local_normal = normal;
   } else {
     signed_distance = solid.distance_and_normal(p, local_normal);
+    if (tool_radius != 0.0) signed_distance = signed_distance - tool_radius;  // a ball-ended tip
   }
   if (signed_distance >= 0.0) return;
   Eigen::Vector3d vel = pin::getFrameVelocity(model, data, fid, pin::LOCAL_WORLD_ALIGNED).linear();

@@ -113,7 +113,7 @@ struct Plant {
   pin::FrameIndex fid = 0;
   bool has_env = false;
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-  double normal_offset = 0;
+  double normal_offset = 0, tool_radius = 0;  // the plane's offset includes the radius
   Solid solid;
   Eigen::Vector3d local_normal = Eigen::Vector3d::Zero();  // of the last contact evaluation
   ContactLaw law;

@@ -5,10 +5,12 @@ Python builds and validates the scenario as always; this module reads the built
 :class:`Simulator` into plain parameters (numbers, arrays, the models as Pinocchio's text
 serialisation), runs the core and turns its answer into the same record the Python loop writes.
 Desired motion, desired force and the random disturbance are sampled here beforehand (they are
-functions of time only), and so is the sensor noise (the same generator and order as
-:class:`~vicontrol.sensing.ForceSensor`). The safety checks run in C++; their messages are
-written by the same :class:`~vicontrol.simulation.safety.SafetyChecks` methods, replayed on the
-values the core reports.
+functions of time only; with rotation task axes so is the orientation target ``R_d(t)``, which
+the core sets as the nominal model's orientation reference each step), and so is the sensor
+noise (the same generator and order as :class:`~vicontrol.sensing.ForceSensor`).
+The safety checks run in C++; their messages are written by the same
+:class:`~vicontrol.simulation.safety.SafetyChecks` methods, replayed on the values the core
+reports.
 
 :func:`unsupported` says why a simulator cannot run here (then the Python loop runs it and the
 record says why); :func:`benchmark` times the loop and the bare Pinocchio calls inside C++.
@@ -138,8 +140,9 @@ def unsupported(sim) -> str | None:
             return (f"{type(part).__name__}.{min(replaced)} was replaced on the object (the "
                     "core runs the shipped code)")
     plant = sim.plant
-    if any(r >= 3 for r in plant.rows):
-        return "rotation task axes (" + ", ".join(plant.task_axes) + ")"
+    if any(r >= 3 for r in plant.rows) and getattr(sim, "orientation_at", None) is None:
+        return ("rotation task axes (" + ", ".join(plant.task_axes) + ") without a "
+                "trajectory's orientation target")
     ctrl = sim.controller
     if type(ctrl) is not TaskSpaceController:
         return f"the controller {type(ctrl).__name__} (only a TaskSpaceController)"
@@ -160,11 +163,6 @@ def unsupported(sim) -> str | None:
                     "cylinder or box only)")
         if type(env.model) not in (Duffing, LinearSpringDamper, HuntCrossley):
             return f"the contact model {type(env.model).__name__}"
-        if getattr(env, "tool_radius", 0.0) != 0.0:
-            return f"a tool radius ({env.tool_radius:g} m)"
-        if (getattr(env, "follow_normal", False) and type(env.surface) is not Surface
-                and gen is not None):
-            return "a curved surface followed per step (environment.follow_normal)"
     if type(sim.sensor) is not ForceSensor:
         return f"the sensor {type(sim.sensor).__name__}"
     if getattr(sim, "_sensor_frame", None) is not None:
@@ -172,8 +170,6 @@ def unsupported(sim) -> str | None:
     if getattr(sim.sensor, "torque_noise_std", 0.0) or np.any(
             getattr(sim.sensor, "torque_bias", 0.0)):
         return "a torque channel of the sensor (torque noise or bias)"
-    if getattr(sim, "orientation_at", None) is not None:
-        return "a desired orientation"
     if sim.nominal.frame_id != plant.frame_id or plant.nq != sim.nominal.nq:
         return "a nominal model with other frames or joints than the plant"
     return None
@@ -244,7 +240,12 @@ def _generator(sim, q0, v0) -> dict | None:
         "last_desired": np.array(gen._last_desired, float),
         "sigma": getattr(gen, "sigma", 0.0), "alpha": getattr(gen, "alpha", 0.0),
         "min_stiffness": getattr(gen, "min_stiffness", 1.0), "a1": 0.0, "a2": 0.0,
+        "surface_error": gen.surface_error,
     }
+    for name, vectors in (("last_ref", gen._last_ref_vectors),
+                          ("last_des", gen._last_desired_vectors)):
+        for suffix, x in zip(("_X", "_Xdot", "_Xddot"), vectors, strict=True):
+            out[name + suffix] = np.array(x, float)
     if type(gen) is PBAVITG:
         out["a1"], out["a2"] = gen.model.a1, gen.model.a2
     return out
@@ -330,7 +331,16 @@ def parameters(sim) -> dict:
     n_steps = n_steps_of(st)
     period = st.control_period
     times = np.arange(n_steps) * period
-    X_d, Xdot_d, Xddot_d = _trajectory_samples(sim.trajectory, times)
+    R_d = None
+    if sim.orientation_at is not None:  # R_d(t) and its rates: functions of time only
+        poses = [sim.trajectory.sample_pose(float(t)) for t in times]
+        X_d, Xdot_d, Xddot_d = (np.array([p[i] for p in poses], float).reshape(n_steps, -1)
+                                for i in range(3))
+        R_d = np.array([p[3] for p in poses], float).reshape(n_steps, 9)
+        # the reference the generator starts from (the Python loop sets it before its reset)
+        nominal.orientation_reference = sim.orientation_at(0.0)
+    else:
+        X_d, Xdot_d, Xddot_d = _trajectory_samples(sim.trajectory, times)
     fd = sim.force_desired
     f_d = (np.array([float(fd(float(t))) for t in times]) if callable(fd)
            else np.full(n_steps, float(fd)))
@@ -343,6 +353,11 @@ def parameters(sim) -> dict:
     if sim.environment is not None:
         law = sim.environment.model
         env = _surface(sim.environment.surface)
+        gen = sim.generator
+        env.update({"tool_radius": float(sim.environment.tool_radius),
+                    # as the Python loop decides it: a curved surface followed per step
+                    "follow": bool(sim.environment.follow_normal and gen is not None
+                                   and type(sim.environment.surface) is not Surface)})
         env.update({"model": {Duffing: "duffing", LinearSpringDamper: "linear",
                          HuntCrossley: "hunt_crossley"}[type(law)]})
         env.update({Duffing: lambda: {"a1": law.a1, "a2": law.a2},
@@ -363,7 +378,7 @@ def parameters(sim) -> dict:
         "q0": np.array(sim.q0, float), "v0": np.array(sim.v0, float),
         "lower": np.array(plant.limits.lower, float), "upper": np.array(plant.limits.upper, float),
         "force_direction": np.array(sim.force_direction, float),
-        "X_d": X_d, "Xdot_d": Xdot_d, "Xddot_d": Xddot_d, "f_d": f_d,
+        "X_d": X_d, "Xdot_d": Xdot_d, "Xddot_d": Xddot_d, "f_d": f_d, "R_d": R_d,
         "environment": env, "disturbance": _disturbance(sim, n_steps),
         "sensor": _sensor(sim.sensor, n_steps, period), "controller": _controller(sim.controller),
         "generator": _generator(sim, sim.q0, sim.v0),
@@ -380,9 +395,9 @@ def _raised(call) -> SimulationStopped | None:
 
 def _signals(answer: dict, nv: int, m: int) -> dict[str, np.ndarray]:
     """The record in the order of the Python recorder: :data:`SIGNALS`, then ``gen_`` and
-    ``ctrl_``. A signal the core does not make is one it only runs without (the
-    ``orientation_error`` of rotation task axes): NaN, or False for a flag, as the Python
-    recorder leaves it."""
+    ``ctrl_``. A signal the core does not make is one the run has no value for (the
+    ``orientation_error`` of a task without rotation axes): NaN, or False for a flag, as the
+    Python recorder leaves it."""
     count = answer["count"]
     made = {}
     for name, _width, data in answer["signals"]:
