@@ -131,6 +131,27 @@ def test_a_tool_radius_agrees(rel, radius):
     assert _compare(a, b, RTOL) == {}
 
 
+def test_a_noisy_six_axis_sensor_agrees():
+    """The sensor's torque channel (its own noise generator, a bias) with force noise through
+    the one filter, on the 6-D task: the noise is drawn beforehand in the sensor's order, so
+    both engines record the same measured wrench."""
+    runs = []
+    for engine in ("python", "compiled"):
+        scenario = load_scenario(str(ROOT / "configs/arms/panda/pose/impedance.yaml"))
+        scenario.config["simulation"].update(duration=SHORT, engine=engine)
+        scenario.config["sensing"] = {"noise_std": 0.3, "bias": [0.05, 0.0, -0.02],
+                                      "torque_noise_std": 0.02, "torque_bias": [0.01, 0.0, 0.0],
+                                      "cutoff_hz": 80.0, "seed": 7, "frame": None}
+        runs.append(scenario.build().run())
+    a, b = runs
+    assert b.meta["engine"] == "compiled", b.meta.get("engine_fallback")
+    assert (a.status, a.warnings) == (b.status, b.warnings)
+    rotation = [i for i, axis in enumerate(a.meta["task_axes"]) if axis.startswith("r")]
+    torque = a.signals["force_task_measured"][:, rotation]
+    assert torque[0, 0] != 0.0 and float(np.std(torque[:, 1])) > 0.0  # bias, noise measured
+    assert _compare(a, b, RTOL) == {}
+
+
 def test_not_covered_names_only_shipped_scenarios():
     assert set(NOT_COVERED) <= set(scenario_files())
 

@@ -69,6 +69,10 @@ struct Loop {
   double noise_std = 0, sensor_alpha = 1;
   Eigen::Vector3d bias = Eigen::Vector3d::Zero();
   RowMat noise;  // (n_steps, 3)
+  // the torque channel of measure_wrench (sensing.py): its bias and noise (n_steps, 3)
+  double torque_noise_std = 0;
+  Eigen::Vector3d torque_bias = Eigen::Vector3d::Zero();
+  RowMat torque_noise;
   std::vector<std::string> gen_keys;
 
   void parse(const nb::dict& p) {
@@ -164,6 +168,9 @@ struct Loop {
     sensor_filter = flag(s, "filter");
     sensor_alpha = num(s, "alpha");
     if (noise_std > 0.0) noise = mat(s, "noise");
+    torque_noise_std = num(s, "torque_noise_std");
+    torque_bias = vec(s, "torque_bias").head<3>();
+    if (torque_noise_std > 0.0) torque_noise = mat(s, "torque_noise");
 
     nb::dict c = sub(p, "controller");
     sing_threshold = num(c, "sing_threshold");
@@ -310,9 +317,9 @@ struct Loop {
     nb::object stop = nb::none();
     std::string status = "completed";
     long every = std::max(1L, n_steps / 100), count = 0, k = 0;
-    bool saturated_before = false, warned_manip = false, has_y = false;
+    bool saturated_before = false, warned_manip = false, has_y = false, has_ty = false;
     std::vector<bool> warned_joint(nv, false);
-    Eigen::Vector3d y = Eigen::Vector3d::Zero();
+    Eigen::Vector3d y = Eigen::Vector3d::Zero(), ty = Eigen::Vector3d::Zero();
     NominalState st;
     TaskDynamics td;
     Reference ref;
@@ -326,7 +333,7 @@ struct Loop {
       plant.contact(q, v, depth, fn);
       if (follow) normal = plant.local_normal;
       Eigen::Vector3d fw = plant.has_env ? Eigen::Vector3d(fn * -normal) : Eigen::Vector3d::Zero();
-      Eigen::Vector3d fwm = fw;
+      Eigen::Vector3d fwm = fw, twm = Eigen::Vector3d::Zero();  // measured force, torque
       double fnm = fn;
       double orientation_error = NaN;
       if (has_orientation) nominal.R_ref = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(R_d.row(k).data());
@@ -338,12 +345,19 @@ struct Loop {
           else { y += sensor_alpha * (x - y); fwm = y; }
         } else fwm = x;
         fnm = plant.has_env ? -(normal.dot(fwm)) : 0.0;
+        if (has_rotation) {  // the true torque is zero: a point contact at the frame's origin
+          Eigen::Vector3d tw = Eigen::Vector3d::Zero() + torque_bias;
+          if (torque_noise_std > 0.0) tw = tw + torque_noise_std * torque_noise.row(k).transpose();
+          if (sensor_filter) {
+            if (!has_ty) { ty = tw; has_ty = true; twm = tw; }
+            else { ty += sensor_alpha * (tw - ty); twm = ty; }
+          } else twm = tw;
+        }
       }
-      // the wrench at the task frame: the contact point is its origin, no torque (the sensor's
-      // torque channel has no noise or bias here: compiled.unsupported)
+      // the wrench at the task frame: the contact point is its origin, no torque
       Vec ftm(m), ft(m);
       for (int i = 0; i < m; ++i) {
-        ftm[i] = rows[i] < 3 ? fwm[rows[i]] : 0.0;
+        ftm[i] = rows[i] < 3 ? fwm[rows[i]] : twm[rows[i] - 3];
         ft[i] = rows[i] < 3 ? fw[rows[i]] : 0.0;
       }
       nominal.compute(q, v, st);

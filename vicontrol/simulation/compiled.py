@@ -167,9 +167,6 @@ def unsupported(sim) -> str | None:
         return f"the sensor {type(sim.sensor).__name__}"
     if getattr(sim, "_sensor_frame", None) is not None:
         return "a force sensor at another frame (sensing.frame)"
-    if getattr(sim.sensor, "torque_noise_std", 0.0) or np.any(
-            getattr(sim.sensor, "torque_bias", 0.0)):
-        return "a torque channel of the sensor (torque noise or bias)"
     if sim.nominal.frame_id != plant.frame_id or plant.nq != sim.nominal.nq:
         return "a nominal model with other frames or joints than the plant"
     return None
@@ -317,6 +314,12 @@ def _sensor(sensor: ForceSensor, n_steps: int, period: float) -> dict:
         out["alpha"] = 1.0 - math.exp(-2.0 * math.pi * sensor.cutoff_hz * period)
     if sensor.noise_std > 0.0:  # the draws of ForceSensor.measure, three per step, in order
         out["noise"] = np.random.default_rng(sensor.seed).standard_normal((n_steps, 3))
+    # the torque channel of measure_wrench (rotation task axes only), its own generator
+    out["torque_noise_std"] = sensor.torque_noise_std
+    out["torque_bias"] = np.array(sensor.torque_bias, float)
+    if sensor.torque_noise_std > 0.0:
+        out["torque_noise"] = np.random.default_rng([sensor.seed, 1]).standard_normal(
+            (n_steps, 3))
     return out
 
 
