@@ -24,7 +24,6 @@ for those the test checks that the compiled engine falls back to the Python loop
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -45,15 +44,12 @@ DIAGNOSTICS = ("gen_M_d_t", "gen_B_d_t", "gen_K_d_t")
 #: Shipped scenarios the compiled core does not cover, and why (the fallback's reason).
 NOT_COVERED: dict[str, str] = {}
 
-_REQUIRE = os.environ.get("VICONTROL_REQUIRE_CORE", "") not in ("", "0")
 
 
 @pytest.fixture(autouse=True, scope="module")
 def _core_built():
-    if not compiled.available():
-        if _REQUIRE:
-            pytest.fail(f"VICONTROL_REQUIRE_CORE is set: {compiled.UNAVAILABLE}")
-        pytest.skip(compiled.UNAVAILABLE)
+    # `pip install -e .` builds the core: without it the install is broken, not the test
+    assert compiled.available(), compiled.UNAVAILABLE
 
 
 def _run(rel: str, engine: str, duration: float | None):

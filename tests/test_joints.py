@@ -149,8 +149,7 @@ def test_kinova_loads_and_runs():
     pytest.importorskip("example_robot_data")
     from vicontrol.robot import example_robot_names
 
-    if "kinova" not in example_robot_names():
-        pytest.skip("example-robot-data has no kinova")
+    assert "kinova" in example_robot_names()
     plant = RobotModel.from_example_robot_data("kinova")
     nominal = RobotModel.from_example_robot_data("kinova")
     assert (plant.nq, plant.nv) == (9, 6)

@@ -237,8 +237,7 @@ def _full_file_system(tmp_path, monkeypatch):
 
 def _read_only_place(tmp_path, monkeypatch):
     proc = Path("/proc/self")  # no one, not even root, creates files here
-    if not proc.is_dir():
-        pytest.skip("no /proc")
+    assert proc.is_dir(), "this test needs Linux's /proc"
     return proc / "vicontrol-run", ["cannot be written"]
 
 
