@@ -36,6 +36,30 @@ FULL_LENGTH_SCENARIOS = [EXAMPLE2_FBAVIC, EXAMPLE2_FBIC, *ARM_FBAVIC_SCENARIOS,
 LOCALHOST = "127.0.0.1"
 
 
+def cli_in_process(capfd, *args) -> tuple[int, str, str]:
+    """Run ``vicontrol.cli.main`` in this process; return (exit code, stdout, stderr)."""
+    from vicontrol.cli import main
+
+    code = main([str(a) for a in args])
+    out, err = capfd.readouterr()
+    return code, out, err
+
+
+def one_line_error(err: str) -> str:
+    """The one ``error: ...`` line of a refused command's stderr (no traceback, nothing else)."""
+    assert "Traceback" not in err, err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: "), err
+    return lines[0]
+
+
+def scenario_text(folder: Path, text: str) -> Path:
+    """``folder/case.yaml`` from YAML text, ``BASE`` replaced by the Example 2 file."""
+    path = folder / "case.yaml"
+    path.write_text(text.replace("BASE", str(EXAMPLE2_FBAVIC)), encoding="utf-8")
+    return path
+
+
 def shortened(tmp_path: Path, scenario: Path, duration: float, **overrides) -> Path:
     """A scenario file in tmp_path that extends ``scenario`` with a shorter duration."""
     doc = {"extends": str(scenario), "simulation": {"duration": duration}}

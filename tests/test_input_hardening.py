@@ -27,7 +27,7 @@ from vicontrol.exceptions import ConfigError, InvalidInertia, ParameterError, Ro
 from vicontrol.robot.uncertainty import perturb_inertials
 from vicontrol.simulation import SimulationSettings
 
-from .helpers import PAPER, ROOT
+from .helpers import PAPER, ROOT, cli_in_process, one_line_error, scenario_text
 
 TWO_LINK = ROOT / "robots" / "two_link_paper.urdf"
 FOUR_DOF = ROOT / "tests" / "fixtures" / "four_dof_arm.yaml"
@@ -37,24 +37,7 @@ INERTIA_TAG = '<inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" ixz="0" iyz="0"
 MASS_TAG = '<mass value="1"/>'
 
 
-def _cli(capfd, *args) -> tuple[int, str, str]:
-    code = main([str(a) for a in args])
-    out, err = capfd.readouterr()
-    return code, out, err
 
-
-def _one_line_error(err: str) -> str:
-    assert "Traceback" not in err, err
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error: "), err
-    return lines[0]
-
-
-def _text(folder: Path, text: str) -> Path:
-    """A scenario file from YAML text (``BASE`` is replaced by the Example 2 file)."""
-    path = folder / "case.yaml"
-    path.write_text(text.replace("BASE", str(EX2)), encoding="utf-8")
-    return path
 
 
 def _bytes(folder: Path, data: bytes) -> Path:
@@ -73,7 +56,7 @@ def _laughs(levels: int = 6, fan: int = 9) -> str:
 
 def _sparse(folder: Path, size: int) -> Path:
     """A file of ``size`` bytes that takes no disk space: a valid scenario, then zero bytes."""
-    path = _text(folder, "extends: BASE\n")
+    path = scenario_text(folder, "extends: BASE\n")
     with path.open("r+b") as f:
         f.truncate(size)
     return path
@@ -81,31 +64,35 @@ def _sparse(folder: Path, size: int) -> Path:
 
 def _big_comment(folder: Path) -> Path:
     """A valid scenario made larger than the limit by a comment (it validates without one)."""
-    return _text(folder, "extends: BASE\n# " + "x" * loader.MAX_FILE_BYTES + "\n")
+    return scenario_text(folder, "extends: BASE\n# " + "x" * loader.MAX_FILE_BYTES + "\n")
 
 
 # ============================================================== 18: the YAML front end
 #: (id, make(folder) -> scenario file, words in the one-line error)
 YAML_CASES = [
-    ("billion laughs", lambda d: _text(d, _laughs()),
+    ("billion laughs", lambda d: scenario_text(d, _laughs()),
      [f"more than {loader.MAX_NODES} nodes", "through aliases", "billion laughs",
       "refused before they are expanded", "line 8"]),
-    ("alias inside its own anchor", lambda d: _text(d, "extends: BASE\ndescription: &a [*a]\n"),
+    ("alias inside its own anchor", lambda d: scenario_text(
+        d, "extends: BASE\ndescription: &a [*a]\n"),
      ["at line 2, column 18: alias *a refers to the node it is in", "recursive"]),
-    ("10000 nested [", lambda d: _text(d, "extends: BASE\ndescription: " + "[" * 10000 + "\n"),
+    ("10000 nested [", lambda d: scenario_text(
+        d, "extends: BASE\ndescription: " + "[" * 10000 + "\n"),
      [f"nested more than {loader.MAX_NESTING} deep", f"at most {loader.MAX_NESTING} levels",
       "line 2"]),
-    ("10000 nested [ closed", lambda d: _text(d, "a: " + "[" * 10000 + "]" * 10000 + "\n"),
+    ("10000 nested [ closed", lambda d: scenario_text(d, "a: " + "[" * 10000 + "]" * 10000 + "\n"),
      [f"nested more than {loader.MAX_NESTING} deep"]),
-    ("10000 nested {a:", lambda d: _text(d, "a: " + "{a: " * 10000 + "\n"),
+    ("10000 nested {a:", lambda d: scenario_text(d, "a: " + "{a: " * 10000 + "\n"),
      [f"nested more than {loader.MAX_NESTING} deep"]),
-    ("deep block mappings", lambda d: _text(d, "".join(" " * i + f"k{i}:\n" for i in range(300))),
+    ("deep block mappings", lambda d: scenario_text(
+        d, "".join(" " * i + f"k{i}:\n" for i in range(300))),
      [f"nested more than {loader.MAX_NESTING} deep", "line 100"]),
-    ("deep block sequences", lambda d: _text(d, "a:\n" + "- " * 5000 + "x\n"),
+    ("deep block sequences", lambda d: scenario_text(d, "a:\n" + "- " * 5000 + "x\n"),
      [f"nested more than {loader.MAX_NESTING} deep"]),
-    ("control character in a value", lambda d: _text(d, "extends: BASE\ndescription: a\x07b\n"),
+    ("control character in a value", lambda d: scenario_text(
+        d, "extends: BASE\ndescription: a\x07b\n"),
      ["control character U+0007 at line 2, column 15", "not allowed", "tab and line breaks"]),
-    ("escape character in a key", lambda d: _text(d, "extends: BASE\nna\x1bme: x\n"),
+    ("escape character in a key", lambda d: scenario_text(d, "extends: BASE\nna\x1bme: x\n"),
      ["control character U+001B at line 2, column 3"]),
     ("NUL byte", lambda d: _bytes(d, b"extends: BASE\nname: x\x00\n"),
      ["control character U+0000 at line 2, column 8"]),
@@ -117,11 +104,11 @@ YAML_CASES = [
      ["the file has", f"allowed: at most {loader.MAX_FILE_BYTES} bytes (1 MiB)"]),
     ("64 MiB sparse file", lambda d: _sparse(d, 64 << 20),
      [f"the file has {64 << 20} bytes", f"at most {loader.MAX_FILE_BYTES} bytes"]),
-    ("impossible date", lambda d: _text(d, "extends: BASE\ndescription: 2001-02-30\n"),
+    ("impossible date", lambda d: scenario_text(d, "extends: BASE\ndescription: 2001-02-30\n"),
      ["line 2, column 14", "timestamp value '2001-02-30'", "day is out of range"]),
-    ("empty !!int", lambda d: _text(d, "extends: BASE\ndescription: !!int ''\n"),
+    ("empty !!int", lambda d: scenario_text(d, "extends: BASE\ndescription: !!int ''\n"),
      ["line 2, column 14", "cannot read the tag:yaml.org,2002:int value ''"]),
-    ("!!float of a word", lambda d: _text(d, "extends: BASE\ndescription: !!float x\n"),
+    ("!!float of a word", lambda d: scenario_text(d, "extends: BASE\ndescription: !!float x\n"),
      ["cannot read the tag:yaml.org,2002:float value 'x'"]),
 ]
 
@@ -129,9 +116,9 @@ YAML_CASES = [
 @pytest.mark.parametrize("name, make, words", YAML_CASES, ids=[c[0] for c in YAML_CASES])
 def test_hostile_yaml_is_one_line_exit_2(tmp_path, capfd, name, make, words):
     path = make(tmp_path)
-    code, out, err = _cli(capfd, "validate", path)
+    code, out, err = cli_in_process(capfd, "validate", path)
     assert code == 2, (out, err)
-    line = _one_line_error(err)
+    line = one_line_error(err)
     assert line.startswith(f"error: {path}: "), line  # every error names the file
     assert "allowed" in line or "cannot read" in line, line  # ... and what is allowed
     for w in words:
@@ -141,7 +128,7 @@ def test_hostile_yaml_is_one_line_exit_2(tmp_path, capfd, name, make, words):
 def test_node_limit_without_aliases(tmp_path, monkeypatch):
     """The node count covers plain values too (the limit lowered so that the test is fast)."""
     monkeypatch.setattr(loader, "MAX_NODES", 100)
-    path = _text(tmp_path, "a: [" + ", ".join(["1"] * 200) + "]\n")
+    path = scenario_text(tmp_path, "a: [" + ", ".join(["1"] * 200) + "]\n")
     with pytest.raises(ConfigError, match=r"more than 100 nodes; allowed: at most 100") as e:
         loader.load_yaml(path)
     assert e.value.source == str(path) and "through aliases" not in str(e.value)
@@ -160,7 +147,7 @@ def test_big_file_is_never_read(tmp_path, monkeypatch):
 
 
 def test_aliases_and_merge_keys_within_the_limits_still_load(tmp_path):
-    path = _text(tmp_path, "a: &a {x: 1, y: [1, 2]}\nb: {<<: *a, y: 3}\nc: [*a, *a]\n"
+    path = scenario_text(tmp_path, "a: &a {x: 1, y: [1, 2]}\nb: {<<: *a, y: 3}\nc: [*a, *a]\n"
                  + _laughs(levels=3, fan=3).replace("extends: BASE\n", ""))
     doc = loader.load_yaml(path)
     assert doc["b"] == {"x": 1, "y": 3} and doc["c"] == [doc["a"], doc["a"]]
@@ -222,10 +209,10 @@ def test_impossible_link_names_the_link(capfd, name, old, new, link, words):
 def test_impossible_later_link_fails_vicontrol_validate(tmp_path, capfd):
     urdf = tmp_path / "arm.urdf"
     urdf.write_text(_second_link(MASS_TAG, '<mass value="-2"/>'), encoding="utf-8")
-    path = _text(tmp_path, f"extends: BASE\nrobot: {{urdf: {urdf}}}\n")
-    code, out, err = _cli(capfd, "validate", path)
+    path = scenario_text(tmp_path, f"extends: BASE\nrobot: {{urdf: {urdf}}}\n")
+    code, out, err = cli_in_process(capfd, "validate", path)
     assert code == 2, (out, err)
-    line = _one_line_error(err)
+    line = one_line_error(err)
     assert f"{path}: robot: bad URDF link in {urdf}: link 'link2'" in line, line
     assert "mass = -2" in line and "allowed: a finite mass >= 0 [kg]" in line, line
 
@@ -277,7 +264,7 @@ def _validate_line(folder: Path, base: Path, override: dict) -> str:
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
         code = main(["validate", str(path)])
     assert code == 2, err.getvalue()
-    line = _one_line_error(err.getvalue())
+    line = one_line_error(err.getvalue())
     assert str(path) in line, line
     return line
 
@@ -299,7 +286,7 @@ def test_impossible_nominal_names_the_link(tmp_path, name, make, key, words):
 
 # ======================================================== 21: Python API arguments
 def _short_period_scenario(folder: Path):
-    path = _text(folder, "extends: BASE\nsimulation: {duration: 0.004, dt: 0.001, "
+    path = scenario_text(folder, "extends: BASE\nsimulation: {duration: 0.004, dt: 0.001, "
                  "control_period: 0.005}\n")
     return load_scenario(path).build()
 

@@ -213,24 +213,6 @@ def test_kinova_scenario_turns_a_continuous_joint_past_pi_through_the_whole_pipe
     np.testing.assert_array_equal(back.signals["q"], q)
 
 
-def test_continuous_joint_turns_past_minus_pi_without_jump(continuous_arm):
-    """The circle the other way round: the shoulder goes past -pi, the angle stays smooth."""
-    from vicontrol.simulation.settings import SimulationSettings
-    from vicontrol.simulation.simulator import Simulator
-
-    nominal = RobotModel.from_urdf(CONTINUOUS, "tool")
-    circle = Sinusoid(amplitude=[0.5, 0.5, 0.0], omega=-2.5, phase=[np.pi / 2, 0.0, 0.0],
-                      offset=[0.0, 0.0, 0.45])
-    sim = Simulator(continuous_arm, nominal, ImpedanceController(nominal, stiffness=3000.0),
-                    circle, settings=SimulationSettings(duration=1.6))
-    result = sim.run()
-    assert result.status == "completed", result.stop_message
-    shoulder = result.signals["q"][:, 0]
-    assert shoulder.min() < -np.pi - 0.3 and np.max(np.abs(np.diff(shoulder))) < 0.02
-    assert result.signals["q"].shape == (len(result.t), 3)
-
-
-# ------------------------------------------------------------------ mimic joints
 def test_mimic_joint_is_not_an_independent_joint():
     arm = RobotModel.from_urdf(MIMIC, "tool")
     assert arm.joint_names == ["joint1", "joint2", "joint3", "finger_left_joint"]
@@ -264,17 +246,24 @@ def test_mimic_joint_follows_its_leader_through_a_run():
         assert (R3.T @ offset_l)[1] == pytest.approx(0.01 + q[3], abs=1e-12)
 
 
-def test_simulator_runs_a_continuous_arm(continuous_arm):
-    """The simulator builds, runs and records one unwrapped angle per joint."""
+@pytest.mark.parametrize("omega", [2.5, -2.5], ids=["past_plus_pi", "past_minus_pi"])
+def test_simulator_runs_a_continuous_arm(continuous_arm, omega):
+    """The simulator builds, runs and records one unwrapped angle per joint, the circle either
+    way round: the shoulder goes past +pi or -pi and the recorded angle has no 2 pi jump."""
     from vicontrol.simulation.settings import SimulationSettings
     from vicontrol.simulation.simulator import Simulator
 
     nominal = RobotModel.from_urdf(CONTINUOUS, "tool")
-    circle = Sinusoid(amplitude=[0.5, 0.5, 0.0], omega=2.5, phase=[np.pi / 2, 0.0, 0.0],
+    circle = Sinusoid(amplitude=[0.5, 0.5, 0.0], omega=omega, phase=[np.pi / 2, 0.0, 0.0],
                       offset=[0.0, 0.0, 0.45])
     sim = Simulator(continuous_arm, nominal, ImpedanceController(nominal, stiffness=3000.0),
                     circle, settings=SimulationSettings(duration=1.6))
     result = sim.run()
     assert result.status == "completed", result.stop_message
+    assert result.signals["q"].shape == (len(result.t), 3)
     shoulder = result.signals["q"][:, 0]
-    assert shoulder.max() > np.pi + 0.3 and np.max(np.abs(np.diff(shoulder))) < 0.02
+    assert np.max(np.abs(np.diff(shoulder))) < 0.02
+    if omega > 0:
+        assert shoulder.max() > np.pi + 0.3
+    else:
+        assert shoulder.min() < -np.pi - 0.3

@@ -47,7 +47,15 @@ from vicontrol.generators.base import Reference
 from vicontrol.simulation import SimulationResult, SimulationSettings, Simulator
 from vicontrol.trajectory import Constant, MinimumJerk
 
-from .helpers import PAPER, ROOT, meshcat_default_ports, taken_port
+from .helpers import (
+    PAPER,
+    ROOT,
+    cli_in_process,
+    meshcat_default_ports,
+    one_line_error,
+    scenario_text,
+    taken_port,
+)
 
 TWO_LINK = ROOT / "robots" / "two_link_paper.urdf"
 FIXTURES = ROOT / "tests" / "fixtures"
@@ -85,24 +93,7 @@ def _with_urdf(folder: Path, old: str, new: str) -> Path:
     return _scenario(folder, {"robot": {"urdf": str(_urdf(folder, old, new))}})
 
 
-def _raw(folder: Path, text: str) -> Path:
-    """A scenario file from YAML text (``BASE`` is replaced by the Example 2 file)."""
-    path = folder / "case.yaml"
-    path.write_text(text.replace("BASE", str(EX2)), encoding="utf-8")
-    return path
 
-
-def _cli(capfd, *args) -> tuple[int, str, str]:
-    code = main([str(a) for a in args])
-    out, err = capfd.readouterr()
-    return code, out, err
-
-
-def _one_line_error(err: str) -> str:
-    assert "Traceback" not in err, err
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error: "), err
-    return lines[0]
 
 
 def _numbers(text: str) -> list[float]:
@@ -123,24 +114,24 @@ E_CASES = [
      "simulation.max_forse", ["did you mean 'max_force'"]),
     (1, "variant typo", lambda d: _scenario(d, {"environment": {"model": {"omega": 0.2}}}),
      "environment.model.omega", ["did you mean 'omega0'", "for type 'duffing'"]),
-    (1, "key with a line break", lambda d: _raw(d, 'extends: BASE\n"con\\ntroller": 1\n'),
+    (1, "key with a line break", lambda d: scenario_text(d, 'extends: BASE\n"con\\ntroller": 1\n'),
      "con\\ntroller", ["unknown key 'con\\ntroller'", "did you mean 'controller'"]),
     # 2. a key repeated in a mapping (PyYAML keeps the last one silently)
-    (2, "duplicate key", lambda d: _raw(d, "extends: BASE\ndesired:\n  force: 10.0\n"
+    (2, "duplicate key", lambda d: scenario_text(d, "extends: BASE\ndesired:\n  force: 10.0\n"
                                            "  force: 20.0\n"),
      "", ["duplicate key 'force'", "line 4", "first at line 3"]),
     # 3. what PyYAML reads surprisingly: 1e3 (a string in YAML 1.1), .nan, .inf, off, yes
-    (3, "1e3 is a string", lambda d: _raw(d, "extends: BASE\ngenerator:\n  contact:\n"
+    (3, "1e3 is a string", lambda d: scenario_text(d, "extends: BASE\ngenerator:\n  contact:\n"
                                              "    k_d: 1e3\n"),
      "generator.contact.k_d", ["'1e3'", "YAML 1.1", "1.0e+3"]),
-    (3, ".nan in a vector", lambda d: _raw(d, "extends: BASE\ncontroller:\n"
+    (3, ".nan in a vector", lambda d: scenario_text(d, "extends: BASE\ncontroller:\n"
                                               "  k_s: [500.0, .nan]\n"),
      "controller.k_s[1]", ["nan", "finite"]),
-    (3, ".inf", lambda d: _raw(d, "extends: BASE\nsimulation:\n  duration: .inf\n"),
+    (3, ".inf", lambda d: scenario_text(d, "extends: BASE\nsimulation:\n  duration: .inf\n"),
      "simulation.duration", ["inf", "finite"]),
-    (3, "off is a boolean", lambda d: _raw(d, "extends: BASE\ndesired:\n  force: off\n"),
+    (3, "off is a boolean", lambda d: scenario_text(d, "extends: BASE\ndesired:\n  force: off\n"),
      "desired.force", ["boolean false", "yes/no/on/off"]),
-    (3, "yes for a string", lambda d: _raw(d, "extends: BASE\nsimulation:\n"
+    (3, "yes for a string", lambda d: scenario_text(d, "extends: BASE\nsimulation:\n"
                                               "  integrator: yes\n"),
      "simulation.integrator", ["boolean true", "quote it"]),
     # 4. negative stiffness or damping, arrays of the wrong length (naming the index)
@@ -200,9 +191,9 @@ E_CASES = [
                          ids=[f"{c[0]}-{c[1]}" for c in E_CASES])
 def test_bad_input_is_one_line_exit_2(tmp_path, capfd, case, name, make, key, words):
     path = make(tmp_path)
-    code, out, err = _cli(capfd, "validate", path)
+    code, out, err = cli_in_process(capfd, "validate", path)
     assert code == 2, (out, err)
-    line = _one_line_error(err)  # also: nothing urdfdom printed leaked to stderr
+    line = one_line_error(err)  # also: nothing urdfdom printed leaked to stderr
     assert str(path) in line, line
     if key:
         assert f": {key}: " in line, line
@@ -213,7 +204,7 @@ def test_bad_input_is_one_line_exit_2(tmp_path, capfd, case, name, make, key, wo
 def test_unstable_gain_allowed_explicitly_validates_with_a_warning(tmp_path, capfd):
     """5: ``allow_unstable: true`` accepts a gain outside the Routh bound and says so."""
     path = _scenario(tmp_path, {"generator": {"alpha": 0.002, "allow_unstable": True}})
-    code, out, err = _cli(capfd, "validate", path)
+    code, out, err = cli_in_process(capfd, "validate", path)
     assert code == 0, err
     assert "ok: " in out and "warning: " in err and "0.002" in err
 
@@ -313,7 +304,7 @@ def test_unresolvable_meshes_load_with_a_warning_each(tmp_path, capfd):
         assert str(urdf) in w and f"searched: {urdf.parent}, {urdf.parent.parent}" in w
     # the nominal model (perturbed inertials) keeps them; validate prints them
     path = _scenario(tmp_path, {"robot": {"urdf": str(urdf)}})
-    code, out, err = _cli(capfd, "validate", path)
+    code, out, err = cli_in_process(capfd, "validate", path)
     assert code == 0, err
     assert err.count("warning: ") == 2 and "no_pkg/meshes/ee.stl" in err
 
@@ -704,7 +695,8 @@ def test_vicontrol_run_writes_the_folder_of_a_failed_run(tmp_path, capfd, monkey
     """16 (e): ``vicontrol run`` writes the record up to the fault and exits 1."""
     _inject(monkeypatch, exc, k)
     out = tmp_path / "run"
-    code, stdout, err = _cli(capfd, "run", _scenario(tmp_path), "--out", out, "--no-plots")
+    code, stdout, err = cli_in_process(capfd, "run", _scenario(tmp_path), "--out", out,
+                                       "--no-plots")
     assert code == 1, (stdout, err)
     assert "Traceback" not in err and "stop: " in err and "step" in err
     run = json.loads((out / "run.json").read_text())
@@ -764,14 +756,14 @@ def test_existing_folder_is_refused_before_the_run(tmp_path, capfd, monkeypatch)
     monkeypatch.setattr(Simulator, "run", lambda *a, **k: pytest.fail("ran"))
     sc = _scenario(tmp_path)
     for cmd in (["run", sc, "--out", out], ["compare", sc, "--out", out]):
-        code, _, err = _cli(capfd, *cmd)
+        code, _, err = cli_in_process(capfd, *cmd)
         assert code == 2
-        line = _one_line_error(err)
+        line = one_line_error(err)
         assert str(out) in line and "--overwrite" in line
     file_out = tmp_path / "afile"
     file_out.write_text("x")
-    code, _, err = _cli(capfd, "run", sc, "--out", file_out)
-    assert code == 2 and "is a file" in _one_line_error(err)
+    code, _, err = cli_in_process(capfd, "run", sc, "--out", file_out)
+    assert code == 2 and "is a file" in one_line_error(err)
     assert (out / "keep.txt").read_text() == "mine" and sorted(os.listdir(out)) == ["keep.txt"]
 
 
@@ -779,12 +771,12 @@ def test_new_folder_appears_complete_or_not_at_all(tmp_path, capfd, monkeypatch)
     sc = _scenario(tmp_path, duration=0.2)
     out = tmp_path / "runs" / "r1"
     _crash_while_writing(monkeypatch, "metrics.json")
-    code, _, err = _cli(capfd, "run", sc, "--out", out, "--no-plots")
+    code, _, err = cli_in_process(capfd, "run", sc, "--out", out, "--no-plots")
     assert code == 130 and "interrupted" in err
     assert not out.exists()
     assert os.listdir(out.parent) == []  # no hidden partial folder left
     monkeypatch.undo()
-    code, _, err = _cli(capfd, "run", sc, "--out", out)
+    code, _, err = cli_in_process(capfd, "run", sc, "--out", out)
     assert code == 0, err
     assert _leftovers(out) == []
     assert (out / "figures" / "force.png").is_file()
@@ -797,10 +789,10 @@ def test_new_folder_appears_complete_or_not_at_all(tmp_path, capfd, monkeypatch)
 def test_overwrite_never_leaves_a_half_written_metrics_json(tmp_path, capfd, monkeypatch):
     sc = _scenario(tmp_path, duration=0.2)
     out = tmp_path / "run"
-    assert _cli(capfd, "run", sc, "--out", out, "--no-plots")[0] == 0
+    assert cli_in_process(capfd, "run", sc, "--out", out, "--no-plots")[0] == 0
     before = (out / "metrics.json").read_text()
     _crash_while_writing(monkeypatch, "metrics.json")
-    code, _, err = _cli(capfd, "run", sc, "--out", out, "--no-plots", "--overwrite")
+    code, _, err = cli_in_process(capfd, "run", sc, "--out", out, "--no-plots", "--overwrite")
     assert code == 130 and "interrupted" in err
     assert (out / "metrics.json").read_text() == before
     json.loads(before)
@@ -815,7 +807,7 @@ def test_failing_figures_do_not_lose_the_record(tmp_path, capfd, monkeypatch):
 
     monkeypatch.setattr(plots, "plot_run", broken)
     out = tmp_path / "run"
-    code, _, err = _cli(capfd, "run", _scenario(tmp_path, duration=0.2), "--out", out)
+    code, _, err = cli_in_process(capfd, "run", _scenario(tmp_path, duration=0.2), "--out", out)
     assert code == 0, err
     assert "figures not written" in err and "no backend" in err
     run = json.loads((out / "run.json").read_text())
@@ -854,8 +846,8 @@ class _FailingViewer:
 
 def test_run_without_meshcat_still_runs(tmp_path, capfd, monkeypatch):
     monkeypatch.setitem(sys.modules, "meshcat", None)
-    code, out, err = _cli(capfd, "run", _scenario(tmp_path, duration=0.2), "--out",
-                          tmp_path / "r", "--no-plots", "--viz")
+    code, out, err = cli_in_process(capfd, "run", _scenario(tmp_path, duration=0.2), "--out",
+                                    tmp_path / "r", "--no-plots", "--viz")
     assert code == 0, err
     assert "no viewer" in err and "pip install meshcat" in err and "completed" in out
 
@@ -866,8 +858,8 @@ def test_viewer_lost_mid_run_does_not_stop_it(tmp_path, capfd, monkeypatch):
     viewer = _FailingViewer()
     monkeypatch.setattr(cli, "_open_viewer", lambda args, sc, sim: viewer)
     out = tmp_path / "r"
-    code, stdout, err = _cli(capfd, "run", _scenario(tmp_path, duration=0.3), "--out", out,
-                             "--no-plots", "--viz")
+    code, stdout, err = cli_in_process(capfd, "run", _scenario(tmp_path, duration=0.3),
+                                       "--out", out, "--no-plots", "--viz")
     assert code == 0, err
     assert "viewer lost" in err and "meshcat went away" in err and "completed" in stdout
     assert viewer.closed  # closed on exit
@@ -880,8 +872,9 @@ def test_viewer_with_ports_taken_reports_the_real_url_and_stops_its_server(tmp_p
     web_port, zmq_port = meshcat_default_ports()  # where a new server starts looking
     holders = [taken_port(web_port), taken_port(zmq_port)]
     try:
-        code, out, err = _cli(capfd, "run", _scenario(tmp_path, duration=0.2), "--out",
-                              tmp_path / "r", "--no-plots", "--viz", "--viz-timeout", "10")
+        code, out, err = cli_in_process(capfd, "run", _scenario(tmp_path, duration=0.2),
+                                        "--out", tmp_path / "r", "--no-plots", "--viz",
+                                        "--viz-timeout", "10")
     finally:
         for s in holders:
             if s is not None:

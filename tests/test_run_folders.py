@@ -14,6 +14,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 import zipfile
 from pathlib import Path
 
@@ -28,7 +29,7 @@ from vicontrol.io import HIDDEN_FOLDER, RunFolderError, clean_stale, folder_atom
 from vicontrol.simulation.result import RUN_ID_ENTRY, SimulationResult
 from vicontrol.simulation.simulator import Simulator
 
-from .helpers import EXAMPLE2_FBAVIC, PAPER
+from .helpers import EXAMPLE2_FBAVIC, PAPER, cli_in_process, one_line_error
 
 
 def _scenario(folder: Path, duration: float = 0.2, name: str = "case.yaml", **sections) -> Path:
@@ -39,17 +40,6 @@ def _scenario(folder: Path, duration: float = 0.2, name: str = "case.yaml", **se
     return path
 
 
-def _cli(capfd, *args) -> tuple[int, str, str]:
-    code = main([str(a) for a in args])
-    out, err = capfd.readouterr()
-    return code, out, err
-
-
-def _one_line_error(err: str) -> str:
-    assert "Traceback" not in err, err
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error: "), err
-    return lines[0]
 
 
 def _dead_pid() -> int:
@@ -77,10 +67,10 @@ def _overwrite_with_fewer_outputs(tmp_path, capfd):
     """--overwrite with csv and figures off: the old signals.csv, figures and replay go (the
     new folder has its report page, without a replay)."""
     out = tmp_path / "run"
-    assert _cli(capfd, "run", _scenario(tmp_path), "--out", out)[0] == 0
+    assert cli_in_process(capfd, "run", _scenario(tmp_path), "--out", out)[0] == 0
     assert (out / "signals.csv").is_file() and (out / "figures").is_dir()
     lean = _scenario(tmp_path, name="lean.yaml", outputs={"csv": False, "plots": False})
-    code, _, err = _cli(capfd, "run", lean, "--out", out, "--overwrite")
+    code, _, err = cli_in_process(capfd, "run", lean, "--out", out, "--overwrite")
     assert code == 0, err
     assert sorted(os.listdir(out)) == ["index.html", "inputs", "metrics.json", "run.json",
                                        "scenario.yaml", "signals.npz"]
@@ -96,16 +86,16 @@ def _second_writer_is_refused(tmp_path, capfd):
     holder = _sleeper()
     try:
         (tmp_path / ".run.lock").write_text(f"{holder.pid}\n")
-        code, _, err = _cli(capfd, "run", _scenario(tmp_path), "--out", out)
+        code, _, err = cli_in_process(capfd, "run", _scenario(tmp_path), "--out", out)
         assert code == 2
-        line = _one_line_error(err)
+        line = one_line_error(err)
         assert str(out) in line and f"process {holder.pid}" in line and ".run.lock" in line
         assert not out.exists()
     finally:
         holder.kill()
         holder.wait(timeout=60)
     # its holder gone, the lock is taken over and removed after the run
-    code, _, err = _cli(capfd, "run", _scenario(tmp_path), "--out", out)
+    code, _, err = cli_in_process(capfd, "run", _scenario(tmp_path), "--out", out)
     assert code == 0, err
     assert _hidden(tmp_path) == []
 
@@ -115,7 +105,7 @@ def _same_file_name_in_two_folders(tmp_path, capfd):
     a = _scenario(tmp_path / "a", duration=0.2)
     b = _scenario(tmp_path / "b", duration=0.3)
     out = tmp_path / "cmp"
-    code, _, err = _cli(capfd, "compare", a, b, "--out", out, "--no-plots")
+    code, _, err = cli_in_process(capfd, "compare", a, b, "--out", out, "--no-plots")
     assert code == 0, err
     assert (out / "case" / "run.json").is_file() and (out / "case-2" / "run.json").is_file()
     assert SimulationResult.load(out / "case").n_samples != \
@@ -126,7 +116,7 @@ def _killed_while_overwriting(tmp_path, capfd):
     """A crash half-way through writing the new folder: the old folder stays whole (its
     run.json and signals.npz of one run), no new file beside it, nothing hidden left."""
     out = tmp_path / "run"
-    assert _cli(capfd, "run", _scenario(tmp_path), "--out", out, "--no-plots")[0] == 0
+    assert cli_in_process(capfd, "run", _scenario(tmp_path), "--out", out, "--no-plots")[0] == 0
     before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
 
     def crash(*_a, **_k):
@@ -140,8 +130,8 @@ def _killed_while_overwriting(tmp_path, capfd):
 
     SimulationResult.save = half_save
     try:
-        code, _, err = _cli(capfd, "run", _scenario(tmp_path, duration=0.3), "--out", out,
-                            "--overwrite", "--no-plots")
+        code, _, err = cli_in_process(capfd, "run", _scenario(tmp_path, duration=0.3), "--out", out,
+                                      "--overwrite", "--no-plots")
     finally:
         SimulationResult.save = real
     assert code == 130 and "interrupted" in err
@@ -159,8 +149,8 @@ def _killed_write_leaves_no_hidden_folder(tmp_path, capfd):
     for name in stale + kept:
         (tmp_path / name).mkdir()
         (tmp_path / name / "run.json").write_text('{"status": "completed"}')
-    code, _, err = _cli(capfd, "run", _scenario(tmp_path), "--out", tmp_path / "run",
-                        "--no-plots")
+    code, _, err = cli_in_process(capfd, "run", _scenario(tmp_path), "--out", tmp_path / "run",
+                                  "--no-plots")
     assert code == 0, err
     assert _hidden(tmp_path) == sorted(kept)
     assert all(HIDDEN_FOLDER.match(n) for n in stale)
@@ -169,7 +159,7 @@ def _killed_write_leaves_no_hidden_folder(tmp_path, capfd):
 def _new_folder_has_usual_mode_and_a_run_id(tmp_path, capfd):
     """A new folder: the usual permissions, one run id in run.json and signals.npz."""
     out = tmp_path / "runs" / "r1"
-    assert _cli(capfd, "run", _scenario(tmp_path), "--out", out, "--no-plots")[0] == 0
+    assert cli_in_process(capfd, "run", _scenario(tmp_path), "--out", out, "--no-plots")[0] == 0
     with np.load(out / "signals.npz") as z:
         assert str(z[RUN_ID_ENTRY]) == _run_id(out)
     assert RUN_ID_ENTRY not in SimulationResult.load(out).signals
@@ -241,11 +231,21 @@ def _read_only_place(tmp_path, monkeypatch):
     return proc / "vicontrol-run", ["cannot be written"]
 
 
+class _DeniedTempfile:
+    """``tempfile`` as vicontrol.io sees it, in a folder this user may not write."""
+
+    def __getattr__(self, name):
+        return getattr(tempfile, name)
+
+    def mkstemp(self, *args, dir=None, **kwargs):
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(dir))
+
+
 def _no_permission(tmp_path, monkeypatch):
-    if os.geteuid() == 0:
-        pytest.skip("root writes into any folder")
     locked = tmp_path / "locked"
     locked.mkdir(mode=0o500)
+    if os.geteuid() == 0:  # root writes into any folder: the refusal is the system's, faked
+        monkeypatch.setattr(io_mod, "tempfile", _DeniedTempfile())
     return locked / "run", ["Permission denied"]
 
 
@@ -260,9 +260,9 @@ def test_output_problems_surface_before_the_simulation(tmp_path, capfd, monkeypa
     sc = _scenario(tmp_path / "in")
     out, words = PREFLIGHT_CASES[case](tmp_path, monkeypatch)
     monkeypatch.setattr(Simulator, "run", lambda *a, **k: pytest.fail("simulated"))
-    code, _, err = _cli(capfd, command, sc, "--out", out)
+    code, _, err = cli_in_process(capfd, command, sc, "--out", out)
     assert code == 2
-    line = _one_line_error(err)
+    line = one_line_error(err)
     assert "outputs:" in line and all(w in line for w in words), line
     assert str(out) in line or str(out.parent) in line
 
@@ -284,9 +284,9 @@ def test_record_too_large_for_memory_fails_before_the_run(tmp_path, capfd, monke
     monkeypatch.setattr(Simulator, "run", lambda *a, **k: pytest.fail("simulated"))
     sc = _scenario(tmp_path, duration=duration)
     args = [command, sc] + (["--out", tmp_path / "run"] if command == "run" else [])
-    code, out, err = _cli(capfd, *args)
+    code, out, err = cli_in_process(capfd, *args)
     assert code == 2 and out == ""
-    line = _one_line_error(err)
+    line = one_line_error(err)
     n = int(round(duration / 1e-3)) + 1
     assert "simulation.duration" in line and f"{n} samples x" in line and "GiB" in line, line
     assert "allowed: at most about" in line and str(sc) in line
@@ -348,9 +348,9 @@ def test_view_of_an_unreadable_run_folder_is_one_line_exit_2(tmp_path, capfd, tw
     shutil.copytree(two_runs / "a", run)
     damage(run, two_runs / "b")
     capfd.readouterr()
-    code, _, err = _cli(capfd, "view", run, "--html", tmp_path / "v.html")
+    code, _, err = cli_in_process(capfd, "view", run, "--html", tmp_path / "v.html")
     assert code == 2
-    line = _one_line_error(err)
+    line = one_line_error(err)
     assert file_name in line and words in line, line
     if case != "missing_signals_npz":  # view's own check comes first there
         with pytest.raises(RunFolderError, match=words):

@@ -485,8 +485,13 @@ def test_view_panda_contact_on_the_wall(browser, panda_run, tmp_path):
 def test_panda_sizes_follow_the_reach(panda_run):
     """The Panda's marker and arrow are drawn at its scale, not the 2 m arm's."""
     result, robot, surface, options = load_run_view(panda_run)
+    # the reach bounds the distance of the task frame from the base over the joint ranges,
+    # and not by much (seeded samples of the ranges; the Panda's is 1.59 m against 1.27 m)
+    rng = np.random.default_rng(3)
+    farthest = max(float(np.linalg.norm(robot.frame_position(rng.uniform(
+        robot.limits.lower, robot.limits.upper)))) for _ in range(2000))
     with Viewer(robot, surface, q0=result["q"][0], timeout=10.0, **options) as viewer:
-        assert 1.0 < viewer.reach < 2.0
+        assert farthest <= viewer.reach < 1.5 * farthest
         assert viewer.marker_radius < 0.025  # was 0.05 m: it hid the fingertips
         assert viewer.force_scale == pytest.approx(0.2 * viewer.reach / 10.0)  # F_d = 10 N
     with Viewer(robot, surface, timeout=10.0, force_scale=0.005,
