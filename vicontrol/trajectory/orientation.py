@@ -79,20 +79,32 @@ def rotation_from_config(cfg: dict, initial: np.ndarray, path: str = "") -> np.n
 def smallest_rotation(a, b) -> np.ndarray:
     """The rotation of smallest angle that turns the unit vector ``a`` onto ``b``.
 
+    Rodrigues' formula with ``v = a x b``, ``c = a . b``, ``s = |v|``:
+    ``R = I + [v]x + (1 - c) / s^2 [v]x^2`` (the exponential of the axis ``v / s`` times the
+    angle ``atan2(s, c)``, written without trigonometry, in plain floats: it runs seven times a
+    control step on curved surfaces).
+
     Raises:
         ParameterError: ``a`` and ``b`` are opposite (no unique smallest rotation).
     """
-    a = np.asarray(a, float) / np.linalg.norm(a)
-    b = np.asarray(b, float) / np.linalg.norm(b)
-    axis = np.cross(a, b)
-    s, c = float(np.linalg.norm(axis)), float(a @ b)
-    if s < 1e-12:
+    ax, ay, az = (float(x) for x in a)
+    bx, by, bz = (float(x) for x in b)
+    na, nb = math.sqrt(ax * ax + ay * ay + az * az), math.sqrt(bx * bx + by * by + bz * bz)
+    ax, ay, az, bx, by, bz = ax / na, ay / na, az / na, bx / nb, by / nb, bz / nb
+    vx, vy, vz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    s2, c = vx * vx + vy * vy + vz * vz, ax * bx + ay * by + az * bz
+    if s2 < 1e-24:
         if c > 0:
             return np.eye(3)
-        raise ParameterError("approach_axis", a.tolist(),
-                             f"an axis not opposite to the target direction {b.tolist()} "
+        raise ParameterError("approach_axis", [ax, ay, az],
+                             f"an axis not opposite to the target direction {[bx, by, bz]} "
                              "(the initial tool points straight away from the surface)")
-    return np.array(pin.exp3(axis / s * math.atan2(s, c)))
+    k = (1.0 - c) / s2  # = 1 / (1 + c), exact also near c = -1
+    return np.array([
+        [1.0 - k * (vy * vy + vz * vz), k * vx * vy - vz, k * vx * vz + vy],
+        [k * vx * vy + vz, 1.0 - k * (vx * vx + vz * vz), k * vy * vz - vx],
+        [k * vx * vz - vy, k * vy * vz + vx, 1.0 - k * (vx * vx + vy * vy)],
+    ])
 
 
 class OrientationTarget(ABC):
@@ -212,16 +224,20 @@ class NormalOrientation(OrientationTarget):
             return self._fixed.copy()
         return self._rotation_for(self.surface.normal_at(self.position(t)))
 
-    def _omega(self, t: float) -> np.ndarray:
-        h = NORMAL_FD_STEP
-        return np.array(pin.log3(self.rotation(t + h) @ self.rotation(t - h).T)) / (2 * h)
-
     def sample(self, t):
+        """``R_d``, and ``omega_d`` and ``alpha_d`` by central differences of step ``h``:
+        ``omega(t) = log3(R(t+h) R(t-h)^T) / 2h``, ``alpha(t) = (omega(t+h) - omega(t-h)) / 2h``,
+        from the five rotations at ``t``, ``t +- h``, ``t +- 2h``."""
         if self._fixed is not None:
             return self._fixed.copy(), np.zeros(3), np.zeros(3)
         h = NORMAL_FD_STEP
-        alpha = (self._omega(t + h) - self._omega(t - h)) / (2 * h)
-        return self.rotation(t), self._omega(t), alpha
+        R_m2, R_m1, R_0, R_p1, R_p2 = (self.rotation(t + i * h) for i in (-2, -1, 0, 1, 2))
+
+        def omega(R_after, R_before):
+            return np.array(pin.log3(R_after @ R_before.T)) / (2 * h)
+
+        alpha = (omega(R_p2, R_0) - omega(R_0, R_m2)) / (2 * h)
+        return R_0, omega(R_p1, R_m1), alpha
 
     @classmethod
     def from_config(cls, cfg, context, position):
