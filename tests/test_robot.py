@@ -1,5 +1,7 @@
 """Robot model layer: closed forms of the paper's arm, Jacobians, task-space dynamics, errors."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -315,3 +317,54 @@ def test_task_space_dynamics_from_the_joint_terms(panda):
     for a, b in zip(td, panda.task_dynamics(s), strict=True):
         np.testing.assert_array_equal(a, b)
     assert manipulability(s.J) == pytest.approx(np.sqrt(np.linalg.det(s.J @ s.J.T)))
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5", "ur10", "z1", "kinova", "xarm7", "talos_arm"])
+def test_example_robot_files_without_meshes_equal_the_loaders(name):
+    """The URDF text, package folders, reference posture and last frame read from the loader's
+    class attributes (no meshes loaded) are those of example-robot-data's own loader."""
+    from example_robot_data.robots_loader import ROBOTS
+
+    from vicontrol.robot import example_robots
+
+    if name not in ROBOTS:
+        pytest.fail(f"example-robot-data 5.0 has no {name!r}: {sorted(ROBOTS)}")
+    loader = ROBOTS[name]()
+    files = example_robots._without_meshes(ROBOTS[name])
+    assert files == example_robots._with_loader(ROBOTS[name])._replace(q0=files.q0)
+    assert files.urdf_xml == Path(loader.df_path).read_text(encoding="utf-8")
+    np.testing.assert_array_equal(files.q0, loader.robot.q0)
+    assert files.last_frame == loader.robot.model.frames[len(loader.robot.model.frames) - 1].name
+    # handed out as copies: a caller editing q0 does not change the next robot
+    first = example_robots.example_robot_files(name)
+    first.q0[:] = 99.0
+    np.testing.assert_array_equal(example_robots.example_robot_files(name).q0, loader.robot.q0)
+
+
+def test_a_loader_with_its_own_init_runs_as_it_is():
+    """A loader that overrides ``__init__`` (PandaLoaderCollision edits its geometry) is not
+    read from its attributes: the loader itself runs."""
+    from example_robot_data.robots_loader import ROBOTS
+    from example_robot_data.utils import RobotLoader
+
+    from vicontrol.robot import example_robots
+
+    own = sorted(n for n, cls in ROBOTS.items()
+                 if cls.__init__ is not RobotLoader.__init__ and not cls.free_flyer)
+    assert own, "no fixed-base loader with its own __init__ in this example-robot-data"
+    calls = []
+    cls = ROBOTS[own[0]]
+    original = cls.__init__
+
+    def counted(self, *args, **kwargs):
+        calls.append(1)
+        original(self, *args, **kwargs)
+
+    example_robots._files.cache_clear()
+    try:
+        cls.__init__ = counted
+        example_robots.example_robot_files(own[0])
+    finally:
+        cls.__init__ = original
+        example_robots._files.cache_clear()
+    assert calls == [1]

@@ -317,29 +317,13 @@ def load_example_robot(name: str, *, locked_joints=None) -> LoadedRobot:
         RobotLoadError: When the loaders are missing, the name is unknown (the message lists
             the known names) or the robot has a floating base.
     """
-    try:
-        from example_robot_data.robots_loader import ROBOTS
-    except ImportError as exc:  # pragma: no cover
-        raise RobotLoadError(
-            "example-robot-data loaders are missing: pip install example-robot-data-loaders"
-        ) from exc
-    if name not in ROBOTS:
-        raise RobotLoadError(
-            f"unknown example-robot-data robot {name!r}{suggest(name, ROBOTS)}; known robots: "
-            f"{', '.join(sorted(ROBOTS))}"
-        )
-    loader = ROBOTS[name]()
-    if loader.free_flyer:
-        raise RobotLoadError(
-            f"example-robot-data robot {name!r} has a floating base; vicontrol controls "
-            "fixed-base arms (for example panda, ur5, ur10, z1, kinova, xarm7, so100)"
-        )
-    xml = Path(loader.df_path).read_text(encoding="utf-8")
-    dirs = (os.path.join(loader.model_path, "../.."), loader.model_path)
-    last_frame = loader.robot.model.frames[len(loader.robot.model.frames) - 1].name
-    loaded = load_urdf_string(xml, package_dirs=dirs, source=f"example-robot-data:{name}",
-                              locked_joints=locked_joints, q0=np.asarray(loader.robot.q0, float))
-    return loaded._replace(default_task_frame=last_frame)
+    from vicontrol.robot.example_robots import example_robot_files
+
+    files = example_robot_files(name)
+    loaded = load_urdf_string(files.urdf_xml, package_dirs=files.package_dirs,
+                              source=f"example-robot-data:{name}", locked_joints=locked_joints,
+                              q0=files.q0)
+    return loaded._replace(default_task_frame=files.last_frame)
 
 
 def lock_joints(model: pin.Model, locked: dict[str, float], source: str,
