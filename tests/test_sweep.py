@@ -5,6 +5,7 @@ import shutil
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import yaml
 
@@ -13,7 +14,7 @@ from vicontrol.cli import main
 from vicontrol.exceptions import ConfigError, VicontrolError
 from vicontrol.sweep import DONE, draw_monte_carlo, parse_grid, run_sweep
 
-from .helpers import PAPER
+from .helpers import PAPER, cli_in_process
 
 GRID = ["generator.alpha=0.0005,0.0009", "controller.k_s=300,500"]
 MC = {
@@ -207,3 +208,28 @@ def test_sample_figures_off_by_default_on_when_asked(tmp_path):
                      progress=False, sample_figures=True)
     assert {p.name for p in (full.samples[0].folder / "figures").glob("*.png")} >= {
         "force.png", "torque.png"}
+
+
+def test_sample_csv_off_by_default_on_when_asked(tmp_path, capfd):
+    """A sample's signals.csv costs more than its compiled simulation: a sweep writes only the
+    npz (the same signals) unless sample_csv=True (--sample-csv); the npz then matches the CSV."""
+    from vicontrol.simulation.result import SimulationResult
+
+    path = tmp_path / "short.yaml"
+    doc = {"extends": str(PAPER / "tuned" / "example2_fbavic.yaml"),
+           "simulation": {"duration": 0.05}}
+    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    lean = run_sweep(path, grid=["controller.k_s=300"], out_dir=tmp_path / "lean", workers=1,
+                     progress=False, plots=False)
+    folder = lean.samples[0].folder
+    assert lean.ok and (folder / "signals.npz").is_file()
+    assert not (folder / "signals.csv").exists()
+    code, out, err = cli_in_process(capfd, "sweep", path, "--grid", "controller.k_s=300",
+                                    "--out", tmp_path / "full", "--workers", "1", "--no-plots",
+                                    "--sample-csv")
+    assert code == 0, err
+    full = tmp_path / "full" / "samples" / lean.samples[0].name
+    csv = np.loadtxt(full / "signals.csv", delimiter=",", skiprows=1)
+    record = SimulationResult.load(full)
+    np.testing.assert_allclose(csv[:, 0], record.t, atol=1e-9)
+    assert csv.shape[0] == len(record.t)

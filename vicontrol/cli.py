@@ -212,7 +212,8 @@ def cmd_sweep(args) -> int:
         res = run_sweep(args.scenario, grid=args.grid, monte_carlo=args.monte_carlo,
                         seed=args.seed, out_dir=args.out, engine=args.engine,
                         scheduler=args.scheduler, workers=args.workers,
-                        plots=not args.no_plots, sample_figures=args.sample_figures)
+                        plots=not args.no_plots, sample_figures=args.sample_figures,
+                        sample_csv=args.sample_csv)
     print(res.table(), end="")
     n_ok = sum(s.status == "completed" for s in res.samples)
     print(f"{n_ok} of {len(res.samples)} samples completed ({len(res.ran)} run now, "
@@ -321,6 +322,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also write each sample's figures and 3D replay (off by default: they "
                    "cost about as much as the sample's simulation; the summary figures are "
                    "written either way, unless --no-plots)")
+    s.add_argument("--sample-csv", action="store_true",
+                   help="also write each sample's signals.csv (off by default: its "
+                   "signals.npz holds the same signals, and the CSV costs more than a compiled "
+                   "sample's simulation)")
     s.add_argument("--engine", choices=("local", "dask"), default="local",
                    help="local process pool (default) or a Dask cluster")
     s.add_argument("--scheduler", metavar="ADDRESS",

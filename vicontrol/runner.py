@@ -248,7 +248,8 @@ def run_folder_names(paths) -> list[str]:
 
 
 def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
-                    plots: bool, stage=None, replay: bool | None = None) -> None:
+                    plots: bool, stage=None, replay: bool | None = None,
+                    csv: bool | None = None) -> None:
     stage = stage or (lambda name: None)
     stage("inputs")
     write_text_atomic(out / "scenario.yaml", yaml.safe_dump(scenario.config, sort_keys=False))
@@ -268,14 +269,15 @@ def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
         except Exception as exc:  # the record matters more than its figures
             result.warnings.append(f"figures not written: {type(exc).__name__}: {exc}")
     # the record last: run.json (with any warning above) marks a complete folder
-    result.save(out, csv_signals=scenario.config["outputs"]["csv"], stage=stage)
+    csv = scenario.config["outputs"]["csv"] if csv is None else csv
+    result.save(out, csv_signals=csv, stage=stage)
     plotted = plots and scenario.config["outputs"]["plots"]
     write_run_report(out, replay=plotted if replay is None else replay, stage=stage)
 
 
 def write_run(result: SimulationResult, scenario: Scenario, out_dir, plots: bool = True,
               overwrite: bool = False, extra: dict[str, str] | None = None,
-              stage=None, replay: bool | None = None) -> Path:
+              stage=None, replay: bool | None = None, csv: bool | None = None) -> Path:
     """Write the run folder: inputs, signals, metrics and (optionally) figures.
 
     Layout: ``scenario.yaml`` (the validated document, defaults filled in, enough to rerun),
@@ -297,6 +299,7 @@ def write_run(result: SimulationResult, scenario: Scenario, out_dir, plots: bool
             ``"figures"``, ``"npz"``, ``"csv"``, ``"metrics"``, ``"replay"``, ``"report"``):
             :meth:`vicontrol.progress.RunProgress.stage` shows them; None: nothing.
         replay: Write the 3D replay (``replay.html``); None: when the figures are written.
+        csv: Write ``signals.csv``; None: as the scenario's ``outputs.csv`` says.
     """
     out = check_out_dir(out_dir, overwrite)
     if "t" not in result.signals:  # no sample recorded: keep an empty, loadable record
@@ -305,7 +308,7 @@ def write_run(result: SimulationResult, scenario: Scenario, out_dir, plots: bool
     with folder_lock(out), folder_atomic(out) as tmp:
         for name, text in (extra or {}).items():
             write_text_atomic(tmp / name, text)
-        _write_contents(result, scenario, tmp, plots, stage, replay)
+        _write_contents(result, scenario, tmp, plots, stage, replay, csv)
     return out
 
 

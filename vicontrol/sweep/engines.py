@@ -45,7 +45,8 @@ def run_sample(task: dict) -> dict:
     """Run one sample and write its folder (the function the engines call; picklable input).
 
     ``task`` holds ``index``, ``name``, ``overrides``, ``doc`` (the sample's scenario document),
-    ``source``, ``files``, ``folder``, ``plots`` and ``fingerprint``. The folder is emptied and
+    ``source``, ``files``, ``folder``, ``plots``, ``csv`` (write ``signals.csv``) and
+    ``fingerprint``. The folder is emptied and
     ``overrides.json`` written (a sample started, not finished); then the run folder replaces
     it whole, holding ``overrides.json`` again and ``done.json`` (not for an interrupted run),
     so a sample is done exactly when its folder is complete. Returns ``index``, ``name``,
@@ -79,7 +80,8 @@ def run_sample(task: dict) -> dict:
             {"fingerprint": task["fingerprint"], "status": result.status,
              "wall_time_s": wall, "finished": time.strftime("%Y-%m-%dT%H:%M:%S")},
             indent=2) + "\n"
-    write_run(result, sc, folder, plots=task["plots"], overwrite=True, extra=markers)
+    write_run(result, sc, folder, plots=task["plots"], overwrite=True, extra=markers,
+              csv=bool(task.get("csv", True) and sc.config["outputs"]["csv"]))
     out.update(status=result.status, message=result.stop_message, wall_time_s=wall)
     return out
 

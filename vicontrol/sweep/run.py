@@ -30,7 +30,7 @@ __all__ = ["run_sweep"]
 def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: int = 0,
               out_dir=None, engine: str = "local", scheduler=None, workers: int | None = None,
               plots: bool = True, progress: bool = True,
-              sample_figures: bool = False) -> SweepResult:
+              sample_figures: bool = False, sample_csv: bool = False) -> SweepResult:
     """Run a grid or Monte Carlo sweep of a scenario file (see the module docs).
 
     Args:
@@ -51,6 +51,9 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
             ``vicontrol run`` does; off by default: they cost about as much as a sample's
             simulation, and the summary figures are what a sweep is read by
             (``vicontrol sweep --sample-figures``).
+        sample_csv: Also write each sample's ``signals.csv`` (its ``signals.npz`` holds the
+            same signals and is written always); off by default: the CSV of a 20 s run costs
+            more than its compiled simulation (``vicontrol sweep --sample-csv``).
 
     Returns:
         A :class:`SweepResult`.
@@ -83,7 +86,7 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
                              "choose another --out")
     with folder_lock(out, what="sweep folder"):  # one sweep per folder at a time
         return _run_locked(plan, out, engine, scheduler, workers, plots, progress,
-                           sample_figures)
+                           sample_figures, sample_csv)
 
 
 def _recover(todo: list[Sample], sdir: Path, results: dict[int, dict]) -> None:
@@ -107,7 +110,8 @@ def _recover(todo: list[Sample], sdir: Path, results: dict[int, dict]) -> None:
 
 
 def _run_locked(plan, out: Path, engine: str, scheduler, workers, plots: bool,
-                progress: bool, sample_figures: bool = False) -> SweepResult:
+                progress: bool, sample_figures: bool = False,
+                sample_csv: bool = False) -> SweepResult:
     """:func:`run_sweep` once its folder is checked and locked."""
     source, files, samples = plan.source, plan.files, plan.samples
     sdir = out / "samples"
@@ -136,7 +140,8 @@ def _run_locked(plan, out: Path, engine: str, scheduler, workers, plots: bool,
 
     tasks = [{"index": s.index, "name": s.name, "overrides": s.overrides, "doc": s.doc,
               "source": source, "files": list(files), "folder": str(sdir / s.name),
-              "plots": bool(plots and sample_figures), "fingerprint": s.fingerprint}
+              "plots": bool(plots and sample_figures), "csv": bool(sample_csv),
+              "fingerprint": s.fingerprint}
              for s in todo]
     results: dict[int, dict] = {}
     bar = SweepProgress(len(tasks), len(samples), progress)
