@@ -93,6 +93,19 @@ def taken_port(port: int = 0) -> socket.socket | None:
         return None
 
 
+def held_port(port: int, wait: float = 120.0) -> socket.socket:
+    """Hold ``port`` ourselves: while another process (a meshcat server of a test running in
+    parallel) holds it, wait for it to be released, so that no one releases it under us."""
+    import time
+
+    deadline = time.monotonic() + wait
+    while (s := taken_port(port)) is None:
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"port {port} stayed taken by another process for {wait} s")
+        time.sleep(0.05)
+    return s
+
+
 @contextlib.contextmanager
 def refused_port() -> Iterator[int]:
     """A port on 127.0.0.1 where connections are refused, for the duration of the block.

@@ -141,8 +141,7 @@ def test_figures_are_released(runs, tmp_path):
     # no growth over repeated calls: the figures are garbage (no global registry holds them)
     gc.collect()
     n0 = sum(isinstance(o, matplotlib.figure.Figure) for o in gc.get_objects())
-    for k in range(3):
-        plot_run(runs["FBIC"], tmp_path / f"r{k}")
+    plot_run(runs["FBIC"], tmp_path / "r")  # one more: a leaked figure would stay counted
     gc.collect()
     n1 = sum(isinstance(o, matplotlib.figure.Figure) for o in gc.get_objects())
     assert n1 <= n0

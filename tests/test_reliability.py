@@ -51,10 +51,10 @@ from .helpers import (
     PAPER,
     ROOT,
     cli_in_process,
+    held_port,
     meshcat_default_ports,
     one_line_error,
     scenario_text,
-    taken_port,
 )
 
 TWO_LINK = ROOT / "robots" / "two_link_paper.urdf"
@@ -870,15 +870,14 @@ def test_viewer_lost_mid_run_does_not_stop_it(tmp_path, capfd, monkeypatch):
 def test_viewer_with_ports_taken_reports_the_real_url_and_stops_its_server(tmp_path, capfd):
     import psutil
     web_port, zmq_port = meshcat_default_ports()  # where a new server starts looking
-    holders = [taken_port(web_port), taken_port(zmq_port)]
+    holders = [held_port(web_port), held_port(zmq_port)]
     try:
         code, out, err = cli_in_process(capfd, "run", _scenario(tmp_path, duration=0.2),
                                         "--out", tmp_path / "r", "--no-plots", "--viz",
                                         "--viz-timeout", "10")
     finally:
         for s in holders:
-            if s is not None:
-                s.close()
+            s.close()
     assert code == 0, err
     urls = re.findall(r"meshcat: (http://\S+)", out)
     assert len(urls) == 1 and f":{web_port}/" not in urls[0], out

@@ -38,7 +38,7 @@ from vicontrol.viz.geometry import framing, plane_rectangle, rotation_from_to  #
 from vicontrol.viz.replay import load_run_view  # noqa: E402
 from vicontrol.viz.server import default_ports  # noqa: E402
 
-from .helpers import ARMS, PAPER, ROOT, shortened, taken_port  # noqa: E402
+from .helpers import ARMS, PAPER, ROOT, held_port, shortened  # noqa: E402
 
 CHROMIUM = "/usr/bin/chromium"
 BROWSER_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
@@ -561,6 +561,25 @@ def _listening(url: str) -> bool:
         return s.connect_ex(("127.0.0.1", port)) == 0
 
 
+def _listeners_older_than(url: str, since: float) -> list:
+    """The processes listening on ``url``'s port that were started before ``since`` (epoch
+    seconds): a server that outlived its viewer. A newer one is a server of a test running in
+    parallel that took the freed port, which meshcat's servers do (they start at port 7000)."""
+    import psutil
+
+    port = int(url.split(":")[2].split("/")[0])
+    old = []
+    for conn in psutil.net_connections("tcp"):
+        if conn.status == psutil.CONN_LISTEN and conn.laddr and conn.laddr.port == port:
+            try:
+                created = psutil.Process(conn.pid).create_time() if conn.pid else 0.0
+            except psutil.NoSuchProcess:
+                continue
+            if created < since:
+                old.append((conn.pid, created))
+    return old
+
+
 @pytest.mark.parametrize("sig", ["SIGTERM", "SIGHUP"])
 @pytest.mark.parametrize("what", ["view", "live run"])
 def test_signal_stops_the_meshcat_server(what, sig, two_link_run, tmp_path):
@@ -580,6 +599,7 @@ def test_signal_stops_the_meshcat_server(what, sig, two_link_run, tmp_path):
         assert len(servers) == 1 and _listening(url)
         time.sleep(1.0)  # the replay is served / the run is under way
         signum = getattr(signal, sig)
+        signalled = time.time()
         proc.send_signal(signum)
         out, err = proc.communicate(timeout=60)
     finally:
@@ -590,7 +610,7 @@ def test_signal_stops_the_meshcat_server(what, sig, two_link_run, tmp_path):
     assert f"stopped by {sig}" in err
     gone, alive = psutil.wait_procs(servers, timeout=5)
     assert not [p for p in alive if p.status() != psutil.STATUS_ZOMBIE], alive
-    assert not _listening(url), f"{url} still answers"
+    assert not _listeners_older_than(url, signalled), f"{url} still answers"
     printed = "".join(before) + out
     assert printed.count("http://") == 1, printed  # the URL once (meshcat's own line muted)
     if what == "live run":
@@ -643,10 +663,11 @@ def test_missing_meshcat(paper_true, monkeypatch):
 
 
 def test_taken_port_reports_real_url(paper_true):
-    """meshcat's first ports taken (by this test, or already by someone else): the server
-    moves to free ones and the viewer reports the real addresses."""
+    """meshcat's first ports taken (held by this test, which waits for a parallel test's
+    server to let them go): the server moves to free ones and the viewer reports the real
+    addresses."""
     web, zmq = default_ports()
-    holders = [taken_port(web), taken_port(zmq)]
+    holders = [held_port(web), held_port(zmq)]
     try:
         with Viewer(paper_true, timeout=10.0) as viewer:
             assert f":{web}/" not in viewer.url and not viewer.zmq_url.endswith(f":{zmq}")
@@ -658,8 +679,7 @@ def test_taken_port_reports_real_url(paper_true):
             assert viewer.server_proc.poll() is None  # closing `other` kept the server
     finally:
         for s in holders:
-            if s is not None:
-                s.close()
+            s.close()
 
 
 def test_close_leaves_no_server(paper_true):
