@@ -799,12 +799,26 @@ def test_overwrite_never_leaves_a_half_written_metrics_json(tmp_path, capfd, mon
     assert _leftovers(out) == []
 
 
-def test_failing_figures_do_not_lose_the_record(tmp_path, capfd, monkeypatch):
+def _figures_where(monkeypatch, where: str) -> None:
+    """Draw the figures in this process or in a forked one (as a single-threaded
+    `vicontrol run` does; this test process has other threads, so it would not fork)."""
+    import multiprocessing
+
+    import vicontrol.figure_job as figure_job
+    import vicontrol.plots  # noqa: F401  (imported before any fork)
+
+    context = multiprocessing.get_context("fork") if where == "forked" else None
+    monkeypatch.setattr(figure_job, "fork_context", lambda: context)
+
+
+@pytest.mark.parametrize("where", ["in process", "forked"])
+def test_failing_figures_do_not_lose_the_record(tmp_path, capfd, monkeypatch, where):
     import vicontrol.plots as plots
 
     def broken(*a, **k):
         raise RuntimeError("no backend")
 
+    _figures_where(monkeypatch, where)
     monkeypatch.setattr(plots, "plot_run", broken)
     out = tmp_path / "run"
     code, _, err = cli_in_process(capfd, "run", _scenario(tmp_path, duration=0.2), "--out", out)
@@ -812,6 +826,42 @@ def test_failing_figures_do_not_lose_the_record(tmp_path, capfd, monkeypatch):
     assert "figures not written" in err and "no backend" in err
     run = json.loads((out / "run.json").read_text())
     assert any("figures not written" in w for w in run["warnings"])
+    assert not (out / "figures").exists() and _leftovers(out) == []
+
+
+def test_a_figure_process_that_dies_is_said_and_the_record_kept(tmp_path, capfd, monkeypatch):
+    import vicontrol.plots as plots
+
+    def dies(*a, **k):
+        os._exit(9)  # a crash inside a library: no exception, no word back
+
+    _figures_where(monkeypatch, "forked")
+    monkeypatch.setattr(plots, "plot_run", dies)
+    out = tmp_path / "run"
+    code, _, err = cli_in_process(capfd, "run", _scenario(tmp_path, duration=0.2), "--out", out)
+    assert code == 0, err
+    run = json.loads((out / "run.json").read_text())
+    assert any("the figure process ended with exit code 9" in w for w in run["warnings"]), run
+    assert (out / "signals.npz").is_file() and _leftovers(out) == []
+
+
+def test_forked_figures_land_whole_and_are_digested(tmp_path, capfd, monkeypatch):
+    """Drawn in a forked process while the record and replay are written: every figure is
+    in place, run.json lists their digests, and the folder loads (its digests check)."""
+    from vicontrol.simulation.result import SimulationResult
+
+    _figures_where(monkeypatch, "forked")
+    out = tmp_path / "run"
+    code, _, err = cli_in_process(capfd, "run", _scenario(tmp_path, duration=0.3), "--out", out)
+    assert code == 0, err
+    figures = sorted(p.name for p in (out / "figures").glob("*.png"))
+    assert {"force.png", "torque.png", "joints.png"} <= set(figures)
+    run = json.loads((out / "run.json").read_text())
+    assert sorted(k for k in run["files"] if k.startswith("figures/")) == [
+        f"figures/{name}" for name in figures]
+    assert len(SimulationResult.load(out).t) == 301
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert all(f"figures/{name}" in page for name in figures)
     assert _leftovers(out) == []
 
 

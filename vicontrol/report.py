@@ -20,7 +20,8 @@ from pathlib import Path
 
 from vicontrol.io import write_text_atomic
 
-__all__ = ["REPLAY_FILE", "REPORT_FILE", "write_collection_report", "write_run_report"]
+__all__ = ["REPLAY_FILE", "REPORT_FILE", "replay_or_why", "write_collection_report",
+           "write_run_report"]
 
 #: The page of a folder.
 REPORT_FILE = "index.html"
@@ -109,7 +110,16 @@ def write_replay(run_dir, timeout: float = 10.0) -> Path:
     return run_dir / REPLAY_FILE
 
 
-def write_run_report(run_dir, replay: bool = True, stage=None) -> Path:
+def replay_or_why(run_dir) -> str:
+    """Write the run's replay (:func:`write_replay`); why it could not be written, or ``""``."""
+    try:
+        write_replay(run_dir)
+    except Exception as exc:  # the page matters more than its replay
+        return f"{type(exc).__name__}: {exc}"
+    return ""
+
+
+def write_run_report(run_dir, replay: bool = True, stage=None, replay_error: str = "") -> Path:
     """Write ``index.html`` of a run folder (and ``replay.html`` when ``replay``); return it.
 
     The run's ``run.json``, ``metrics.json``, ``scenario.yaml`` and ``figures/`` are read from
@@ -120,6 +130,8 @@ def write_run_report(run_dir, replay: bool = True, stage=None) -> Path:
         run_dir: A folder written by :func:`vicontrol.runner.write_run`.
         replay: Also write and embed the 3D replay (starts a meshcat server for a moment).
         stage: Called with ``"replay"`` and ``"report"`` as each part starts, or None.
+        replay_error: Why the replay written beforehand (``replay`` False) failed, for the
+            page (:func:`replay_or_why`).
     """
     from vicontrol.tables import metrics_table
 
@@ -144,14 +156,11 @@ def write_run_report(run_dir, replay: bool = True, stage=None) -> Path:
     body.append("<h2>Metrics</h2>" + (_csv_table(metrics_table({str(name): metrics}, "csv"))
                                       if metrics else "<p>No metrics.</p>"))
     body.append("<h2>3D replay</h2>")
-    why = ""
+    why = replay_error
     if replay:
         if stage is not None:
             stage("replay")
-        try:
-            write_replay(run_dir)
-        except Exception as exc:  # the page matters more than its replay
-            why = f"{type(exc).__name__}: {exc}"
+        why = replay_or_why(run_dir)
     if (run_dir / REPLAY_FILE).exists():
         body.append(f'<iframe src="{REPLAY_FILE}" title="3D replay"></iframe>'
                     f'<p><a href="{REPLAY_FILE}">open the replay on its own</a>; serve it '

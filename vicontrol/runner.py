@@ -16,13 +16,12 @@ from vicontrol.exceptions import ConfigError
 from vicontrol.interrupts import StopSignal, pending, stop_check
 from vicontrol.io import (
     copy_atomic,
-    files_atomic,
     folder_atomic,
     folder_lock,
     probe_writable,
     write_text_atomic,
 )
-from vicontrol.report import write_run_report
+from vicontrol.report import replay_or_why, write_run_report
 from vicontrol.simulation.result import SIGNALS, SimulationResult
 from vicontrol.tables import metrics_table, render_table
 
@@ -258,21 +257,29 @@ def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
         inputs.mkdir(exist_ok=True)
         for f in scenario.files:
             copy_atomic(f, inputs / os.path.basename(f))
+    figures = None
     if plots and scenario.config["outputs"]["plots"] and result.n_samples > 1:
-        stage("figures")  # with the import of matplotlib, in a fresh process
-        from vicontrol.plots import plot_run
+        stage("figures")  # drawn beside the record and the replay (vicontrol.figure_job)
+        from vicontrol.figure_job import FigureJob
 
-        # figures go to a hidden folder first, then each one replaces its old version
-        try:
-            with files_atomic(out / "figures") as fig_tmp:
-                plot_run(result, fig_tmp, label=scenario.name)
-        except Exception as exc:  # the record matters more than its figures
-            result.warnings.append(f"figures not written: {type(exc).__name__}: {exc}")
-    # the record last: run.json (with any warning above) marks a complete folder
-    csv = scenario.config["outputs"]["csv"] if csv is None else csv
-    result.save(out, csv_signals=csv, stage=stage)
+        figures = FigureJob(result, out / "figures", label=scenario.name)
     plotted = plots and scenario.config["outputs"]["plots"]
-    write_run_report(out, replay=plotted if replay is None else replay, stage=stage)
+    replay_error = ""
+    try:
+        result.save(out, csv_signals=scenario.config["outputs"]["csv"] if csv is None else csv,
+                    stage=stage)
+        if plotted if replay is None else replay:
+            stage("replay")
+            replay_error = replay_or_why(out)
+    except BaseException:
+        if figures is not None:
+            figures.cancel()
+        raise
+    if figures is not None:
+        if (why := figures.wait()) is not None:
+            result.warnings.append(f"figures not written: {why}")
+        result.write_record(out)  # run.json again: with the figures' digests, any warning
+    write_run_report(out, replay=False, stage=stage, replay_error=replay_error)
 
 
 def write_run(result: SimulationResult, scenario: Scenario, out_dir, plots: bool = True,

@@ -247,6 +247,12 @@ class SimulationResult:
         write_text_atomic(out / "metrics.json",
                           json.dumps(json_clean(self.metrics), indent=2, default=_json_default)
                           + "\n")
+        return self.write_record(out)
+
+    def write_record(self, folder: str | os.PathLike) -> Path:
+        """Write ``run.json`` (status, warnings, meta and the digests of the folder's files) to
+        ``folder``; again after files were added beside the record (the figures)."""
+        out = Path(folder)
         run = {"status": self.status, "stop_reason": self.stop_reason,
                "stop_message": self.stop_message, "warnings": self.warnings,
                "n_samples": self.n_samples, "meta": self.meta, "files": content_digests(out)}
