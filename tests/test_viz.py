@@ -561,22 +561,27 @@ def _listening(url: str) -> bool:
         return s.connect_ex(("127.0.0.1", port)) == 0
 
 
-def _listeners_older_than(url: str, since: float) -> list:
-    """The processes listening on ``url``'s port that were started before ``since`` (epoch
-    seconds): a server that outlived its viewer. A newer one is a server of a test running in
-    parallel that took the freed port, which meshcat's servers do (they start at port 7000)."""
+def _servers_older_than(url: str, since: float) -> list:
+    """The meshcat servers listening on ``url``'s port that were started before ``since``
+    (epoch seconds): a server that outlived its viewer. Tests running in parallel may take the
+    freed port meanwhile (meshcat's servers start at port 7000; a test holds it to see a
+    server move): a newer server, or a process that is no meshcat server, is not a leak."""
     import psutil
 
     port = int(url.split(":")[2].split("/")[0])
     old = []
     for conn in psutil.net_connections("tcp"):
-        if conn.status == psutil.CONN_LISTEN and conn.laddr and conn.laddr.port == port:
-            try:
-                created = psutil.Process(conn.pid).create_time() if conn.pid else 0.0
-            except psutil.NoSuchProcess:
-                continue
-            if created < since:
-                old.append((conn.pid, created))
+        if conn.status != psutil.CONN_LISTEN or not conn.laddr or conn.laddr.port != port:
+            continue
+        try:
+            listener = psutil.Process(conn.pid) if conn.pid else None
+            if listener is None:  # not ours to inspect: count it
+                old.append((conn.pid, "unknown"))
+            elif ("meshcat.servers.zmqserver" in " ".join(listener.cmdline())
+                  and listener.create_time() < since):
+                old.append((conn.pid, listener.create_time()))
+        except psutil.NoSuchProcess:
+            continue
     return old
 
 
@@ -610,7 +615,7 @@ def test_signal_stops_the_meshcat_server(what, sig, two_link_run, tmp_path):
     assert f"stopped by {sig}" in err
     gone, alive = psutil.wait_procs(servers, timeout=5)
     assert not [p for p in alive if p.status() != psutil.STATUS_ZOMBIE], alive
-    assert not _listeners_older_than(url, signalled), f"{url} still answers"
+    assert not _servers_older_than(url, signalled), f"{url} still answers"
     printed = "".join(before) + out
     assert printed.count("http://") == 1, printed  # the URL once (meshcat's own line muted)
     if what == "live run":
