@@ -1,6 +1,6 @@
 # vicontrol's compiled core (src/core), built by scikit-build-core during `pip install -e .`
-# against the Pinocchio headers of the `pin` wheel (its cmeel prefix). One translation unit,
-# -O2, no -march=native (see docs/performance.md).
+# against the Pinocchio headers of the `pin` wheel (its cmeel prefix). -O2, no -march=native
+# (see docs/performance.md).
 cmake_minimum_required(VERSION 3.18)
 project(vicontrol_core LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
@@ -21,9 +21,10 @@ find_package(nanobind CONFIG REQUIRED)
 find_package(pinocchio CONFIG REQUIRED)
 find_package(Boost REQUIRED COMPONENTS serialization)
 
-# three translation units, so that the two Pinocchio-heavy ones compile in parallel
-nanobind_add_module(_vicontrol_core NB_STATIC NOMINSIZE src/core/module.cpp src/core/plant.cpp
-                    src/core/nominal.cpp)
+# one translation unit per job (the bindings, reading the parameters, the loop, the plant, the
+# nominal model), so that the Pinocchio-heavy ones compile in parallel
+nanobind_add_module(_vicontrol_core NB_STATIC NOMINSIZE src/core/module.cpp src/core/parse.cpp
+                    src/core/loop.cpp src/core/plant.cpp src/core/nominal.cpp)
 # header-only: linking the prebuilt pinocchio_default (its explicit instantiations) cut the
 # compile by only 13 % (259 s against 298 s of CPU), not worth its ABI coupling
 target_link_libraries(_vicontrol_core PRIVATE pinocchio::pinocchio_headers Boost::serialization)
