@@ -514,6 +514,12 @@ def test_viz_section_of_the_scenario(tmp_path):
     opts = viewer_options(load_scenario(path).config)
     assert opts["force_scale"] == 0.02
     assert opts["camera"] == {"position": [0.0, 0.0, 4.0], "target": None}
+    # a ball-ended tool: the marker at the task frame is the ball, at its size
+    ball = shortened(tmp_path, ARMS / "ur5" / "sphere" / "fbavic.yaml", 1.0,
+                     environment={"tool_radius": 0.012})
+    opts = viewer_options(load_scenario(ball).config)
+    assert opts["marker_radius"] == 0.012
+    assert "marker_radius" not in viewer_options(sc.config)  # a point tool: the default size
     bad = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 1.0, viz={"zoom": 2})
     with pytest.raises(ConfigError, match="viz.*zoom.*allowed keys: camera, force_scale"):
         load_scenario(bad)

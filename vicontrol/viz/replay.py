@@ -125,10 +125,16 @@ class Viewer(Scene):
 
 def viewer_options(config: dict) -> dict:
     """The :class:`Viewer` keywords a validated scenario sets: ``desired_force`` (F_d,
-    ``desired.force``), ``force_scale`` and ``camera`` (section ``viz``)."""
+    ``desired.force``), ``force_scale`` and ``camera`` (section ``viz``), and with a
+    ball-ended tool (``environment.tool_radius`` > 0) ``marker_radius``: the marker at the task
+    frame is then the tool's ball, at its size."""
     viz = config.get("viz") or {}
-    return {"desired_force": float((config.get("desired") or {}).get("force") or 0.0),
-            "force_scale": viz.get("force_scale"), "camera": viz.get("camera")}
+    options = {"desired_force": float((config.get("desired") or {}).get("force") or 0.0),
+               "force_scale": viz.get("force_scale"), "camera": viz.get("camera")}
+    tool_radius = float((config.get("environment") or {}).get("tool_radius") or 0.0)
+    if tool_radius > 0.0:
+        options["marker_radius"] = tool_radius
+    return options
 
 
 def load_run_scene(run_dir):
