@@ -127,17 +127,19 @@ def test_a_tool_radius_agrees(rel, radius):
     assert _compare(a, b, RTOL) == {}
 
 
-def test_a_noisy_six_axis_sensor_agrees():
+@pytest.mark.parametrize("frame", [None, "panda_link8"], ids=["at the tcp", "at the flange"])
+def test_a_noisy_six_axis_sensor_agrees(frame):
     """The sensor's torque channel (its own noise generator, a bias) with force noise through
     the one filter, on the 6-D task: the noise is drawn beforehand in the sensor's order, so
-    both engines record the same measured wrench."""
+    both engines record the same measured wrench; at the flange (``sensing.frame``) the torque
+    is measured about the flange's origin and moved back to the tcp by the lever arm."""
     runs = []
     for engine in ("python", "compiled"):
         scenario = load_scenario(str(ROOT / "configs/arms/panda/pose/impedance.yaml"))
         scenario.config["simulation"].update(duration=SHORT, engine=engine)
         scenario.config["sensing"] = {"noise_std": 0.3, "bias": [0.05, 0.0, -0.02],
                                       "torque_noise_std": 0.02, "torque_bias": [0.01, 0.0, 0.0],
-                                      "cutoff_hz": 80.0, "seed": 7, "frame": None}
+                                      "cutoff_hz": 80.0, "seed": 7, "frame": frame}
         runs.append(scenario.build().run())
     a, b = runs
     assert b.meta["engine"] == "compiled", b.meta.get("engine_fallback")

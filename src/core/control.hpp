@@ -33,6 +33,8 @@ struct NominalModel {
   pin::Data::Matrix6x J6, Jd6;
   void init();
   void compute(const Vec& q, const Vec& v, NominalState& s);
+  // the origin of frame f [world] at the state of the last compute()
+  Eigen::Vector3d frame_origin(pin::FrameIndex f);
 };
 
 // damped_inverse, manipulability and task_space_dynamics of vicontrol/robot/task_dynamics.py

@@ -80,6 +80,7 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
     double fnm = fn;
     double orientation_error = NaN;
     if (has_orientation) nominal.R_ref = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(R_d.row(k).data());
+    nominal.compute(q, v, st);
     if (!sensor_perfect) {
       Eigen::Vector3d x = fw + bias;
       if (noise_std > 0.0) x += noise_std * noise.row(k).transpose();
@@ -88,13 +89,23 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
         else { y += sensor_alpha * (x - y); fwm = y; }
       } else fwm = x;
       fnm = plant.has_env ? -(normal.dot(fwm)) : 0.0;
-      if (has_rotation) {  // the true torque is zero: a point contact at the frame's origin
-        Eigen::Vector3d tw = Eigen::Vector3d::Zero() + torque_bias;
+      if (has_rotation) {
+        // the true torque about the task frame is zero (a point contact at its origin); a
+        // sensor at another frame measures it about its own origin p_s, then the measured
+        // wrench is moved back to the task frame (wrench_about of sensing.py)
+        Eigen::Vector3d tw = Eigen::Vector3d::Zero(), p_o, p_s;
+        if (sensor_elsewhere) {
+          p_o = nominal.data.oMf[nominal.fid].translation();
+          p_s = nominal.frame_origin(sensor_fid);
+          tw = tw + (p_o - p_s).cross(fw);
+        }
+        tw = tw + torque_bias;
         if (torque_noise_std > 0.0) tw = tw + torque_noise_std * torque_noise.row(k).transpose();
         if (sensor_filter) {
           if (!has_ty) { ty = tw; has_ty = true; twm = tw; }
           else { ty += sensor_alpha * (tw - ty); twm = ty; }
         } else twm = tw;
+        if (sensor_elsewhere) twm = twm + (p_s - p_o).cross(fwm);
       }
     }
     // the wrench at the task frame: the contact point is its origin, no torque
@@ -103,7 +114,6 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
       ftm[i] = rows[i] < 3 ? fwm[rows[i]] : twm[rows[i] - 3];
       ft[i] = rows[i] < 3 ? fw[rows[i]] : 0.0;
     }
-    nominal.compute(q, v, st);
     if (has_orientation) {
       if (full_rotation) {
         double sq = 0.0;

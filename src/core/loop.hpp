@@ -58,6 +58,9 @@ struct Loop {
   bool follow = false;
   // sensor
   bool sensor_perfect = true, sensor_filter = false;
+  // a sensor at another frame (sensing.frame): the torque is measured about its origin
+  bool sensor_elsewhere = false;
+  pin::FrameIndex sensor_fid = 0;
   double noise_std = 0, sensor_alpha = 1;
   Eigen::Vector3d bias = Eigen::Vector3d::Zero();
   RowMat noise;  // (n_steps, 3)

@@ -16,6 +16,9 @@ void NominalModel::init() {
   J6 = pin::Data::Matrix6x::Zero(6, model.nv);
   Jd6 = pin::Data::Matrix6x::Zero(6, model.nv);
 }
+Eigen::Vector3d NominalModel::frame_origin(pin::FrameIndex f) {
+  return pin::updateFramePlacement(model, data, f).translation();
+}
 void NominalModel::compute(const Vec& q, const Vec& v, NominalState& s) {
   const int m = int(rows.size()), nv = model.nv;
   s.q = q;

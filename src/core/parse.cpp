@@ -113,6 +113,8 @@ void Loop::parse_disturbance(const nb::dict& dd) {
 // The force sensor: bias, noise drawn beforehand, filter (vicontrol/sensing.py).
 void Loop::parse_sensor(const nb::dict& s) {
   sensor_perfect = flag(s, "perfect");
+  sensor_elsewhere = has(s, "frame_id");
+  if (sensor_elsewhere) sensor_fid = pin::FrameIndex(integer(s, "frame_id"));
   noise_std = num(s, "noise_std");
   bias = vec(s, "bias").head<3>();
   sensor_filter = flag(s, "filter");

@@ -161,8 +161,6 @@ def unsupported(sim) -> str | None:
             return f"the contact model {type(env.model).__name__}"
     if type(sim.sensor) is not ForceSensor:
         return f"the sensor {type(sim.sensor).__name__}"
-    if getattr(sim, "_sensor_frame", None) is not None:
-        return "a force sensor at another frame (sensing.frame)"
     if sim.nominal.frame_id != plant.frame_id or plant.nq != sim.nominal.nq:
         return "a nominal model with other frames or joints than the plant"
     return None

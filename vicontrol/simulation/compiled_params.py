@@ -245,6 +245,9 @@ def parameters(sim) -> dict:
         "force_direction": np.array(sim.force_direction, float),
         "X_d": X_d, "Xdot_d": Xdot_d, "Xddot_d": Xddot_d, "f_d": f_d, "R_d": R_d,
         "environment": env, "disturbance": _disturbance(sim, n_steps),
-        "sensor": _sensor(sim.sensor, n_steps, period), "controller": _controller(sim.controller),
+        "sensor": {**_sensor(sim.sensor, n_steps, period),
+                   # the frame about whose origin the torque is measured (None: the task frame)
+                   "frame_id": getattr(sim, "_sensor_frame", None)},
+        "controller": _controller(sim.controller),
         "generator": _generator(sim, sim.q0, sim.v0),
     }
