@@ -784,6 +784,10 @@ def test_new_folder_appears_complete_or_not_at_all(tmp_path, capfd, monkeypatch)
     umask = os.umask(0)
     os.umask(umask)
     assert mode == 0o777 & ~umask  # a run folder, not a private temporary one
+    # and its files are as readable as any file written there (not mkstemp's 0o600)
+    for name in ("run.json", "metrics.json", "signals.npz", "signals.csv", "scenario.yaml",
+                 "index.html", "figures/force.png"):
+        assert (out / name).stat().st_mode & 0o777 == 0o666 & ~umask, name
 
 
 def test_overwrite_never_leaves_a_half_written_metrics_json(tmp_path, capfd, monkeypatch):

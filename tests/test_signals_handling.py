@@ -173,3 +173,57 @@ def test_a_second_sweep_into_one_folder_is_refused(tmp_path, capfd):
     assert code == 128 + signal.SIGTERM, err
     # the folder is free again: a resumed sweep runs the interrupted sample
     assert not (tmp_path / ".sweep.lock").exists()
+
+
+#: A `vicontrol run` whose figure process sends ``SIG`` to the whole process group as it
+#: starts drawing (as a batch scheduler does to a job), then draws the figures.
+_GROUP_SIGNAL_RUN = """
+import os, signal, sys
+import vicontrol.plots as plots
+real = plots.plot_run
+def signalled(*args, **kwargs):
+    os.killpg(os.getpgid(0), signal.{sig})
+    return real(*args, **kwargs)
+plots.plot_run = signalled
+from vicontrol.cli import main
+sys.exit(main(["run", {scenario!r}, "--out", {out!r}]))
+"""
+
+
+@pytest.mark.parametrize("name", ["SIGTERM", "SIGHUP"])
+def test_a_stop_signal_to_the_process_group_keeps_the_figures(tmp_path, name):
+    """SIGTERM or SIGHUP to the whole group while the figures are drawn in their own process:
+    the run's process finishes writing the folder (it defers the signal), the figure process
+    ignores the signal and finishes, so the folder is whole, figures included; exit 128 + N."""
+    sc = tmp_path / "group.yaml"
+    sc.write_text(yaml.safe_dump({"extends": str(EXAMPLE2_FBAVIC),
+                                  "simulation": {"duration": 0.3}}), encoding="utf-8")
+    out = tmp_path / "run"
+    code = _GROUP_SIGNAL_RUN.format(sig=name, scenario=str(sc), out=str(out))
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
+    proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, text=True,
+                          capture_output=True, timeout=WAIT_S, start_new_session=True)
+    assert proc.returncode == 128 + getattr(signal, name), proc.stderr
+    assert "figures not written" not in proc.stderr
+    figures = {p.name for p in (out / "figures").glob("*.png")}
+    assert {"force.png", "torque.png", "joints.png"} <= figures
+    run = json.loads((out / "run.json").read_text())
+    assert {f"figures/{f}" for f in figures} <= set(run["files"])
+    assert len(SimulationResult.load(out).t) == 301
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []
+
+
+def test_signals_ignored_at_start_stay_ignored(tmp_path):
+    """`nohup vicontrol run ...` (SIGHUP ignored when it starts): a SIGHUP does not stop it."""
+    code = ("import signal, sys\nsignal.signal(signal.SIGHUP, signal.SIG_IGN)\n"
+            "from vicontrol.interrupts import stop_on_signals, pending\n"
+            "with stop_on_signals(defer=True):\n"
+            "    assert signal.getsignal(signal.SIGHUP) is signal.SIG_IGN\n"
+            "    signal.raise_signal(signal.SIGHUP)\n"
+            "    assert pending() is None\n"
+            "    assert signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL\n"
+            "print('ok')\n")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.run([sys.executable, "-c", code], env=env, text=True,
+                          capture_output=True, timeout=WAIT_S)
+    assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr

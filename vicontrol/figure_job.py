@@ -18,6 +18,7 @@ import signal
 import threading
 from pathlib import Path
 
+from vicontrol.interrupts import die_with_parent
 from vicontrol.io import files_atomic
 
 __all__ = ["FigureJob"]
@@ -35,10 +36,13 @@ def _draw(result, folder: Path, label: str | None) -> str | None:
 
 
 def _child(result, folder: Path, label: str | None, send) -> None:
-    # the parent's handlers raise its stop exceptions: here a signal ends the drawing
+    # Ctrl-C, SIGTERM and SIGHUP reach the whole process group: the parent decides (it writes
+    # the folder whole on SIGTERM and SIGHUP, so the figures are finished; it cancels them on
+    # Ctrl-C, with SIGKILL), and this process dies with it if it is killed
     for name in ("SIGINT", "SIGTERM", "SIGHUP"):
         if hasattr(signal, name):
-            signal.signal(getattr(signal, name), signal.SIG_DFL)
+            signal.signal(getattr(signal, name), signal.SIG_IGN)
+    die_with_parent(signal.SIGKILL)
     send.send(_draw(result, folder, label))
     send.close()
 
@@ -102,7 +106,7 @@ class FigureJob:
     def cancel(self) -> None:
         """Stop the drawing (the run's writing failed); no figure is moved into place."""
         if self._proc is not None:
-            self._proc.terminate()
+            self._proc.kill()  # it ignores the stop signals (see _child)
             self._proc.join()
             self._receive.close()
             self._proc = None

@@ -17,8 +17,8 @@ import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-__all__ = ["HANDLED", "StopSignal", "exit_code", "pending", "stop_check", "stop_on_signals",
-           "worker_busy", "worker_handlers"]
+__all__ = ["HANDLED", "StopSignal", "die_with_parent", "exit_code", "pending", "stop_check",
+           "stop_on_signals", "worker_busy", "worker_handlers"]
 
 #: The signals handled like Ctrl-C (SIGINT keeps Python's own handler).
 HANDLED = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n))
@@ -78,7 +78,9 @@ def stop_on_signals(defer: bool) -> Iterator[None]:
         if not defer:  # still pending: a caller that swallowed it can ask stop_check again
             raise StopSignal(signum)
 
-    old = {s: signal.signal(s, handle) for s in HANDLED}
+    # a signal ignored when the process started (nohup, `cmd &` in a script) stays ignored
+    old = {s: signal.signal(s, handle) for s in HANDLED
+           if signal.getsignal(s) is not signal.SIG_IGN}
     try:
         yield
     finally:
@@ -93,9 +95,9 @@ _BUSY: list[int] = [0]
 _RECEIVED: list[int] = []
 
 
-def _die_with_parent(signum: int) -> None:
+def die_with_parent(signum: int) -> None:
     """Ask Linux to send ``signum`` to this process when its parent dies (``PR_SET_PDEATHSIG``),
-    so a sweep worker never outlives a killed sweep; nothing elsewhere."""
+    so a sweep worker or a figure process never outlives a killed parent; nothing elsewhere."""
     try:
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(1, int(signum), 0, 0, 0)  # 1: PR_SET_PDEATHSIG
@@ -117,7 +119,7 @@ def worker_handlers() -> None:
 
     for s in HANDLED:
         signal.signal(s, handle)
-    _die_with_parent(signal.SIGTERM)
+    die_with_parent(signal.SIGTERM)
     import multiprocessing
 
     parent = multiprocessing.parent_process()

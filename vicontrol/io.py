@@ -64,10 +64,13 @@ class RunFolderError(VicontrolError):
 
 def _through_temporary(path, fill: Callable[[int, str], None]) -> None:
     """Create a hidden temporary file next to ``path``, let ``fill(fd, name)`` write it (and
-    close ``fd``), then rename it over ``path``."""
+    close ``fd``), then rename it over ``path``. The file gets the usual permissions
+    (``0o666`` less the umask), not the private ones of :func:`tempfile.mkstemp`: a run folder
+    on a shared machine is readable by the others as any file written there."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        os.fchmod(fd, 0o666 & ~_umask())
         fill(fd, tmp)
         os.replace(tmp, path)
     except BaseException:

@@ -271,12 +271,13 @@ def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
         if plotted if replay is None else replay:
             stage("replay")
             replay_error = replay_or_why(out)
-    except BaseException:
+        why = figures.wait() if figures is not None else None
+    except BaseException:  # Ctrl-C, a full disk: no figure is moved into place
         if figures is not None:
             figures.cancel()
         raise
     if figures is not None:
-        if (why := figures.wait()) is not None:
+        if why is not None:
             result.warnings.append(f"figures not written: {why}")
         result.write_record(out)  # run.json again: with the figures' digests, any warning
     write_run_report(out, replay=False, stage=stage, replay_error=replay_error)
