@@ -372,3 +372,33 @@ def test_random_yaml_structure_validates_or_gives_one_line_errors(data):
 def test_random_bytes_validate_or_give_one_line_errors(data):
     """``vicontrol validate`` on random bytes exits 0 or 2, never raises."""
     _validate_never_raises(data)
+
+
+@pytest.mark.parametrize("args, words", [
+    (["run", "x.yaml", "--bogus"], ["unrecognized arguments: --bogus", "vicontrol --help"]),
+    (["sweep", "x.yaml", "--seed", "abc", "--monte-carlo", "2"],
+     ["vicontrol sweep: argument --seed: invalid int value: 'abc'", "vicontrol sweep --help"]),
+    (["frobnicate"], ["invalid choice: 'frobnicate'", "'run'", "'sweep'"]),
+])
+def test_bad_command_line_is_one_line_exit_2(capfd, args, words):
+    with pytest.raises(SystemExit) as info:
+        main(args)
+    assert info.value.code == 2
+    line = one_line_error(capfd.readouterr().err)
+    assert all(w in line for w in words), line
+
+
+@pytest.mark.parametrize("where, words", [
+    (lambda d: d, ["it is a folder"]),
+    (lambda d: d / "missing" / "x.md", ["its folder", "missing", "does not exist"]),
+    (lambda d: d / "afile" / "x.md", ["a part of its path is a file"]),
+])
+def test_an_output_file_that_cannot_be_written_is_one_line_exit_2(tmp_path, capfd, where,
+                                                                   words):
+    (tmp_path / "afile").write_text("x")
+    target = where(tmp_path)
+    code, _, err = cli_in_process(capfd, "config-docs", "-o", target)
+    assert code == 2
+    line = one_line_error(err)
+    assert str(target) in line and "choose another file" in line
+    assert all(w in line for w in words), line

@@ -25,7 +25,7 @@ from vicontrol.cli_viewer import (
 )
 from vicontrol.exceptions import VicontrolError
 from vicontrol.interrupts import StopSignal, exit_code, pending, stop_on_signals
-from vicontrol.io import write_text_atomic
+from vicontrol.io import write_output_file, write_text_atomic
 from vicontrol.naming import slug
 
 #: The shipped default: the paper's Example 2 with FBAVIC.
@@ -229,7 +229,7 @@ def cmd_sweep(args) -> int:
 def _print_or_write(text: str, output: str | None) -> int:
     """Write ``text`` to the file ``output``, or print it when there is none."""
     if output:
-        Path(output).write_text(text, encoding="utf-8")
+        write_output_file(output, text)
         print(f"wrote {output}")
     else:
         print(text, end="")
@@ -261,8 +261,15 @@ def _add_meshcat_options(p: argparse.ArgumentParser, timeout_help: str) -> None:
     p.add_argument("--viz-timeout", type=float, default=5.0, help=timeout_help)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit code 2), as every other bad input gets."""
+
+    def error(self, message: str):
+        self.exit(EXIT_BAD_INPUT, f"error: {self.prog}: {message} (see `{self.prog} --help`)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="vicontrol",
         description="Task-space force and variable-impedance control of arms in soft contact.")
     p.add_argument("--version", action="version", version="vicontrol 0.1.0")

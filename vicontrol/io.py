@@ -89,6 +89,33 @@ def write_text_atomic(path, text: str) -> None:
     _through_temporary(path, fill)
 
 
+class OutputFileError(VicontrolError):
+    """A file the user asked for (``--html``, ``--output``) that cannot be written."""
+
+    def __init__(self, path: Path, exc: OSError):
+        self.path = path
+        if isinstance(exc, IsADirectoryError):
+            reason = "it is a folder"
+        elif isinstance(exc, NotADirectoryError):
+            reason = "a part of its path is a file, not a folder"
+        elif isinstance(exc, FileNotFoundError):
+            reason = f"its folder {path.parent} does not exist"
+        else:
+            reason = exc.strerror or str(exc)
+        super().__init__(f"{path} cannot be written: {reason}; choose another file")
+
+
+def write_output_file(path, text: str) -> Path:
+    """:func:`write_text_atomic` for a file the user named: an :class:`OutputFileError` (bad
+    input, exit code 2) names the file and why it cannot be written."""
+    path = Path(path)
+    try:
+        write_text_atomic(path, text)
+    except OSError as exc:
+        raise OutputFileError(path, exc) from None
+    return path
+
+
 def copy_atomic(src, dst) -> None:
     """Copy the file ``src`` (contents and times, as :func:`shutil.copy2`) to ``dst``."""
 

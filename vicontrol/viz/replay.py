@@ -117,10 +117,14 @@ class Viewer(Scene):
         return self._vis.static_html()
 
     def save_html(self, path) -> Path:
-        """Write :meth:`static_html` to ``path`` and return it."""
-        path = Path(path)
-        path.write_text(self.static_html(), encoding="utf-8")
-        return path
+        """Write :meth:`static_html` to ``path`` and return it.
+
+        Raises:
+            OutputFileError: ``path`` cannot be written (a folder, under a file, no folder).
+        """
+        from vicontrol.io import write_output_file
+
+        return write_output_file(path, self.static_html())
 
 
 def viewer_options(config: dict) -> dict:
