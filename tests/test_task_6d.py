@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+import yaml
 
 import vicontrol as vc
 from tests.helpers import ARMS
@@ -453,3 +454,33 @@ def test_a_sensor_at_the_flange_passes_force_noise_to_the_task_torque_by_the_lev
     assert not at_tcp["force_task_measured"][:, 3:].any()
     with pytest.raises(ConfigError, match=r"sensing\.frame"):
         sc.with_overrides({"sensing.frame": "panda_link88"}).build()
+
+
+def test_an_approach_axis_pointing_out_of_the_surface_is_refused_naming_the_other(tmp_path):
+    """`approach_axis: -z` on the UR5 ball (the tool's z points into it): the target would turn
+    the tool over (180 deg at the start, rates without bound near there), so the scenario is
+    refused at desired.orientation.approach_axis, naming the angle and the axis that works."""
+    doc = {"extends": str(ARMS / "ur5" / "sphere" / "fbavic.yaml"),
+           "desired": {"orientation": {"type": "normal", "approach_axis": "-z"}}}
+    path = tmp_path / "flipped.yaml"
+    path.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    with pytest.raises(ConfigError) as info:
+        vc.load_scenario(path).build()
+    message = str(info.value)
+    assert "desired.orientation.approach_axis" in message and "'-z'" in message
+    assert "180.0 deg" in message and "z is 0.0 deg" in message
+    target = vc.load_scenario(ARMS / "ur5" / "sphere" / "fbavic.yaml").build().trajectory
+    assert target.orientation.initial_turn_deg() < 0.01  # the shipped axis: no turn at all
+
+
+def test_a_normal_target_on_a_box_is_warned_about(tmp_path):
+    doc = {"extends": str(ARMS / "ur5" / "sphere" / "fbavic.yaml"),
+           "environment": {"surface": {"type": "box", "centre": [0.45, 0.1, -0.1],
+                                       "half_extents": [0.1, 0.1, 0.2],
+                                       "reference_point": [0.45, 0.1, 0.1]}}}
+    path = tmp_path / "box.yaml"
+    path.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    sim = vc.load_scenario(path).build()
+    assert any("normal on a box" in w and "fixed or slerp" in w for w in sim.warnings)
+    shipped = vc.load_scenario(ARMS / "ur5" / "sphere" / "fbavic.yaml").build()
+    assert not any("normal on a" in w for w in shipped.warnings)

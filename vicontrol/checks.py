@@ -190,8 +190,28 @@ def surface_normal_warnings(cfg: dict) -> list[str]:
             f"normalised, {np.round(unit, 6).tolist()}"]
 
 
+def check_orientation_target(sim) -> list[str]:
+    """The ``normal`` orientation target on a box or a mesh: warn that it jumps where the
+    nearest face changes (an approach axis pointing out of the surface is refused when the
+    target is built, :meth:`~vicontrol.trajectory.orientation.NormalOrientation.from_config`)."""
+    from vicontrol.environment.mesh import ConvexMesh
+    from vicontrol.environment.solids import Box
+    from vicontrol.trajectory.orientation import NormalOrientation
+
+    target = getattr(sim.trajectory, "orientation", None)
+    if not isinstance(target, NormalOrientation):
+        return []
+    if isinstance(target.surface, (Box, ConvexMesh)):
+        kind = "box" if isinstance(target.surface, Box) else "mesh"
+        return [f"desired.orientation: normal on a {kind}: the target turns in one step where "
+                "the nearest face changes (90 deg at a box's edge), with a rate to match; use "
+                "fixed or slerp there (docs/task-space.md)"]
+    return []
+
+
 #: Every check, in the order they run.
-CHECKS = (check_posture_inside_limits, check_null_space_gains, check_task_gains)
+CHECKS = (check_posture_inside_limits, check_null_space_gains, check_task_gains,
+          check_orientation_target)
 
 
 def before_running(sim) -> list[str]:

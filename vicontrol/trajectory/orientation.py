@@ -42,6 +42,11 @@ from vicontrol.exceptions import ConfigError, ParameterError
 
 #: Step of the central differences of the ``normal`` target on curved surfaces [s].
 NORMAL_FD_STEP = 1e-4
+#: The largest turn of the tool the ``normal`` target may ask for at the start [deg]: beyond
+#: it the approach axis points out of the surface (a sign error in ``approach_axis``), and the
+#: target would turn the tool over at a rate that grows without bound as the rotation about
+#: the normal becomes ill-defined near 180 deg.
+MAX_INITIAL_TURN_DEG = 90.0
 
 
 def _is_rotation(R) -> bool:
@@ -81,7 +86,7 @@ def smallest_rotation(a, b) -> np.ndarray:
 
     Rodrigues' formula with ``v = a x b``, ``c = a . b``, ``s = |v|``:
     ``R = I + [v]x + (1 - c) / s^2 [v]x^2`` (the exponential of the axis ``v / s`` times the
-    angle ``atan2(s, c)``, written without trigonometry, in plain floats: it runs seven times a
+    angle ``atan2(s, c)``, written without trigonometry, in plain floats: it runs five times a
     control step on curved surfaces).
 
     Raises:
@@ -218,6 +223,13 @@ class NormalOrientation(OrientationTarget):
     def _rotation_for(self, normal) -> np.ndarray:
         return smallest_rotation(self._axis_world, -np.asarray(normal, float)) @ self.initial
 
+    def initial_turn_deg(self) -> float:
+        """The angle between the initial tool's approach axis and ``-n`` at the desired start
+        position [deg]: how far ``R_d(0)`` turns the tool from its initial orientation."""
+        normal = np.asarray(self.surface.normal_at(self.position(0.0)), float)
+        cosine = float(self._axis_world @ -normal) / float(np.linalg.norm(normal))
+        return math.degrees(math.acos(max(-1.0, min(1.0, cosine))))
+
     def rotation(self, t: float) -> np.ndarray:
         """``R_d(t)``."""
         if self._fixed is not None:
@@ -245,10 +257,20 @@ class NormalOrientation(OrientationTarget):
             raise ConfigError("an orientation along the surface normal needs an environment "
                               "(environment is null)", "type")
         try:
-            return cls(context.environment.surface, cfg["approach_axis"],
-                       context.initial_rotation(), position)
+            target = cls(context.environment.surface, cfg["approach_axis"],
+                         context.initial_rotation(), position)
         except ParameterError as exc:
             raise ConfigError(exc.detail, "approach_axis") from None
+        turn = target.initial_turn_deg()
+        if turn > MAX_INITIAL_TURN_DEG:  # a sign error: the target would turn the tool over
+            axis = cfg["approach_axis"]
+            flipped = axis[1:] if axis.startswith("-") else f"-{axis}"
+            raise ConfigError(
+                f"got {axis!r}: the initial tool's {axis} axis is {turn:.1f} deg from the "
+                f"inward normal -n at the start (allowed: at most {MAX_INITIAL_TURN_DEG:g} deg: "
+                f"the axis that points into the surface; {flipped} is {180.0 - turn:.1f} deg "
+                "from it)", "approach_axis")
+        return target
 
 
 ORIENTATIONS = {"fixed": FixedOrientation, "normal": NormalOrientation,
