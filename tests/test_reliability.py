@@ -162,7 +162,11 @@ E_CASES = [
      "generator.alpha", ["0.05", "0.0384", "b_d = 40", "m_d = 1"]),
     # 6. missing and malformed URDF: the real cause, not Pinocchio's generic message
     (6, "URDF is a folder", lambda d: _scenario(d, {"robot": {"urdf": str(d) + "/"}}),
-     "robot", ["not a file"]),
+     "robot.urdf", ["not a file", "allowed: a URDF file"]),
+    (6, "URDF missing", lambda d: _scenario(d, {"robot": {"urdf": "nothere.urdf"}}),
+     "robot.urdf", ["got '", "nothere.urdf", "not found", "allowed: a URDF file"]),
+    (6, "unknown robot name", lambda d: _scenario(d, {"robot": {"urdf": "pandaa"}}),
+     "robot.urdf", ["got 'pandaa'", "did you mean 'panda'", "example-robot-data name"]),
     (6, "malformed XML", lambda d: _with_urdf(d, "<robot name=", "<robot <name="),
      "robot", ["malformed URDF", "XML error at line 15"]),
     (6, "urdfdom error", lambda d: _with_urdf(d, '<parent link="base"/>',

@@ -77,6 +77,11 @@ class RobotLoadError(VicontrolError):
     """A robot description could not be loaded (missing file, malformed URDF, unknown name)."""
 
 
+class RobotSourceNotFound(RobotLoadError):
+    """The robot named is not there: no such URDF file, not a file, or an unknown
+    example-robot-data name (the value is wrong, not the description it names)."""
+
+
 class FrameNotFound(VicontrolError, KeyError):
     """A frame name is not in the model.
 

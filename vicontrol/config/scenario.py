@@ -30,7 +30,7 @@ from vicontrol.config.sections import (  # noqa: F401 (SCENARIO, DISTRIBUTION: i
     SCENARIO,
     SCENARIO_PATH_KEYS,
 )
-from vicontrol.exceptions import ConfigError, ParameterError, VicontrolError
+from vicontrol.exceptions import ConfigError, ParameterError, RobotSourceNotFound, VicontrolError
 from vicontrol.robot.loading import URDF_FILE, resolve_robot_source
 
 
@@ -160,8 +160,13 @@ def build_robot(cfg: dict, source: str | None = None):
         urdf = cfg["urdf"]
         if cfg["task_frame"] is None and resolve_robot_source(urdf).kind == URDF_FILE:
             raise ConfigError("task_frame is required with a URDF file", "task_frame")
-        return RobotModel.load(urdf, cfg["task_frame"], tuple(cfg["task_axes"]),
-                               cfg["gravity"], locked_joints=cfg["locked_joints"] or None)
+        try:
+            return RobotModel.load(urdf, cfg["task_frame"], tuple(cfg["task_axes"]),
+                                   cfg["gravity"], locked_joints=cfg["locked_joints"] or None)
+        except RobotSourceNotFound as exc:  # the value itself is wrong: robot.urdf
+            raise ConfigError(f"got {urdf!r}: {exc} (allowed: a URDF file, relative to the "
+                              "scenario's folder, or an example-robot-data name)",
+                              "urdf") from None
 
 
 def build_nominal(plant, cfg: dict, source: str | None = None):

@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from vicontrol.exceptions import RobotLoadError, suggest
+from vicontrol.exceptions import RobotLoadError, RobotSourceNotFound, suggest
 
 __all__ = ["ExampleRobotFiles", "example_robot_files"]
 
@@ -46,7 +46,7 @@ def _loader_class(name: str):
             "example-robot-data loaders are missing: pip install example-robot-data-loaders"
         ) from exc
     if name not in ROBOTS:
-        raise RobotLoadError(
+        raise RobotSourceNotFound(
             f"unknown example-robot-data robot {name!r}{suggest(name, ROBOTS)}; known robots: "
             f"{', '.join(sorted(ROBOTS))}"
         )

@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from vicontrol.exceptions import FrameNotFound, RobotLoadError, suggest
+from vicontrol.exceptions import FrameNotFound, RobotLoadError, RobotSourceNotFound, suggest
 from vicontrol.robot.urdf_checks import check_urdf
 
 __all__ = [
@@ -179,9 +179,9 @@ class LoadedRobot(NamedTuple):
 def read_urdf_file(path: Path) -> str:
     """The text of the URDF file ``path``, or :class:`RobotLoadError` if it is not a file."""
     if not path.exists():
-        raise RobotLoadError(f"URDF file not found: {path}")
+        raise RobotSourceNotFound(f"URDF file not found: {path}")
     if not path.is_file():
-        raise RobotLoadError(f"URDF path is not a file: {path}")
+        raise RobotSourceNotFound(f"URDF path is not a file: {path}")
     return path.read_text(encoding="utf-8", errors="replace")
 
 
