@@ -404,3 +404,13 @@ def test_run_json_records_a_digest_of_every_file_and_load_checks_it(tmp_path):
     del run["files"]
     (a / "run.json").write_text(json.dumps(run))
     SimulationResult.load(a)
+
+
+def test_compare_with_a_bad_scenario_leaves_no_folder(tmp_path, capfd):
+    """`vicontrol compare good.yaml missing.yaml --out X`: exit 2 and no X left behind (the
+    scenarios are checked before the output folder is made)."""
+    out = tmp_path / "cmp"
+    code, _, err = cli_in_process(capfd, "compare", _scenario(tmp_path / "in"),
+                                  tmp_path / "missing.yaml", "--out", out)
+    assert code == 2 and "missing.yaml" in one_line_error(err)
+    assert not out.exists()

@@ -233,3 +233,10 @@ def test_sample_csv_off_by_default_on_when_asked(tmp_path, capfd):
     record = SimulationResult.load(full)
     np.testing.assert_allclose(csv[:, 0], record.t, atol=1e-9)
     assert csv.shape[0] == len(record.t)
+    # resumed with --sample-csv: the finished sample is kept as it was, and the sweep says so
+    code, out, err = cli_in_process(capfd, "sweep", path, "--grid", "controller.k_s=300",
+                                    "--out", tmp_path / "lean", "--workers", "1",
+                                    "--no-plots", "--sample-csv")
+    assert code == 0, err
+    assert "1 finished sample(s) keep the outputs they were written with" in err
+    assert not (folder / "signals.csv").exists()

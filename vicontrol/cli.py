@@ -140,10 +140,12 @@ def cmd_compare(args) -> int:
     from vicontrol.tables import metrics_table
 
     out = Path(args.out) if args.out else Path("runs") / f"compare-{time.strftime('%Y%m%d-%H%M%S')}"
+    # every scenario valid (first: a bad one leaves no folder behind), every run folder
+    # writable, before anything runs
+    prepared = [prepare(p) for p in args.scenarios]
     _check_out_dir(out, args.overwrite, what="folder")
-    # every scenario valid, every run folder writable, before anything runs
-    built = [(*prepare(p), _check_out_dir(out / name, True))
-             for p, name in zip(args.scenarios, run_folder_names(args.scenarios), strict=True)]
+    built = [(sc, sim, _check_out_dir(out / name, True)) for (sc, sim), name
+             in zip(prepared, run_folder_names(args.scenarios), strict=True)]
     results, metrics = {}, {}
     for sc, sim, run_dir in built:
         result, _ = _run_one(sc, sim, run_dir, not args.no_plots)
@@ -222,6 +224,8 @@ def cmd_sweep(args) -> int:
         if s.status != "completed":
             print(f"{s.name}: {s.status}" + (f": {s.message}" if s.message else ""),
                   file=sys.stderr)
+    for note in res.notes:
+        print(f"note: {note}", file=sys.stderr)
     print(f"wrote {res.out_dir}")
     return _exit_code(res.samples)
 

@@ -145,6 +145,15 @@ def _run_locked(plan, out: Path, engine: str, scheduler, workers, plots: bool,
              for s in todo]
     results: dict[int, dict] = {}
     bar = SweepProgress(len(tasks), len(samples), progress)
+    notes = []
+    kept = [s.name for s in samples if s.index in reused
+            and sample_csv and not (sdir / s.name / "signals.csv").exists()]
+    if kept:  # a finished sample is reused as it is: its folder is not written again
+        notes.append(f"{len(kept)} finished sample(s) keep the outputs they were written with "
+                     f"(no signals.csv, first {kept[0]}): --sample-csv applies to the samples "
+                     "run now; their signals.npz holds the same signals, or sweep into a new "
+                     "--out")
+
     if progress:
         n_workers = min(workers or cores(), max(len(tasks), 1))
         if engine == "local":
@@ -174,4 +183,4 @@ def _run_locked(plan, out: Path, engine: str, scheduler, workers, plots: bool,
         if plots and any(r.metrics for r in records):
             written += plot_summary(records, plan.kind, plan.params, plan.spec, summary,
                                     out / "figures")
-    return SweepResult(out, plan.kind, plan.params, records, summary, written)
+    return SweepResult(out, plan.kind, plan.params, records, summary, written, notes)

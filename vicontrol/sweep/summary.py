@@ -73,6 +73,8 @@ class SweepResult:
         summary: ``{"columns": [...], "stats": {column: {mean, std, worst, worst_sample,
             defined}}, "n_samples", "n_completed"}`` over the completed samples.
         files: The summary files and figures written.
+        notes: What the sweep says besides its table (a resumed sweep's finished samples
+            that keep the outputs they were written with).
     """
 
     out_dir: Path
@@ -81,6 +83,7 @@ class SweepResult:
     samples: list[SampleRecord]
     summary: dict
     files: list[Path] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
 
     @property
     def metrics(self) -> list[dict | None]:
