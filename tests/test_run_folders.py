@@ -414,3 +414,30 @@ def test_compare_with_a_bad_scenario_leaves_no_folder(tmp_path, capfd):
                                   tmp_path / "missing.yaml", "--out", out)
     assert code == 2 and "missing.yaml" in one_line_error(err)
     assert not out.exists()
+
+
+def test_a_run_folder_keeps_its_urdf_and_replays_after_the_original_is_gone(tmp_path, capfd):
+    """The URDF of a run is copied into inputs/ (digested with the rest); `vicontrol view`
+    uses that copy when the file the scenario names is no longer there (a folder moved to
+    another machine); a missing folder is said to be missing."""
+    from vicontrol.robot.paper import TWO_LINK_URDF
+    from vicontrol.viz.replay import load_run_view
+
+    arm = tmp_path / "arm"
+    arm.mkdir()
+    urdf = arm / "my_arm.urdf"
+    urdf.write_text(TWO_LINK_URDF.read_text(encoding="utf-8"), encoding="utf-8")
+    sc = _scenario(tmp_path / "in", duration=0.05, robot={"urdf": str(urdf)})
+    out = tmp_path / "run"
+    code, _, err = cli_in_process(capfd, "run", sc, "--out", out, "--no-plots")
+    assert code == 0, err
+    assert (out / "inputs" / "my_arm.urdf").read_text(encoding="utf-8") == urdf.read_text(
+        encoding="utf-8")
+    run = json.loads((out / "run.json").read_text())
+    assert "inputs/my_arm.urdf" in run["files"]
+    shutil.rmtree(arm)
+    result, robot, surface, _ = load_run_view(out)
+    assert robot.nv == 2 and surface is not None and len(result.t) == 51
+    code, _, err = cli_in_process(capfd, "view", tmp_path / "nothere", "--html",
+                                  tmp_path / "v.html")
+    assert code == 2 and "does not exist" in one_line_error(err)

@@ -246,16 +246,28 @@ def run_folder_names(paths) -> list[str]:
     return names
 
 
+def _robot_file(scenario: Scenario) -> str | None:
+    """The scenario's URDF file (copied into ``inputs/``, where ``vicontrol view`` finds it
+    when the folder moved), or None for an example-robot-data name."""
+    from vicontrol.robot.loading import URDF_FILE, resolve_robot_source
+
+    urdf = scenario.config["robot"]["urdf"]
+    if resolve_robot_source(urdf).kind == URDF_FILE and os.path.isfile(urdf):
+        return str(urdf)
+    return None
+
+
 def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
                     plots: bool, stage=None, replay: bool | None = None,
                     csv: bool | None = None) -> None:
     stage = stage or (lambda name: None)
     stage("inputs")
     write_text_atomic(out / "scenario.yaml", yaml.safe_dump(scenario.config, sort_keys=False))
-    if scenario.files:
+    robot_file = _robot_file(scenario)
+    if scenario.files or robot_file:
         inputs = out / "inputs"
         inputs.mkdir(exist_ok=True)
-        for f in scenario.files:
+        for f in scenario.files + ([robot_file] if robot_file else []):
             copy_atomic(f, inputs / os.path.basename(f))
     figures = None
     if plots and scenario.config["outputs"]["plots"] and result.n_samples > 1:
@@ -289,7 +301,8 @@ def write_run(result: SimulationResult, scenario: Scenario, out_dir, plots: bool
     """Write the run folder: inputs, signals, metrics and (optionally) figures.
 
     Layout: ``scenario.yaml`` (the validated document, defaults filled in, enough to rerun),
-    ``inputs/`` (copies of every file read), ``signals.npz``, ``signals.csv``,
+    ``inputs/`` (copies of every scenario file read and of the URDF file, if the robot is one),
+    ``signals.npz``, ``signals.csv``,
     ``metrics.json``, ``run.json`` and ``figures/*.png``.
 
     The folder is one unit: it is written whole under a hidden name next to it and swapped

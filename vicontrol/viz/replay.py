@@ -161,9 +161,13 @@ def load_run_view(run_dir):
     surface, options)``."""
     from vicontrol.config.engine import validate
     from vicontrol.config.scenario import SCENARIO, build_robot
+    from vicontrol.robot.loading import URDF_FILE, resolve_robot_source
     from vicontrol.simulation.result import SimulationResult
 
     run_dir = Path(run_dir)
+    if not run_dir.exists():
+        raise VicontrolError(f"run folder {run_dir} does not exist: give a folder written by "
+                             "vicontrol run")
     if not (run_dir / "signals.npz").exists() or not (run_dir / "scenario.yaml").exists():
         raise VicontrolError(f"{run_dir} is not a run folder (no signals.npz or scenario.yaml): "
                              "give a folder written by vicontrol run")
@@ -171,7 +175,13 @@ def load_run_view(run_dir):
     source = str(run_dir / "scenario.yaml")
     cfg = validate(yaml.safe_load((run_dir / "scenario.yaml").read_text(encoding="utf-8")),
                    SCENARIO, source=source)
-    robot = build_robot(cfg["robot"], source)
+    robot_cfg = cfg["robot"]
+    urdf = robot_cfg["urdf"]
+    if resolve_robot_source(urdf).kind == URDF_FILE and not Path(urdf).exists():
+        kept = run_dir / "inputs" / Path(urdf).name  # the folder moved: the run's own copy
+        if kept.is_file():
+            robot_cfg = {**robot_cfg, "urdf": str(kept)}
+    robot = build_robot(robot_cfg, source)
     surface = None
     if cfg["environment"] is not None:
         surface = surface_from_config(cfg["environment"]["surface"])
