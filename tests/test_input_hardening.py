@@ -402,3 +402,20 @@ def test_an_output_file_that_cannot_be_written_is_one_line_exit_2(tmp_path, capf
     line = one_line_error(err)
     assert str(target) in line and "choose another file" in line
     assert all(w in line for w in words), line
+
+
+def test_a_bad_inherited_value_names_the_file_that_sets_it(tmp_path, capfd):
+    """b.yaml extends a.yaml, which sets controller.k_s: -5: the error names a.yaml (where the
+    value is written) and says that b.yaml extends it; a value b.yaml sets names b.yaml."""
+    a = tmp_path / "a.yaml"
+    a.write_text(f"extends: {EX2}\ncontroller: {{k_s: -5}}\n", encoding="utf-8")
+    b = tmp_path / "b.yaml"
+    b.write_text("extends: a.yaml\n", encoding="utf-8")
+    code, _, err = cli_in_process(capfd, "validate", b)
+    line = one_line_error(err)
+    assert code == 2 and line.startswith(f"error: {a}: controller.k_s: got -5"), line
+    assert f"(set in {a}, which {b} extends)" in line
+    b.write_text("extends: a.yaml\ncontroller: {k_s: -7}\n", encoding="utf-8")
+    code, _, err = cli_in_process(capfd, "validate", b)
+    line = one_line_error(err)
+    assert line.startswith(f"error: {b}: controller.k_s: got -7") and "set in" not in line

@@ -147,8 +147,37 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
     if not isinstance(path, str):
         path = os.fsdecode(path)
     doc, files = load_document(path, path_keys=SCENARIO_PATH_KEYS, schema=SCENARIO)
-    cfg = validate(doc, SCENARIO, source=path)
+    try:
+        cfg = validate(doc, SCENARIO, source=path)
+    except ConfigError as exc:
+        setter = _file_setting(files, exc.key_path)
+        if setter is None or os.path.abspath(setter) == os.path.abspath(path):
+            raise
+        raise ConfigError(f"{exc.detail} (set in {setter}, which {path} extends)",
+                          exc.key_path, setter) from None
     return Scenario(cfg, source=path, files=files, document=doc)
+
+
+def _file_setting(files: list[str], key_path: str) -> str | None:
+    """The file of an ``extends:`` chain (``files``: bases first) whose document sets
+    ``key_path`` last, the one a bad value comes from; None when none does (a default)."""
+    from vicontrol.config.loader import load_yaml
+
+    keys = [k for k in key_path.split(".") if k]
+    if not keys:
+        return None
+    for f in reversed(files):
+        try:
+            node = load_yaml(f)
+        except (ConfigError, OSError):
+            continue
+        for k in keys:
+            if not isinstance(node, dict) or k not in node:
+                break
+            node = node[k]
+        else:
+            return f
+    return None
 
 
 # ---------------------------------------------------------------------------------- builder
