@@ -238,3 +238,20 @@ def test_a_stop_check_interrupts_both_engines_alike(engine):
     assert (result.status, result.stop_reason) == ("interrupted", "keyboard_interrupt")
     assert result.stop_message == "interrupted by the user at step 0"
     assert len(result.signals["t"]) == 1 and len(calls) == 1
+
+
+def test_a_non_finite_state_on_continuous_joints_stops_both_engines_alike():
+    """A torque disturbance of 1e300 on the Kinova (continuous joints): the state becomes NaN
+    at once; both engines stop with `non_finite_state` and the same record (the Python loop
+    raised on the NaN (cos, sin) pair before, the core stopped cleanly)."""
+    runs = []
+    for engine in ("python", "compiled"):
+        scenario = load_scenario(str(ROOT / "configs/arms/kinova/impedance.yaml"))
+        scenario.config["simulation"].update(duration=0.05, engine=engine)
+        scenario.config["disturbance"] = {"type": "constant", "values": 1.0e300}
+        runs.append(scenario.build().run())
+    a, b = runs
+    assert b.meta["engine"] == "compiled", b.meta.get("engine_fallback")
+    assert (a.status, a.stop_reason) == ("stopped", "non_finite_state")
+    assert (a.status, a.stop_reason, a.stop_message) == (b.status, b.stop_reason, b.stop_message)
+    assert _compare(a, b, RTOL) == {}

@@ -165,3 +165,21 @@ def test_routh_bound(cls, name):
         cls([1.0], X_E, LAM, contact=imp, **{name: 0.0}, **extra)
     gen = cls([1.0], X_E, LAM, contact=imp, **{name: bound * 2}, allow_unstable=True, **extra)
     assert gen.warnings and "allow_unstable" in gen.warnings[0]
+
+
+def test_avitg_refuses_zero_contact_damping_its_adaptation_divides_by():
+    """AVITG's Phi -= sigma Delta f / b_d: b_d = 0 is refused when built (it divided by zero
+    at the first contact step in the Python loop and gave NaN in the core)."""
+    import vicontrol as vc
+    from vicontrol.exceptions import ConfigError, ParameterError
+    from vicontrol.generators.avitg import AVITG
+    from vicontrol.generators.base import Impedance
+
+    from .helpers import PAPER
+
+    with pytest.raises(ParameterError, match=r"contact\.b_d.*b_d > 0.*divides by it"):
+        AVITG([1.0], X_E, LAM, contact=Impedance(1.0, 0.0, 0.0), allow_unstable=True)
+    scenario = vc.load_scenario(PAPER / "example1_avitg.yaml")
+    with pytest.raises(ConfigError, match=r"generator\.contact\.b_d"):
+        scenario.with_overrides({"generator.contact.b_d": 0.0,
+                                 "generator.allow_unstable": True}).build()

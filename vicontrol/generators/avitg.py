@@ -23,6 +23,7 @@ import math
 
 from vicontrol.config.defaults import constructor_default
 from vicontrol.config.engine import Bool, Float
+from vicontrol.exceptions import ParameterError
 from vicontrol.generators.base import (
     PAPER_CONTACT,
     PAPER_FREE,
@@ -52,6 +53,10 @@ class AVITG(ReferenceGenerator):
                  contact: Impedance = PAPER_CONTACT, sigma: float = 0.0009,
                  allow_unstable: bool = False, **common):
         super().__init__(force_direction, surface_offset, period, free, **common)
+        if not contact.b_d > 0.0:  # the adaptation divides by it
+            raise ParameterError("contact.b_d", contact.b_d,
+                                 "b_d > 0 [N s/m]: AVITG's adaptation Phi -= sigma Delta f / b_d "
+                                 "divides by it (PBAVITG or constant impedance take b_d = 0)")
         self.contact = contact
         self.sigma = float(sigma)
         check_integral_gain("sigma", self.sigma, contact, self.period, allow_unstable,

@@ -88,7 +88,9 @@ def joint_angles(model: pin.Model, q: np.ndarray, previous: np.ndarray | None = 
         if continuous:
             a = math.atan2(q[iq + 1], q[iq])
             if previous is not None:
-                a += 2.0 * math.pi * round((previous[iv] - a) / (2.0 * math.pi))
+                turns = (previous[iv] - a) / (2.0 * math.pi)
+                # NaN of a non-finite state stays NaN (round refuses it; the safety checks stop)
+                a = a + 2.0 * math.pi * round(turns) if math.isfinite(turns) else math.nan
             out[iv] = a
         else:
             out[iv:iv + nv] = q[iq:iq + nq]

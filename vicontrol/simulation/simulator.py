@@ -39,6 +39,7 @@ from vicontrol.environment.base import Environment, task_point
 from vicontrol.environment.surface import Surface
 from vicontrol.exceptions import ParameterError, SimulationStopped
 from vicontrol.generators.base import Reference, ReferenceGenerator
+from vicontrol.robot.joints import joint_angles
 from vicontrol.robot.model import RobotModel
 from vicontrol.robot.task_frame import task_force_direction, task_frame_id
 from vicontrol.sensing import ForceSensor, wrench_about
@@ -337,8 +338,9 @@ class Simulator:
                     break
                 # --- integrate the true model
                 q, v = true_plant.integrate(q, v, out.tau, t, st.substeps)
-                if angles_of is not None:
-                    angles = angles_of(q, angles)
+                if angles_of is not None:  # unchecked: a non-finite q gives NaN angles, and
+                    # the safety check stops the run, as on an arm without continuous joints
+                    angles = joint_angles(plant.model, q, angles)
                 else:
                     angles = q
                 safety.after_integration(t + period, t, angles, v)
