@@ -419,3 +419,36 @@ def test_a_bad_inherited_value_names_the_file_that_sets_it(tmp_path, capfd):
     code, _, err = cli_in_process(capfd, "validate", b)
     line = one_line_error(err)
     assert line.startswith(f"error: {b}: controller.k_s: got -7") and "set in" not in line
+
+
+def test_an_output_file_is_written_through_a_link(tmp_path, capfd):
+    """`-o link.md` where link.md is a symbolic link: its target gets the text, the link
+    stays a link (a file the user names is written through, not replaced)."""
+    target = tmp_path / "target.md"
+    target.write_text("old", encoding="utf-8")
+    link = tmp_path / "link.md"
+    link.symlink_to(target)
+    code, _, err = cli_in_process(capfd, "signals-docs", "-o", link)
+    assert code == 0, err
+    assert link.is_symlink() and target.read_text(encoding="utf-8").startswith("# Recorded")
+
+
+def test_an_inherited_bad_list_entry_names_the_file_that_sets_it(tmp_path, capfd):
+    a = tmp_path / "a.yaml"
+    a.write_text(f"extends: {EX2}\ncontroller: {{k_s: [500.0, -3.0]}}\n", encoding="utf-8")
+    b = tmp_path / "b.yaml"
+    b.write_text("extends: a.yaml\n", encoding="utf-8")
+    code, _, err = cli_in_process(capfd, "validate", b)
+    line = one_line_error(err)
+    assert code == 2 and line.startswith(f"error: {a}: controller.k_s[1]"), line
+    assert f"(set in {a}, which {b} extends)" in line
+
+
+def test_debug_is_kept_without_a_command(monkeypatch):
+    """`vicontrol --debug` runs the default scenario with --debug (it was dropped)."""
+    import vicontrol.cli as cli
+
+    seen = []
+    monkeypatch.setattr(cli, "cmd_run", lambda args: seen.append(args.debug) or 0)
+    monkeypatch.setattr("sys.argv", ["vicontrol", "--debug"])
+    assert cli.main(None) == 0 and seen == [True]

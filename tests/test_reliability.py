@@ -1069,3 +1069,23 @@ def test_random_documents_validate_or_give_one_line_errors(text):
         assert len(lines) == 1 and lines[0].startswith("error: "), err.getvalue()
     else:
         assert out.getvalue().startswith("ok: ")
+
+
+def test_a_figure_process_that_cannot_start_draws_the_figures_here(tmp_path, capfd,
+                                                                  monkeypatch):
+    """fork fails (EAGAIN: too many processes): the figures are drawn in the run's process and
+    the folder is written whole (was: the run folder lost, exit 4)."""
+    import errno
+    import multiprocessing
+
+    _figures_where(monkeypatch, "forked")
+
+    def no_fork(self):
+        raise BlockingIOError(errno.EAGAIN, "Resource temporarily unavailable")
+
+    monkeypatch.setattr(multiprocessing.get_context("fork").Process, "start", no_fork)
+    out = tmp_path / "run"
+    code, _, err = cli_in_process(capfd, "run", _scenario(tmp_path, duration=0.2), "--out", out)
+    assert code == 0, err
+    assert (out / "figures" / "force.png").is_file() and _leftovers(out) == []
+    assert "figures not written" not in err

@@ -181,7 +181,10 @@ _GROUP_SIGNAL_RUN = """
 import os, signal, sys
 import vicontrol.plots as plots
 real = plots.plot_run
+run_process = os.getpid()
 def signalled(*args, **kwargs):
+    with open({marker!r}, "w") as fh:  # drawn in a process of its own?
+        fh.write(str(os.getpid() != run_process))
     os.killpg(os.getpgid(0), signal.{sig})
     return real(*args, **kwargs)
 plots.plot_run = signalled
@@ -199,11 +202,14 @@ def test_a_stop_signal_to_the_process_group_keeps_the_figures(tmp_path, name):
     sc.write_text(yaml.safe_dump({"extends": str(EXAMPLE2_FBAVIC),
                                   "simulation": {"duration": 0.3}}), encoding="utf-8")
     out = tmp_path / "run"
-    code = _GROUP_SIGNAL_RUN.format(sig=name, scenario=str(sc), out=str(out))
+    marker = tmp_path / "forked.txt"
+    code = _GROUP_SIGNAL_RUN.format(sig=name, scenario=str(sc), out=str(out),
+                                    marker=str(marker))
     env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
     proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, text=True,
                           capture_output=True, timeout=WAIT_S, start_new_session=True)
     assert proc.returncode == 128 + getattr(signal, name), proc.stderr
+    assert marker.read_text() == "True"  # the figure process got the signal too, and drew
     assert "figures not written" not in proc.stderr
     figures = {p.name for p in (out / "figures").glob("*.png")}
     assert {"force.png", "torque.png", "joints.png"} <= figures

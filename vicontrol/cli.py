@@ -362,8 +362,10 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command is None:
-        args = parser.parse_args(["run"] + (argv or []))
+    if args.command is None:  # `vicontrol [--debug]`: the default run, options kept
+        given = sys.argv[1:] if argv is None else list(argv)
+        top = [a for a in given if a == "--debug"]
+        args = parser.parse_args([*top, "run", *(a for a in given if a != "--debug")])
     try:
         return args.func(args)
     except VicontrolError as exc:

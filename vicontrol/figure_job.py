@@ -71,14 +71,28 @@ class FigureJob:
         self._error: str | None = None
         self._proc = None
         context = fork_context()
-        if context is None:
-            self._error = _draw(result, tmp, label)
-            return
+        if context is not None:
+            try:
+                self._start(context, result, tmp, label)
+                return
+            except OSError:  # no process to be had (EAGAIN, ENOMEM): draw them here
+                self._proc = None
+            except BaseException:  # Ctrl-C while starting: no process left behind
+                self.cancel()
+                raise
+        self._error = _draw(result, tmp, label)
+
+    def _start(self, context, result, tmp: Path, label: str | None) -> None:
         self._receive, send = context.Pipe(duplex=False)
-        self._proc = context.Process(target=_child, args=(result, tmp, label, send),
-                                     daemon=True, name="vicontrol-figures")
-        self._proc.start()
-        send.close()
+        try:
+            self._proc = context.Process(target=_child, args=(result, tmp, label, send),
+                                         daemon=True, name="vicontrol-figures")
+            self._proc.start()
+        except BaseException:
+            self._receive.close()
+            raise
+        finally:
+            send.close()
 
     @property
     def forked(self) -> bool:
@@ -106,8 +120,9 @@ class FigureJob:
     def cancel(self) -> None:
         """Stop the drawing (the run's writing failed); no figure is moved into place."""
         if self._proc is not None:
-            self._proc.kill()  # it ignores the stop signals (see _child)
-            self._proc.join()
+            if self._proc.pid is not None:  # started
+                self._proc.kill()  # it ignores the stop signals (see _child)
+                self._proc.join()
             self._receive.close()
             self._proc = None
         self._abandon()

@@ -118,7 +118,8 @@ def worker_handlers() -> None:
             os._exit(exit_code(signum))
 
     for s in HANDLED:
-        signal.signal(s, handle)
+        if signal.getsignal(s) is not signal.SIG_IGN:  # nohup's ignored SIGHUP stays ignored
+            signal.signal(s, handle)
     die_with_parent(signal.SIGTERM)
     import multiprocessing
 

@@ -106,11 +106,14 @@ class OutputFileError(VicontrolError):
 
 
 def write_output_file(path, text: str) -> Path:
-    """:func:`write_text_atomic` for a file the user named: an :class:`OutputFileError` (bad
-    input, exit code 2) names the file and why it cannot be written."""
+    """Write ``text`` (UTF-8) to a file the user named (``--output``, ``--html``), through it:
+    a symbolic link's target, ``/dev/stdout`` or a pipe are written, not replaced. An
+    :class:`OutputFileError` (bad input, exit code 2) names the file and why it cannot be
+    written."""
     path = Path(path)
     try:
-        write_text_atomic(path, text)
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(text)
     except OSError as exc:
         raise OutputFileError(path, exc) from None
     return path
@@ -137,6 +140,15 @@ def write_npz_atomic(path, arrays: dict[str, np.ndarray]) -> None:
 
 
 def _umask() -> int:
+    """The process's umask, read without changing it where Linux tells it (``os.umask`` can
+    only set it: setting and restoring it races with other threads writing files)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
     mask = os.umask(0o022)
     os.umask(mask)
     return mask

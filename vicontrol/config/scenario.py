@@ -151,7 +151,7 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
         cfg = validate(doc, SCENARIO, source=path)
     except ConfigError as exc:
         setter = _file_setting(files, exc.key_path)
-        if setter is None or os.path.abspath(setter) == os.path.abspath(path):
+        if setter is None or os.path.realpath(setter) == os.path.realpath(path):
             raise
         raise ConfigError(f"{exc.detail} (set in {setter}, which {path} extends)",
                           exc.key_path, setter) from None
@@ -163,7 +163,7 @@ def _file_setting(files: list[str], key_path: str) -> str | None:
     ``key_path`` last, the one a bad value comes from; None when none does (a default)."""
     from vicontrol.config.loader import load_yaml
 
-    keys = [k for k in key_path.split(".") if k]
+    keys = [k.split("[", 1)[0] for k in key_path.split(".") if k]  # k_s[1]: the key k_s
     if not keys:
         return None
     for f in reversed(files):

@@ -7,6 +7,8 @@ import json
 import os
 from pathlib import Path
 
+import yaml
+
 from vicontrol.exceptions import ConfigError, VicontrolError
 from vicontrol.io import folder_lock, write_text_atomic
 from vicontrol.progress import SweepProgress
@@ -89,6 +91,15 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
                            sample_figures, sample_csv)
 
 
+def _csv_wanted(folder: Path) -> bool:
+    """Whether the scenario a sample folder ran asks for ``signals.csv`` (``outputs.csv``)."""
+    try:
+        cfg = yaml.safe_load((folder / "scenario.yaml").read_text(encoding="utf-8"))
+        return bool(cfg["outputs"]["csv"])
+    except (OSError, yaml.YAMLError, KeyError, TypeError):
+        return True
+
+
 def _recover(todo: list[Sample], sdir: Path, results: dict[int, dict]) -> None:
     """Add to ``results`` the samples of ``todo`` an interrupted engine did not report but
     whose folder is complete: finished (``done.json`` of this sample) or with the record of
@@ -146,8 +157,8 @@ def _run_locked(plan, out: Path, engine: str, scheduler, workers, plots: bool,
     results: dict[int, dict] = {}
     bar = SweepProgress(len(tasks), len(samples), progress)
     notes = []
-    kept = [s.name for s in samples if s.index in reused
-            and sample_csv and not (sdir / s.name / "signals.csv").exists()]
+    kept = [s.name for s in samples if s.index in reused and sample_csv
+            and not (sdir / s.name / "signals.csv").exists() and _csv_wanted(sdir / s.name)]
     if kept:  # a finished sample is reused as it is: its folder is not written again
         notes.append(f"{len(kept)} finished sample(s) keep the outputs they were written with "
                      f"(no signals.csv, first {kept[0]}): --sample-csv applies to the samples "
