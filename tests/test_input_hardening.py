@@ -404,16 +404,19 @@ def test_an_output_file_that_cannot_be_written_is_one_line_exit_2(tmp_path, capf
     assert all(w in line for w in words), line
 
 
-def test_a_bad_inherited_value_names_the_file_that_sets_it(tmp_path, capfd):
-    """b.yaml extends a.yaml, which sets controller.k_s: -5: the error names a.yaml (where the
-    value is written) and says that b.yaml extends it; a value b.yaml sets names b.yaml."""
+@pytest.mark.parametrize("value, key", [("-5", "controller.k_s"),
+                                        ("[500.0, -3.0]", "controller.k_s[1]")])
+def test_a_bad_inherited_value_names_the_file_that_sets_it(tmp_path, capfd, value, key):
+    """b.yaml extends a.yaml, which sets a bad controller.k_s (a number, or one entry of a
+    list): the error names a.yaml (where the value is written) and says that b.yaml extends
+    it; a value b.yaml sets names b.yaml."""
     a = tmp_path / "a.yaml"
-    a.write_text(f"extends: {EX2}\ncontroller: {{k_s: -5}}\n", encoding="utf-8")
+    a.write_text(f"extends: {EX2}\ncontroller: {{k_s: {value}}}\n", encoding="utf-8")
     b = tmp_path / "b.yaml"
     b.write_text("extends: a.yaml\n", encoding="utf-8")
     code, _, err = cli_in_process(capfd, "validate", b)
     line = one_line_error(err)
-    assert code == 2 and line.startswith(f"error: {a}: controller.k_s: got -5"), line
+    assert code == 2 and line.startswith(f"error: {a}: {key}: got "), line
     assert f"(set in {a}, which {b} extends)" in line
     b.write_text("extends: a.yaml\ncontroller: {k_s: -7}\n", encoding="utf-8")
     code, _, err = cli_in_process(capfd, "validate", b)
@@ -431,17 +434,6 @@ def test_an_output_file_is_written_through_a_link(tmp_path, capfd):
     code, _, err = cli_in_process(capfd, "signals-docs", "-o", link)
     assert code == 0, err
     assert link.is_symlink() and target.read_text(encoding="utf-8").startswith("# Recorded")
-
-
-def test_an_inherited_bad_list_entry_names_the_file_that_sets_it(tmp_path, capfd):
-    a = tmp_path / "a.yaml"
-    a.write_text(f"extends: {EX2}\ncontroller: {{k_s: [500.0, -3.0]}}\n", encoding="utf-8")
-    b = tmp_path / "b.yaml"
-    b.write_text("extends: a.yaml\n", encoding="utf-8")
-    code, _, err = cli_in_process(capfd, "validate", b)
-    line = one_line_error(err)
-    assert code == 2 and line.startswith(f"error: {a}: controller.k_s[1]"), line
-    assert f"(set in {a}, which {b} extends)" in line
 
 
 def test_debug_is_kept_without_a_command(monkeypatch):
