@@ -19,15 +19,17 @@ string(REPLACE ":" ";" CMEEL_PREFIX "${CMEEL_PREFIX}")  # one entry per site dir
 list(APPEND CMAKE_PREFIX_PATH ${CMEEL_PREFIX})
 find_package(nanobind CONFIG REQUIRED)
 find_package(pinocchio CONFIG REQUIRED)
+find_package(coal CONFIG REQUIRED)  # the wheel's collision library: convex meshes (mesh.cpp)
 find_package(Boost REQUIRED COMPONENTS serialization)
 
 # one translation unit per job (the bindings, reading the parameters, the loop, the plant, the
-# nominal model), so that the Pinocchio-heavy ones compile in parallel
+# nominal model, the convex mesh through coal), so that the heavy ones compile in parallel
 nanobind_add_module(_vicontrol_core NB_STATIC NOMINSIZE src/core/module.cpp src/core/parse.cpp
-                    src/core/loop.cpp src/core/plant.cpp src/core/nominal.cpp)
+                    src/core/loop.cpp src/core/plant.cpp src/core/nominal.cpp src/core/mesh.cpp)
 # header-only: linking the prebuilt pinocchio_default (its explicit instantiations) cut the
 # compile by only 13 % (259 s against 298 s of CPU), not worth its ABI coupling
-target_link_libraries(_vicontrol_core PRIVATE pinocchio::pinocchio_headers Boost::serialization)
+target_link_libraries(_vicontrol_core PRIVATE pinocchio::pinocchio_headers Boost::serialization
+                      coal::coal)
 # the wheel's libraries live in the cmeel prefix; find them at run time from site-packages
 set_target_properties(_vicontrol_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 install(TARGETS _vicontrol_core LIBRARY DESTINATION vicontrol)

@@ -255,3 +255,45 @@ def test_a_non_finite_state_on_continuous_joints_stops_both_engines_alike():
     assert (a.status, a.stop_reason) == ("stopped", "non_finite_state")
     assert (a.status, a.stop_reason, a.stop_message) == (b.status, b.stop_reason, b.stop_message)
     assert _compare(a, b, RTOL) == {}
+
+
+@pytest.mark.parametrize("rel", ["configs/arms/ur5/sphere/fbavic.yaml",
+                                 "configs/arms/panda/impedance.yaml"])
+def test_a_convex_mesh_agrees(rel):
+    """The UR5 ball as an icosphere mesh (320 faces, the normal followed per step, 6-D) and
+    the Panda's table as a box mesh: the core asks coal the same distance query as
+    ConvexMesh, so both engines record the same run, in contact."""
+    from .test_surfaces import _box_mesh, _icosphere
+
+    runs = []
+    for engine in ("python", "compiled"):
+        scenario = load_scenario(str(ROOT / rel))
+        scenario.config["simulation"].update(duration=SHORT, engine=engine)
+        surface = scenario.config["environment"]["surface"]
+        if surface.get("type") == "sphere":
+            v, f = _icosphere(2)
+            mesh = {"vertices": (v * surface["radius"]).tolist(), "faces": f.tolist(),
+                    "position": surface["centre"], "reference_point": surface["reference_point"]}
+        else:  # the table: a slab under the plane, its top face on the plane
+            point = np.asarray(surface["point"], float)
+            normal = np.asarray(surface["normal"], float) / np.linalg.norm(surface["normal"])
+            v, f = _box_mesh(np.array([0.6, 0.6, 0.05]))
+            R = _rotation_onto_z(normal)
+            mesh = {"vertices": (v @ R.T + point - 0.05 * normal).tolist(), "faces": f.tolist(),
+                    "reference_point": point.tolist()}
+        scenario.config["environment"]["surface"] = {
+            "type": "mesh", "file": None, "rpy": [0.0, 0.0, 0.0],
+            "position": mesh.pop("position", [0.0, 0.0, 0.0]), **mesh}
+        runs.append(scenario.build().run())
+    a, b = runs
+    assert b.meta["engine"] == "compiled", b.meta.get("engine_fallback")
+    assert (a.status, a.stop_reason, a.warnings) == (b.status, b.stop_reason, b.warnings)
+    assert float(np.max(a.signals["depth"])) > 0.0
+    assert _compare(a, b, RTOL) == {}
+
+
+def _rotation_onto_z(normal) -> np.ndarray:
+    """A rotation taking the world z axis onto ``normal``."""
+    from vicontrol.trajectory.orientation import smallest_rotation
+
+    return smallest_rotation([0.0, 0.0, 1.0], normal)

@@ -76,8 +76,12 @@ void Loop::parse_environment(const nb::dict& e) {
   std::string surface = text(e, "surface");
   Solid& S = plant.solid;
   S.kind = surface == "plane" ? Solid::PLANE : surface == "sphere" ? Solid::SPHERE
-         : surface == "cylinder" ? Solid::CYLINDER : Solid::BOX;
-  if (S.kind != Solid::PLANE) {
+         : surface == "cylinder" ? Solid::CYLINDER : surface == "mesh" ? Solid::MESH
+         : Solid::BOX;
+  if (S.kind == Solid::MESH) {
+    S.mesh = make_mesh(mat(e, "vertices"), mat(e, "faces"), num(e, "gjk_tolerance"),
+                       num(e, "epa_tolerance"));
+  } else if (S.kind != Solid::PLANE) {
     S.centre = vec(e, "centre").head<3>();
     S.radius = num(e, "radius");
     S.length = num(e, "length");

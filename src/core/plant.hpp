@@ -5,6 +5,8 @@
 #include <pinocchio/multibody/data.hpp>
 #include <pinocchio/multibody/model.hpp>
 
+#include <memory>
+
 #include "params.hpp"
 
 namespace vc {
@@ -59,13 +61,21 @@ struct Disturbance {
 
 // The analytic solids of vicontrol/environment/solids.py: signed distance (positive outside)
 // and the unit outward normal at the closest surface point.
+// a convex mesh through coal (mesh.cpp; coal's headers stay there)
+struct MeshDistance;
+std::shared_ptr<MeshDistance> make_mesh(const RowMat& vertices, const RowMat& faces,
+                                        double gjk_tolerance, double epa_tolerance);
+double mesh_distance(MeshDistance& mesh, const Eigen::Vector3d& p, Eigen::Vector3d& n);
+
 struct Solid {
-  enum Kind { PLANE, SPHERE, CYLINDER, BOX } kind = PLANE;
+  enum Kind { PLANE, SPHERE, CYLINDER, BOX, MESH } kind = PLANE;
+  std::shared_ptr<MeshDistance> mesh;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero(), axis = Eigen::Vector3d::UnitZ(),
                   on_axis = Eigen::Vector3d::UnitX(), half = Eigen::Vector3d::Ones();
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   double radius = 1, length = NaN;  // NaN: an infinite cylinder
   double distance_and_normal(const Eigen::Vector3d& p, Eigen::Vector3d& n) const {
+    if (kind == MESH) return mesh_distance(*mesh, p, n);
     if (kind == SPHERE) {
       Eigen::Vector3d r = p - centre;
       double len = std::sqrt(r.dot(r));

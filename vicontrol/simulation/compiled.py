@@ -37,6 +37,7 @@ from vicontrol.disturbance import (
 from vicontrol.environment.duffing import Duffing
 from vicontrol.environment.hunt_crossley import HuntCrossley
 from vicontrol.environment.linear import LinearSpringDamper
+from vicontrol.environment.mesh import ConvexMesh
 from vicontrol.environment.solids import Box, Cylinder, Sphere
 from vicontrol.environment.surface import Surface
 from vicontrol.exceptions import SimulationStopped
@@ -154,9 +155,9 @@ def unsupported(sim) -> str | None:
         return f"the generator {type(gen).__name__}"
     env = sim.environment
     if env is not None:
-        if type(env.surface) not in (Surface, Sphere, Cylinder, Box):
+        if type(env.surface) not in (Surface, Sphere, Cylinder, Box, ConvexMesh):
             return (f"the contact surface {type(env.surface).__name__} (a plane, sphere, "
-                    "cylinder or box only)")
+                    "cylinder, box or convex mesh only)")
         if type(env.model) not in (Duffing, LinearSpringDamper, HuntCrossley):
             return f"the contact model {type(env.model).__name__}"
     if type(sim.sensor) is not ForceSensor:

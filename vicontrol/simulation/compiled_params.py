@@ -21,6 +21,7 @@ from vicontrol.disturbance import (
 from vicontrol.environment.duffing import Duffing
 from vicontrol.environment.hunt_crossley import HuntCrossley
 from vicontrol.environment.linear import LinearSpringDamper
+from vicontrol.environment.mesh import ConvexMesh
 from vicontrol.environment.solids import Box, Cylinder, Sphere
 from vicontrol.environment.surface import Surface
 from vicontrol.generators.avitg import AVITG
@@ -114,9 +115,14 @@ def _surface(surface) -> dict:
     """The surface's parameters; ``record_normal`` is the reference normal the record uses."""
     normal = np.array(surface.normal, float)
     out = {"surface": {Surface: "plane", Sphere: "sphere", Cylinder: "cylinder",
-                       Box: "box"}[type(surface)], "record_normal": normal, "normal": normal,
-           "normal_offset": float(normal @ surface.point)}
-    if type(surface) is not Surface:
+                       Box: "box", ConvexMesh: "mesh"}[type(surface)], "record_normal": normal,
+           "normal": normal, "normal_offset": float(normal @ surface.point)}
+    if type(surface) is ConvexMesh:  # the same hull and coal query as ConvexMesh builds
+        out.update({"vertices": np.array(surface.vertices, float),
+                    "faces": np.array(surface.faces, float),
+                    "gjk_tolerance": float(surface._request.gjk_tolerance),
+                    "epa_tolerance": float(surface._request.epa_tolerance)})
+    elif type(surface) is not Surface:
         cyl = type(surface) is Cylinder
         out.update({
             "centre": np.array(surface.centre, float),
