@@ -233,3 +233,51 @@ def test_signals_ignored_at_start_stay_ignored(tmp_path):
     proc = subprocess.run([sys.executable, "-c", code], env=env, text=True,
                           capture_output=True, timeout=WAIT_S)
     assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr
+
+
+#: A `vicontrol run` whose figure process writes its pid, kills the run's process (SIGKILL:
+#: nothing can be handled) and then keeps drawing for a long while.
+_PARENT_KILLED_RUN = """
+import os, signal, sys, time
+import vicontrol.plots as plots
+def killer(*args, **kwargs):
+    with open({pidfile!r}, "w") as fh:
+        fh.write(str(os.getpid()))
+    os.kill(os.getppid(), signal.SIGKILL)
+    time.sleep({sleep})  # longer than the test waits: only dying with the run ends it in time
+plots.plot_run = killer
+from vicontrol.cli import main
+sys.exit(main(["run", {scenario!r}, "--out", {out!r}]))
+"""
+
+
+def test_the_figure_process_dies_with_a_killed_run(tmp_path):
+    """SIGKILL to the run's process while its figures are drawn: the figure process dies with
+    it (PR_SET_PDEATHSIG), it does not go on drawing into a folder nobody will finish."""
+    sc = tmp_path / "killed.yaml"
+    sc.write_text(yaml.safe_dump({"extends": str(EXAMPLE2_FBAVIC),
+                                  "simulation": {"duration": 0.2}}), encoding="utf-8")
+    pidfile = tmp_path / "figures.pid"
+    code = _PARENT_KILLED_RUN.format(pidfile=str(pidfile), scenario=str(sc),
+                                     out=str(tmp_path / "run"), sleep=10 * WAIT_S)
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
+    proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, text=True,
+                          capture_output=True, timeout=WAIT_S)
+    assert proc.returncode == -signal.SIGKILL, proc.stderr
+    child = int(pidfile.read_text())
+
+    def alive() -> bool:
+        try:
+            return psutil.Process(child).status() != psutil.STATUS_ZOMBIE
+        except psutil.NoSuchProcess:
+            return False
+
+    deadline = time.monotonic() + WAIT_S
+    try:
+        while alive():
+            assert time.monotonic() < deadline, f"figure process {child} outlived its run"
+            time.sleep(0.05)
+    finally:
+        if alive():
+            psutil.Process(child).kill()
+    assert not (tmp_path / "run").exists()
