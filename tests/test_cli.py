@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -219,3 +220,23 @@ def test_internal_failure_is_one_line_exit_4_and_debug_shows_it(monkeypatch, cap
     assert len(err) == 1 and err[0].startswith(f"error: {what}: ") and "--debug" in err[0]
     with pytest.raises(type(exc)):
         main(["--debug", "validate", str(PAPER / "example2_fbavic.yaml")])
+
+
+def test_ctrl_c_while_the_command_line_loads_is_exit_130(monkeypatch, capsys):
+    """The `vicontrol` script enters through vicontrol._entry, which imports the command line
+    (numpy, then Pinocchio and matplotlib as a command needs them) inside the Ctrl-C handling."""
+    import re
+    import types
+
+    import vicontrol._entry as entry
+
+    text = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text(encoding="utf-8")
+    assert re.search(r'^vicontrol = "vicontrol\._entry:main"$', text, re.M)
+
+    class Loading(types.ModuleType):
+        def __getattr__(self, name):
+            raise KeyboardInterrupt
+
+    monkeypatch.setitem(sys.modules, "vicontrol.cli", Loading("vicontrol.cli"))
+    assert entry.main() == 130
+    assert capsys.readouterr().err.strip() == "interrupted"

@@ -567,28 +567,28 @@ def _listening(url: str) -> bool:
         return s.connect_ex(("127.0.0.1", port)) == 0
 
 
-def _servers_older_than(url: str, since: float) -> list:
-    """The meshcat servers listening on ``url``'s port that were started before ``since``
-    (epoch seconds): a server that outlived its viewer. Tests running in parallel may take the
-    freed port meanwhile (meshcat's servers start at port 7000; a test holds it to see a
-    server move): a newer server, or a process that is no meshcat server, is not a leak."""
+def _orphan_servers(url: str) -> list:
+    """The meshcat servers listening on ``url``'s port that outlived the process that started
+    them (their parent is now init, pid 1). Tests running in parallel may take the freed port
+    (meshcat's servers start at port 7000; a test holds it to see a server move): their
+    servers have a live parent, a test process, and are not a leak."""
     import psutil
 
     port = int(url.split(":")[2].split("/")[0])
-    old = []
+    orphans = []
     for conn in psutil.net_connections("tcp"):
         if conn.status != psutil.CONN_LISTEN or not conn.laddr or conn.laddr.port != port:
             continue
         try:
             listener = psutil.Process(conn.pid) if conn.pid else None
             if listener is None:  # not ours to inspect: count it
-                old.append((conn.pid, "unknown"))
+                orphans.append((conn.pid, "unknown"))
             elif ("meshcat.servers.zmqserver" in " ".join(listener.cmdline())
-                  and listener.create_time() < since):
-                old.append((conn.pid, listener.create_time()))
+                  and listener.ppid() == 1):
+                orphans.append((conn.pid, listener.ppid()))
         except psutil.NoSuchProcess:
             continue
-    return old
+    return orphans
 
 
 @pytest.mark.parametrize("sig", ["SIGTERM", "SIGHUP"])
@@ -610,7 +610,6 @@ def test_signal_stops_the_meshcat_server(what, sig, two_link_run, tmp_path):
         assert len(servers) == 1 and _listening(url)
         time.sleep(1.0)  # the replay is served / the run is under way
         signum = getattr(signal, sig)
-        signalled = time.time()
         proc.send_signal(signum)
         out, err = proc.communicate(timeout=60)
     finally:
@@ -621,7 +620,7 @@ def test_signal_stops_the_meshcat_server(what, sig, two_link_run, tmp_path):
     assert f"stopped by {sig}" in err
     gone, alive = psutil.wait_procs(servers, timeout=5)
     assert not [p for p in alive if p.status() != psutil.STATUS_ZOMBIE], alive
-    assert not _servers_older_than(url, signalled), f"{url} still answers"
+    assert not _orphan_servers(url), f"{url} still answers"
     printed = "".join(before) + out
     assert printed.count("http://") == 1, printed  # the URL once (meshcat's own line muted)
     if what == "live run":
