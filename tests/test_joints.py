@@ -146,7 +146,6 @@ def test_plant_integrate_keeps_plain_arithmetic_without_continuous_joints(paper_
 
 
 def test_kinova_loads_and_runs():
-    pytest.importorskip("example_robot_data")
     from vicontrol.robot import example_robot_names
 
     assert "kinova" in example_robot_names()

@@ -4,6 +4,7 @@ the drawing order, the axis ranges, the units and the limits they show."""
 import gc
 from dataclasses import replace
 
+import matplotlib.image as mpl_image  # noqa: E402
 import numpy as np
 import pytest
 
@@ -16,8 +17,6 @@ from vicontrol.plots import plot_compare, plot_run
 from vicontrol.plots.style import LINE
 from vicontrol.simulation import SimulationSettings, Simulator
 from vicontrol.trajectory import paper_sinusoid
-
-mpl_image = pytest.importorskip("matplotlib.image")
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 DURATION = 1.5  # s: free space, the contact transition at ~0.4 s and about 1 s in contact

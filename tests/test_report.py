@@ -11,8 +11,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("meshcat")
-
 from vicontrol.config.scenario import load_scenario  # noqa: E402
 from vicontrol.report import REPLAY_FILE, REPORT_FILE, write_collection_report  # noqa: E402
 from vicontrol.runner import simulate, write_run  # noqa: E402

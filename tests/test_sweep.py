@@ -45,7 +45,7 @@ def local_grid(scenario, tmp_path_factory):
 
 
 def test_grid_local_pool_and_dask_give_identical_metrics(local_grid, scenario, tmp_path):
-    distributed = pytest.importorskip("distributed")
+    import distributed
     r = local_grid
     assert r.kind == "grid" and r.ok and r.ran == [0, 1, 2, 3]
     assert [s.overrides for s in r.samples] == [

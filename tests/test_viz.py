@@ -1,8 +1,8 @@
 """The meshcat viewer: live scenes, replay HTML and server handling, checked in a real browser.
 
-Browser tests run headless Chromium (Debian's ``/usr/bin/chromium``) through playwright. They
-are skipped when either is missing, unless ``VICONTROL_REQUIRE_BROWSER`` is set (CI sets it to 1):
-then they fail and say what to install. ``VICONTROL_WRITE_DOC_IMAGES=1`` (re)writes
+Browser tests run headless Chromium (Debian's ``chromium``, found on the PATH) through
+playwright (a test extra). Without either they fail and say what to install: they are never
+skipped (``.ci/run`` installs Chromium). ``VICONTROL_WRITE_DOC_IMAGES=1`` (re)writes
 ``docs/img/meshcat_two_link.png`` from what ``vicontrol view --html`` writes for the default run
 (at its peak force).
 """
@@ -10,6 +10,7 @@ then they fail and say what to install. ``VICONTROL_WRITE_DOC_IMAGES=1`` (re)wri
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -20,8 +21,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-pytest.importorskip("meshcat")  # a dependency of the viewer; missing it is a separate test below
 
 import vicontrol as vc  # noqa: E402
 import vicontrol.viz.live as live_module  # noqa: E402
@@ -40,7 +39,8 @@ from vicontrol.viz.server import default_ports  # noqa: E402
 
 from .helpers import ARMS, PAPER, ROOT, held_port, shortened  # noqa: E402
 
-CHROMIUM = "/usr/bin/chromium"
+#: Debian's Chromium (``apt-get install -y chromium``), as ``.ci/run`` installs it.
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser") or "/usr/bin/chromium"
 BROWSER_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
                 "--disable-gpu", "--disable-background-networking", "--disable-component-update",
                 "--no-first-run"]
@@ -86,10 +86,7 @@ def browser():
         missing.append("the Python package playwright (pip install playwright; no "
                        "`playwright install` needed, the tests use Debian's chromium)")
     if missing:
-        msg = "browser tests need " + " and ".join(missing)
-        if _env_flag("VICONTROL_REQUIRE_BROWSER"):
-            pytest.fail(msg + " (VICONTROL_REQUIRE_BROWSER is set, so they may not be skipped)")
-        pytest.skip(msg)
+        pytest.fail("browser tests need " + " and ".join(missing))
     with sync_playwright() as p:
         b = p.chromium.launch(executable_path=CHROMIUM, args=BROWSER_ARGS, headless=True)
         try:
