@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 import os
 import uuid
 from pathlib import Path
@@ -69,7 +68,7 @@ def record_bytes(sim) -> tuple[int, int, int]:
     values per sample)``, 8 bytes a value, with :data:`INFO_ALLOWANCE` values for the
     ``gen_*``/``ctrl_*`` signals."""
     st = sim.settings
-    n = int(math.floor(st.duration / st.control_period + 1e-9)) + 1
+    n = st.n_steps
     size = {"": 1, "nv": sim.plant.nv, "m": len(sim.plant.task_axes)}
     width = sum(size[sig.shape] for sig in SIGNALS.values()) + INFO_ALLOWANCE
     return n * width * 8, n, width

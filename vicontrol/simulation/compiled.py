@@ -45,7 +45,7 @@ from vicontrol.generators.avitg import AVITG
 from vicontrol.generators.constant import ConstantImpedanceGenerator
 from vicontrol.generators.pbavitg import PBAVITG
 from vicontrol.sensing import ForceSensor
-from vicontrol.simulation.compiled_params import n_steps_of, parameters  # noqa: F401
+from vicontrol.simulation.compiled_params import parameters  # noqa: F401
 from vicontrol.simulation.result import SIGNALS
 
 #: Why the core cannot be used in this process (``None``: it can).

@@ -31,9 +31,6 @@ from vicontrol.robot.joints import is_continuous
 from vicontrol.sensing import ForceSensor
 from vicontrol.trajectory.paths import Constant, Sinusoid
 
-#: Why the core cannot be used in this process (``None``: it can).
-UNAVAILABLE: str | None = None
-
 
 def _trajectory_samples(traj, times: np.ndarray):
     """``X_d, X_d', X_d''`` at every controller time, shape ``(n, m)`` each."""
@@ -191,15 +188,10 @@ def _sensor(sensor: ForceSensor, n_steps: int, period: float) -> dict:
     return out
 
 
-def n_steps_of(settings) -> int:
-    """Controller steps of a run (as :meth:`Simulator.run` counts them)."""
-    return int(math.floor(settings.duration / settings.control_period + 1e-9)) + 1
-
-
 def parameters(sim) -> dict:
     """The plain parameters of ``sim`` for the core (see :func:`unsupported` first)."""
     st, plant, nominal = sim.settings, sim.plant, sim.nominal
-    n_steps = n_steps_of(st)
+    n_steps = st.n_steps
     period = st.control_period
     times = np.arange(n_steps) * period
     R_d = None

@@ -107,6 +107,11 @@ class SimulationSettings:
         """Integration steps per controller step."""
         return int(round(self.control_period / self.dt))
 
+    @property
+    def n_steps(self) -> int:
+        """Controller steps of a run (the record's samples): ``t = 0, T, ..., duration``."""
+        return int(math.floor(self.duration / self.control_period + 1e-9)) + 1
+
 
 _D = {f.name: f.default for f in fields(SimulationSettings)}
 _POS = {"min": 0.0, "min_inclusive": False}

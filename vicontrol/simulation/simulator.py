@@ -23,7 +23,6 @@ models' orientation reference every step (the convention of
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import asdict
 
@@ -131,7 +130,7 @@ class Simulator:
         if v0 is None:
             v0 = np.linalg.lstsq(plant.task_jacobian(q0), Xdot_d0, rcond=None)[0]
         q0, v0 = plant.check_state(q0, v0)
-        angles = q0 if plant.nq == plant.nv else plant.joint_angles(q0)
+        angles = plant.joint_angles(q0)  # one angle per joint (q itself without continuous)
         lo, hi = plant.limits.lower, plant.limits.upper
         for j in np.where((angles < lo) | (angles > hi))[0]:
             raise ParameterError(
@@ -219,7 +218,7 @@ class Simulator:
         """The reference loop: ``(signals, status, stop_reason, stop_message)``."""
         st = self.settings
         period = st.control_period
-        n_steps = int(math.floor(st.duration / period + 1e-9)) + 1
+        n_steps = st.n_steps
         plant, nominal, true_plant = self.plant, self.nominal, self.true_plant
         env = self.environment
         normal = env.surface.normal if env is not None else None
@@ -244,8 +243,8 @@ class Simulator:
         q, v = self.q0.copy(), self.v0.copy()
         # the record holds one angle per joint: q itself, or, with continuous joints (q holds
         # cos and sin), the angles unwrapped from sample to sample
-        angles_of = None if plant.nq == plant.nv else plant.joint_angles
-        angles = q if angles_of is None else angles_of(q)
+        continuous = plant.nq != plant.nv
+        angles = joint_angles(plant.model, q) if continuous else q
         self.controller.reset()
         self.sensor.reset()
         if self.generator is not None:
@@ -338,11 +337,9 @@ class Simulator:
                     break
                 # --- integrate the true model
                 q, v = true_plant.integrate(q, v, out.tau, t, st.substeps)
-                if angles_of is not None:  # unchecked: a non-finite q gives NaN angles, and
-                    # the safety check stops the run, as on an arm without continuous joints
-                    angles = joint_angles(plant.model, q, angles)
-                else:
-                    angles = q
+                # unchecked: a non-finite q gives NaN angles, and the safety check stops the
+                # run, as on an arm without continuous joints
+                angles = joint_angles(plant.model, q, angles) if continuous else q
                 safety.after_integration(t + period, t, angles, v)
         except SimulationStopped as stop:
             status, reason, message = "stopped", stop.reason, str(stop)
