@@ -94,11 +94,6 @@ class FigureJob:
         finally:
             send.close()
 
-    @property
-    def forked(self) -> bool:
-        """Whether the figures are drawn in a forked process."""
-        return self._proc is not None
-
     def wait(self) -> str | None:
         """Wait for the figures and move them into place; why they were not drawn, or None."""
         if self._proc is not None:

@@ -18,6 +18,8 @@ void Plant::init() {
 void Plant::contact(const Vec& q, const Vec& v, double& depth, double& force) {
   depth = 0.0;
   force = 0.0;
+  contact_kept = true;
+  kept_force = 0.0;
   if (!has_env) return;
   pin::forwardKinematics(model, data, q, v);
   const Eigen::Vector3d p = pin::updateFramePlacement(model, data, fid).translation();
@@ -33,12 +35,13 @@ void Plant::contact(const Vec& q, const Vec& v, double& depth, double& force) {
   Eigen::Vector3d vel = pin::getFrameVelocity(model, data, fid, pin::LOCAL_WORLD_ALIGNED).linear();
   depth = -signed_distance;
   force = law.force(depth, -local_normal.dot(vel));
+  kept_force = force;
 }
 
-void Plant::acceleration(const Vec& q, const Vec& v, const Vec& tau, Vec& a) {
+void Plant::acceleration(const Vec& q, const Vec& v, const Vec& tau, Vec& a, bool kept) {
   if (has_env) {
-    double depth, force;
-    contact(q, v, depth, force);
+    double depth, force = kept_force;
+    if (!kept) contact(q, v, depth, force);
     if (force > 0.0) {
       J6.setZero();
       pin::computeFrameJacobian(model, data, q, fid, pin::LOCAL_WORLD_ALIGNED, J6);
@@ -57,14 +60,18 @@ void Plant::add(const Vec& q, const Vec& d, Vec& out) const {
 
 void Plant::integrate(Vec& q, Vec& v, const Vec& tau, double t, long substeps, long k) {
   Vec a1, a2, a3, a4, q2, q3, q4, v2, v3, v4, tau_h, tau1, qn;
+  // the loop measured the contact at (q, v) just before: the first stage reuses it
+  bool kept = contact_kept;
+  contact_kept = false;
   if (euler) {
     for (long i = 0; i < substeps; ++i) {
       dist.apply(tau_eff, tau, t + i * dt, k, i, 0);
-      acceleration(q, v, tau_eff, a1);
+      acceleration(q, v, tau_eff, a1, kept && i == 0);
       v = v + dt * a1;
       add(q, dt * v, qn);
       q = qn;
     }
+    contact_kept = false;  // the stages measured other states
     return;
   }
   for (long i = 0; i < substeps; ++i) {
@@ -72,7 +79,7 @@ void Plant::integrate(Vec& q, Vec& v, const Vec& tau, double t, long substeps, l
     dist.apply(tau_eff, tau, ti, k, i, 0);
     dist.apply(tau_h, tau, ti + 0.5 * dt, k, i, 1);
     dist.apply(tau1, tau, ti + dt, k, i, 2);
-    acceleration(q, v, tau_eff, a1);
+    acceleration(q, v, tau_eff, a1, kept && i == 0);
     add(q, 0.5 * dt * v, q2);
     v2 = v + 0.5 * dt * a1;
     acceleration(q2, v2, tau_h, a2);
@@ -86,6 +93,7 @@ void Plant::integrate(Vec& q, Vec& v, const Vec& tau, double t, long substeps, l
     q = qn;
     v = v + dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4);
   }
+  contact_kept = false;  // the stages measured other states
 }
 
 double Plant::bare_evaluation(const Vec& q, const Vec& v, const Vec& tau) {

@@ -132,12 +132,17 @@ struct Plant {
   bool euler = false;
   bool continuous = false;  // nq != nv
   pin::Data::Matrix6x J6;
-  Vec tau_eff, dq;
+  Vec tau_eff;
+  // the last contact() answer, still valid for the state the loop integrates from (the first
+  // RK4 or Euler stage asks again for it: simulation/plant.py keeps it the same way)
+  bool contact_kept = false;
+  double kept_force = 0;
 
   void init();
   // (depth, force) at (q, v); the force acts along `local_normal` on the robot
   void contact(const Vec& q, const Vec& v, double& depth, double& force);
-  void acceleration(const Vec& q, const Vec& v, const Vec& tau, Vec& a);
+  // the joint accelerations; `kept`: the contact at (q, v) is the last contact() answer
+  void acceleration(const Vec& q, const Vec& v, const Vec& tau, Vec& a, bool kept = false);
   void add(const Vec& q, const Vec& d, Vec& out) const;
   // `substeps` steps of dt from (q, v) at time t with tau held (controller step k)
   void integrate(Vec& q, Vec& v, const Vec& tau, double t, long substeps, long k);

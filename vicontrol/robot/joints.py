@@ -65,8 +65,8 @@ def check_joint_kinds(model: pin.Model, source: str) -> None:
             "locked_joints")
 
 
-def joint_angles(model: pin.Model, q: np.ndarray, previous: np.ndarray | None = None
-                 ) -> np.ndarray:
+def joint_angles(model: pin.Model, q: np.ndarray, previous: np.ndarray | None = None,
+                 coordinates: tuple | None = None) -> np.ndarray:
     """One angle [rad] (or position [m]) per velocity coordinate of the configuration ``q``.
 
     A continuous joint's angle is ``atan2(sin, cos)``; with ``previous`` (the angles of the
@@ -77,6 +77,8 @@ def joint_angles(model: pin.Model, q: np.ndarray, previous: np.ndarray | None = 
         model: The Pinocchio model.
         q: Configuration, size ``nq``.
         previous: Angles of the previous sample, size ``nv``, or ``None`` (angles in (-pi, pi]).
+        coordinates: :func:`joint_coordinates` of ``model``, computed once by a caller that
+            asks every step (the simulator); ``None``: computed here.
 
     Returns:
         The angles, size ``nv`` (``q`` itself, copied, when ``nq == nv``).
@@ -84,7 +86,7 @@ def joint_angles(model: pin.Model, q: np.ndarray, previous: np.ndarray | None = 
     if model.nq == model.nv:
         return np.array(q, dtype=float)
     out = np.empty(model.nv)
-    for continuous, iq, iv, nq, nv in _coordinates(model):
+    for continuous, iq, iv, nq, nv in (coordinates or joint_coordinates(model)):
         if continuous:
             a = math.atan2(q[iq + 1], q[iq])
             if previous is not None:
@@ -103,7 +105,7 @@ def configuration(model: pin.Model, angles: np.ndarray) -> np.ndarray:
     if model.nq == model.nv:
         return np.array(angles, dtype=float)
     q = np.empty(model.nq)
-    for continuous, iq, iv, nq, nv in _coordinates(model):
+    for continuous, iq, iv, nq, nv in joint_coordinates(model):
         if continuous:
             q[iq], q[iq + 1] = math.cos(angles[iv]), math.sin(angles[iv])
         else:
@@ -111,11 +113,11 @@ def configuration(model: pin.Model, angles: np.ndarray) -> np.ndarray:
     return q
 
 
-def _coordinates(model: pin.Model):
+def joint_coordinates(model: pin.Model) -> tuple:
     """Per joint of ``model`` (the universe left out): whether it is continuous, and its
     ``idx_q, idx_v, nq, nv``."""
-    for joint in list(model.joints)[1:]:
-        yield is_continuous(joint), joint.idx_q, joint.idx_v, joint.nq, joint.nv
+    return tuple((is_continuous(joint), joint.idx_q, joint.idx_v, joint.nq, joint.nv)
+                 for joint in list(model.joints)[1:])
 
 
 def position_limits(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:

@@ -38,7 +38,7 @@ from vicontrol.environment.base import Environment, task_point
 from vicontrol.environment.surface import Surface
 from vicontrol.exceptions import ParameterError, SimulationStopped
 from vicontrol.generators.base import Reference, ReferenceGenerator
-from vicontrol.robot.joints import joint_angles
+from vicontrol.robot.joints import joint_angles, joint_coordinates
 from vicontrol.robot.model import RobotModel
 from vicontrol.robot.task_frame import task_force_direction, task_frame_id
 from vicontrol.sensing import ForceSensor, wrench_about
@@ -244,6 +244,7 @@ class Simulator:
         # the record holds one angle per joint: q itself, or, with continuous joints (q holds
         # cos and sin), the angles unwrapped from sample to sample
         continuous = plant.nq != plant.nv
+        coordinates = joint_coordinates(plant.model)  # once, not every step
         angles = joint_angles(plant.model, q) if continuous else q
         self.controller.reset()
         self.sensor.reset()
@@ -339,7 +340,8 @@ class Simulator:
                 q, v = true_plant.integrate(q, v, out.tau, t, st.substeps)
                 # unchecked: a non-finite q gives NaN angles, and the safety check stops the
                 # run, as on an arm without continuous joints
-                angles = joint_angles(plant.model, q, angles) if continuous else q
+                angles = (joint_angles(plant.model, q, angles, coordinates) if continuous
+                          else q)
                 safety.after_integration(t + period, t, angles, v)
         except SimulationStopped as stop:
             status, reason, message = "stopped", stop.reason, str(stop)

@@ -23,18 +23,17 @@ def rotation_from_to(a, b) -> np.ndarray:
     Returns:
         The rotation matrix, shape (3, 3) (a half turn when ``a`` and ``b`` are opposite).
     """
+    from vicontrol.trajectory.orientation import smallest_rotation
+
     a = np.asarray(a, float) / np.linalg.norm(a)
     b = np.asarray(b, float) / np.linalg.norm(b)
-    v = np.cross(a, b)
-    c = float(a @ b)
-    if c < -1.0 + 1e-12:  # opposite: half turn about any axis orthogonal to a
+    if float(a @ b) < -1.0 + 1e-12:  # opposite: half turn about any axis orthogonal to a
         axis = np.cross(a, [1.0, 0.0, 0.0])
         if np.linalg.norm(axis) < 1e-6:
             axis = np.cross(a, [0.0, 1.0, 0.0])
         axis /= np.linalg.norm(axis)
         return 2.0 * np.outer(axis, axis) - np.eye(3)
-    vx = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-    return np.eye(3) + vx + vx @ vx / (1.0 + c)
+    return smallest_rotation(a, b)
 
 
 def homogeneous(R=None, p=None) -> np.ndarray:
