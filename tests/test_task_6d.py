@@ -482,5 +482,8 @@ def test_a_normal_target_on_a_box_is_warned_about(tmp_path):
     path.write_text(yaml.safe_dump(doc), encoding="utf-8")
     sim = vc.load_scenario(path).build()
     assert any("normal on a box" in w and "fixed or slerp" in w for w in sim.warnings)
-    shipped = vc.load_scenario(ARMS / "ur5" / "sphere" / "fbavic.yaml").build()
-    assert not any("normal on a" in w for w in shipped.warnings)
+    assert any("deg between t = " in w for w in sim.warnings)  # where it jumps
+    # the shipped ball and the Kinova's capped cylinder (its path stays on the side): no jump
+    for shipped in (ARMS / "ur5" / "sphere" / "fbavic.yaml", ARMS / "kinova" / "fbavic.yaml"):
+        warnings = vc.load_scenario(shipped).build().warnings
+        assert not any("normal on a" in w for w in warnings), shipped

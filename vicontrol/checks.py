@@ -30,6 +30,8 @@ in one period).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from vicontrol.exceptions import ParameterError
@@ -190,23 +192,32 @@ def surface_normal_warnings(cfg: dict) -> list[str]:
             f"normalised, {np.round(unit, 6).tolist()}"]
 
 
+#: Samples of the ``normal`` target over the run in :func:`check_orientation_target`, and the
+#: turn between two of them beyond which it is a jump, not a motion [deg].
+TARGET_SAMPLES, TARGET_JUMP_DEG = 400, 20.0
+
+
 def check_orientation_target(sim) -> list[str]:
-    """The ``normal`` orientation target on a box or a mesh: warn that it jumps where the
-    nearest face changes (an approach axis pointing out of the surface is refused when the
-    target is built, :meth:`~vicontrol.trajectory.orientation.NormalOrientation.from_config`)."""
-    from vicontrol.environment.mesh import ConvexMesh
-    from vicontrol.environment.solids import Box
+    """The ``normal`` orientation target along the run: warn where it jumps, where the nearest
+    face of a box, a mesh or a capped cylinder changes under the desired path (an approach
+    axis pointing out of the surface is refused when the target is built,
+    :meth:`~vicontrol.trajectory.orientation.NormalOrientation.from_config`)."""
     from vicontrol.trajectory.orientation import NormalOrientation
 
     target = getattr(sim.trajectory, "orientation", None)
-    if not isinstance(target, NormalOrientation):
+    if not isinstance(target, NormalOrientation) or target._fixed is not None:
         return []
-    if isinstance(target.surface, (Box, ConvexMesh)):
-        kind = "box" if isinstance(target.surface, Box) else "mesh"
-        return [f"desired.orientation: normal on a {kind}: the target turns in one step where "
-                "the nearest face changes (90 deg at a box's edge), with a rate to match; use "
-                "fixed or slerp there (docs/task-space.md)"]
-    return []
+    times = np.linspace(0.0, sim.settings.duration, TARGET_SAMPLES)
+    rotations = [target.rotation(float(t)) for t in times]
+    turns = [math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(b @ a.T) - 1.0) / 2.0))))
+             for a, b in zip(rotations, rotations[1:], strict=False)]
+    k = int(np.argmax(turns))
+    if turns[k] <= TARGET_JUMP_DEG:
+        return []
+    return [f"desired.orientation: normal on a {target.surface.name}: the target turns "
+            f"{turns[k]:.0f} deg between t = {times[k]:.3g} s and {times[k + 1]:.3g} s, where "
+            "the nearest face changes under the desired path, with a rate to match; use fixed "
+            "or slerp there (docs/task-space.md)"]
 
 
 #: Every check, in the order they run.
