@@ -12,7 +12,7 @@ namespace vc {
 
 // What a task law sees: the nominal terms at the measured (q, v), task rows only.
 struct NominalState {
-  Vec q, v, G, X, Xdot;
+  Vec G, X, Xdot;
   Mat Minv, C, J, Jdot;
 };
 

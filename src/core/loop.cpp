@@ -248,7 +248,7 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
 // the contact's kinematics and Jacobian) and the controller's model terms.
 double Loop::floor_seconds(long steps) {
   const int evals = plant.euler ? int(substeps) : int(4 * substeps);
-  Vec q = q0, v = v0, tau = Vec::Zero(plant.model.nv), a;
+  Vec q = q0, v = v0, tau = Vec::Zero(plant.model.nv);
   NominalState st;
   double sink = 0;
   auto t0 = std::chrono::steady_clock::now();
@@ -258,7 +258,8 @@ double Loop::floor_seconds(long steps) {
     sink += st.X[0];
   }
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (sink == 12345.678) s += 0;  // keep the calls
+  volatile double kept = sink;  // the calls' results are used: the compiler keeps them
+  (void)kept;
   return s;
 }
 

@@ -68,7 +68,6 @@ struct Loop {
   double torque_noise_std = 0;
   Eigen::Vector3d torque_bias = Eigen::Vector3d::Zero();
   RowMat torque_noise;
-  std::vector<std::string> gen_keys;
 
   // parse.cpp
   void parse(const nb::dict& p);

@@ -21,8 +21,6 @@ Eigen::Vector3d NominalModel::frame_origin(pin::FrameIndex f) {
 }
 void NominalModel::compute(const Vec& q, const Vec& v, NominalState& s) {
   const int m = int(rows.size()), nv = model.nv;
-  s.q = q;
-  s.v = v;
   pin::computeMinverse(model, data, q);
   s.Minv = data.Minv;
   s.Minv.triangularView<Eigen::StrictlyLower>() = s.Minv.transpose().triangularView<Eigen::StrictlyLower>();
