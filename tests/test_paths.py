@@ -79,3 +79,33 @@ def test_circle_in_a_scenario_needs_three_task_axes():
     planar = sc.with_overrides({"robot.task_axes": ["x", "y"], "initial.q": None})
     with pytest.raises(ConfigError, match=r"circle needs the task axes \[x, y, z\]"):
         planar.build()
+
+
+# ------------------------------------------------------------------ the minimum-jerk profile
+@pytest.mark.parametrize("tau", [0.0, 0.13, 0.5, 0.77, 1.0])
+def test_minimum_jerk_profile_against_its_polynomial_and_finite_differences(tau):
+    """The one minimum-jerk profile (paths, circle ramp, slerp, force ramp): the polynomial
+    10 t^3 - 15 t^4 + 6 t^5, its rates by central differences, its integral by Simpson's rule,
+    and the clipped blend."""
+    from vicontrol.trajectory.profiles import (
+        minimum_jerk,
+        minimum_jerk_blend,
+        minimum_jerk_integral,
+    )
+
+    s, ds, dds = minimum_jerk(tau)
+    assert s == pytest.approx(10 * tau**3 - 15 * tau**4 + 6 * tau**5, abs=1e-15)
+    h = 1e-5
+    assert ds == pytest.approx((minimum_jerk(tau + h)[0] - minimum_jerk(tau - h)[0]) / (2 * h),
+                               abs=1e-8)
+    assert dds == pytest.approx((minimum_jerk(tau + h)[1] - minimum_jerk(tau - h)[1]) / (2 * h),
+                                abs=1e-7)
+    grid = np.linspace(0.0, tau, 2001)
+    values = np.array([minimum_jerk(x)[0] for x in grid])
+    simpson = (tau / 6000) * (values[0] + values[-1] + 4 * values[1:-1:2].sum()
+                             + 2 * values[2:-1:2].sum())
+    assert minimum_jerk_integral(tau) == pytest.approx(simpson, abs=1e-12)
+    assert minimum_jerk_blend(tau) == s
+    assert minimum_jerk_blend(-0.3) == 0.0 and minimum_jerk_blend(1.7) == 1.0
+    if tau in (0.0, 1.0):  # at rest at both ends
+        assert (s, ds, dds) == (tau, 0.0, 0.0)

@@ -41,6 +41,7 @@ import numpy as np
 
 from vicontrol.config.engine import Float, Section
 from vicontrol.exceptions import ParameterError, StabilityError
+from vicontrol.trajectory.profiles import minimum_jerk_blend
 
 
 @dataclass(frozen=True)
@@ -108,13 +109,6 @@ def impedance_schema(doc: str, default: Impedance, with_k: bool = True) -> Secti
     if with_k:
         fields["k_d"] = Float("target stiffness", unit="N/m", default=default.k_d, min=0.0)
     return Section(fields, doc, default={})
-
-
-def minimum_jerk(s: float) -> float:
-    """The minimum-jerk blend ``10 s^3 - 15 s^4 + 6 s^5`` of ``s`` clipped to ``[0, 1]``: 0 and 1
-    with zero first and second derivatives at both ends."""
-    s = min(max(s, 0.0), 1.0)
-    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
 
 
 def generator_schema(fields: dict, doc: str) -> Section:
@@ -315,7 +309,7 @@ class ReferenceGenerator(ABC):
                 self._e_n, self._ed_n = prev.x - ref.x, prev.xdot - ref.xdot
             self._law_active = False
         if self._in_contact and self.force_ramp > 0.0:
-            f_d = f_d * minimum_jerk((t - self._phase_start) / self.force_ramp)
+            f_d = f_d * minimum_jerk_blend((t - self._phase_start) / self.force_ramp)
         if (self._in_contact and not self._law_active
                 and self._law_may_start(self._last_ref, f_d)):
             self._law_active = True

@@ -39,6 +39,7 @@ import pinocchio as pin
 
 from vicontrol.config.engine import Float, ListOf, OneOf, Section, Str, Vector
 from vicontrol.exceptions import ConfigError, ParameterError
+from vicontrol.trajectory.profiles import minimum_jerk
 
 #: Step of the central differences of the ``normal`` target on curved surfaces [s].
 NORMAL_FD_STEP = 1e-4
@@ -169,11 +170,10 @@ class SlerpOrientation(OrientationTarget):
         k = int(np.searchsorted(T, t, side="right") - 1)
         dur = T[k + 1] - T[k]
         tau = (t - T[k]) / dur
-        s = tau**3 * (10 - 15 * tau + 6 * tau**2)
-        ds = 30 * tau**2 * (1 - tau) ** 2 / dur
-        dds = 60 * tau * (1 - 3 * tau + 2 * tau**2) / dur**2
+        s, ds, dds = minimum_jerk(tau)
         w = self._w[k]
-        return np.array(pin.exp3(s * w)) @ self.rotations[k], ds * w, dds * w
+        return (np.array(pin.exp3(s * w)) @ self.rotations[k], (ds / dur) * w,
+                (dds / dur**2) * w)
 
     @classmethod
     def from_config(cls, cfg, context, position):

@@ -8,6 +8,7 @@ import numpy as np
 
 from vicontrol.config.engine import Float, OneOf, Section, Vector
 from vicontrol.exceptions import ConfigError, ParameterError
+from vicontrol.trajectory.profiles import minimum_jerk, minimum_jerk_integral
 
 
 def _vec(name, value, n=None) -> np.ndarray:
@@ -133,11 +134,9 @@ class MinimumJerk(Trajectory):
         k = int(np.searchsorted(T, t, side="right") - 1)
         dur = T[k + 1] - T[k]
         tau = (t - T[k]) / dur
-        s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
-        ds = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / dur
-        dds = (60 * tau - 180 * tau**2 + 120 * tau**3) / dur**2
+        s, ds, dds = minimum_jerk(tau)
         d = P[k + 1] - P[k]
-        return P[k] + s * d, ds * d, dds * d
+        return P[k] + s * d, (ds / dur) * d, (dds / dur**2) * d
 
 
 class Circle(Trajectory):
@@ -197,10 +196,9 @@ class Circle(Trajectory):
         if s < 0.0:
             return self.phase, 0.0, 0.0
         if s < T:
-            tau = s / T
-            return (self.phase + w * T * (2.5 * tau**4 - 3 * tau**5 + tau**6),
-                    w * (10 * tau**3 - 15 * tau**4 + 6 * tau**5),
-                    w * (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / T)
+            ramp, ramp_rate, _ = minimum_jerk(s / T)
+            return (self.phase + w * T * minimum_jerk_integral(s / T), w * ramp,
+                    w * ramp_rate / T)
         return self.phase + w * (s - T / 2), w, 0.0
 
     def sample(self, t):
