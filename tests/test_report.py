@@ -63,6 +63,21 @@ def test_run_page_without_plots_has_no_replay(run_folder, tmp_path):
     assert "No figures" in page
 
 
+def test_replay_options_of_write_run_and_write_run_report(run_folder, tmp_path):
+    """``write_run(replay=False)`` keeps the figures and writes no replay; a later
+    ``write_run_report(folder)`` (its default ``replay=True``) writes it and embeds it."""
+    from vicontrol.report import write_run_report
+
+    _, sc = run_folder
+    folder = write_run(simulate(sc), sc, tmp_path / "no_replay", plots=True, replay=False)
+    page = (folder / REPORT_FILE).read_text(encoding="utf-8")
+    assert list((folder / "figures").glob("*.png"))
+    assert not (folder / REPLAY_FILE).exists() and "No replay" in page
+    write_run_report(folder)
+    page = (folder / REPORT_FILE).read_text(encoding="utf-8")
+    assert (folder / REPLAY_FILE).stat().st_size > 0 and f'<iframe src="{REPLAY_FILE}"' in page
+
+
 def test_run_page_in_browser(browser, run_folder):
     folder, _ = run_folder
     pg = Page(browser, block_network=True)

@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import coal
@@ -458,6 +459,18 @@ def test_a_mesh_file_is_read_relative_to_the_scenario_that_names_it(tmp_path, mo
     assert sc.config["environment"]["surface"]["file"] == str(folder / "cube.obj")
     surface = vc.environment.surface_from_config(sc.config["environment"]["surface"])
     assert isinstance(surface, ConvexMesh) and len(surface.vertices) == 8
+    # the run folder keeps the mesh in inputs/ (digested), and the replay uses that copy when
+    # the file the scenario names is gone
+    from vicontrol.runner import write_run
+    from vicontrol.viz.replay import load_run_scene
+
+    sc = sc.with_overrides({"simulation.duration": 0.05, "outputs.plots": False})
+    run = write_run(vc.simulate(sc), sc, tmp_path / "run")
+    assert (run / "inputs" / "cube.obj").read_text() == (folder / "cube.obj").read_text()
+    assert "inputs/cube.obj" in json.loads((run / "run.json").read_text())["files"]
+    (folder / "cube.obj").unlink()
+    _, _, kept = load_run_scene(run)
+    np.testing.assert_array_equal(kept.vertices, surface.vertices)
 
 
 def test_curved_surfaces_are_drawn_as_they_are():

@@ -245,15 +245,21 @@ def run_folder_names(paths) -> list[str]:
     return names
 
 
-def _robot_file(scenario: Scenario) -> str | None:
-    """The scenario's URDF file (copied into ``inputs/``, where ``vicontrol view`` finds it
-    when the folder moved), or None for an example-robot-data name."""
+def _input_files(scenario: Scenario) -> list[str]:
+    """The files a run needs besides its scenario files, copied into ``inputs/`` (where
+    ``vicontrol view`` finds them when the folder moved): the URDF file (none for an
+    example-robot-data name) and a mesh surface's ``file``."""
     from vicontrol.robot.loading import URDF_FILE, resolve_robot_source
 
+    files = []
     urdf = scenario.config["robot"]["urdf"]
     if resolve_robot_source(urdf).kind == URDF_FILE and os.path.isfile(urdf):
-        return str(urdf)
-    return None
+        files.append(str(urdf))
+    surface = (scenario.config.get("environment") or {}).get("surface") or {}
+    mesh = surface.get("file") if surface.get("type") == "mesh" else None
+    if mesh and os.path.isfile(os.path.expanduser(mesh)):
+        files.append(os.path.expanduser(mesh))
+    return files
 
 
 def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
@@ -262,11 +268,11 @@ def _write_contents(result: SimulationResult, scenario: Scenario, out: Path,
     stage = stage or (lambda name: None)
     stage("inputs")
     write_text_atomic(out / "scenario.yaml", yaml.safe_dump(scenario.config, sort_keys=False))
-    robot_file = _robot_file(scenario)
-    if scenario.files or robot_file:
+    files = scenario.files + _input_files(scenario)
+    if files:
         inputs = out / "inputs"
         inputs.mkdir(exist_ok=True)
-        for f in scenario.files + ([robot_file] if robot_file else []):
+        for f in files:
             copy_atomic(f, inputs / os.path.basename(f))
     figures = None
     if plots and scenario.config["outputs"]["plots"] and result.n_samples > 1:

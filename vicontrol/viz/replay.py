@@ -156,6 +156,15 @@ def load_run_scene(run_dir):
     return load_run_view(run_dir)[:3]
 
 
+def _kept_copy(run_dir: Path, path: str) -> str:
+    """``path``, or the run's own copy in ``inputs/`` when ``path`` is gone (the folder moved
+    to another machine, the file was deleted)."""
+    if Path(path).expanduser().exists():
+        return path
+    kept = run_dir / "inputs" / Path(path).name
+    return str(kept) if kept.is_file() else path
+
+
 def load_run_view(run_dir):
     """:func:`load_run_scene` and the run scenario's :func:`viewer_options`: ``(result, robot,
     surface, options)``."""
@@ -176,15 +185,15 @@ def load_run_view(run_dir):
     cfg = validate(yaml.safe_load((run_dir / "scenario.yaml").read_text(encoding="utf-8")),
                    SCENARIO, source=source)
     robot_cfg = cfg["robot"]
-    urdf = robot_cfg["urdf"]
-    if resolve_robot_source(urdf).kind == URDF_FILE and not Path(urdf).exists():
-        kept = run_dir / "inputs" / Path(urdf).name  # the folder moved: the run's own copy
-        if kept.is_file():
-            robot_cfg = {**robot_cfg, "urdf": str(kept)}
+    if resolve_robot_source(robot_cfg["urdf"]).kind == URDF_FILE:
+        robot_cfg = {**robot_cfg, "urdf": _kept_copy(run_dir, robot_cfg["urdf"])}
     robot = build_robot(robot_cfg, source)
     surface = None
     if cfg["environment"] is not None:
-        surface = surface_from_config(cfg["environment"]["surface"])
+        surface_cfg = cfg["environment"]["surface"]
+        if surface_cfg.get("type") == "mesh" and surface_cfg.get("file"):
+            surface_cfg = {**surface_cfg, "file": _kept_copy(run_dir, surface_cfg["file"])}
+        surface = surface_from_config(surface_cfg)
     return result, robot, surface, viewer_options(cfg)
 
 
