@@ -18,8 +18,9 @@ and of the arms stays below 1e-6, so the slow test allows ``RTOL_FULL = 1e-5``; 
 diagnostics of Eq. (17) (which divide by quantities that cross zero) and the ``saturated``
 flags (a clip decided by a rounding) are compared where both engines define them.
 
-``NOT_COVERED`` lists the scenarios the core does not run, with the reason the simulator gives:
-for those the test checks that the compiled engine falls back to the Python loop and says why.
+The core runs every shipped scenario: a fallback to the Python loop fails the test. The full
+runs take the compiled run from the session's ``full_run`` (the tests of the metric tables and
+of the actuator verdicts read the same run), so only the Python reference is simulated here.
 """
 
 from __future__ import annotations
@@ -40,11 +41,6 @@ RTOL_FULL = 1e-5
 #: Signals that divide by quantities crossing zero (the online M_d(t), B_d(t), K_d(t) of Eq. 17,
 #: AVITG's B_d(t)): compared where both engines define them, with the tolerance of the full runs.
 DIAGNOSTICS = ("gen_M_d_t", "gen_B_d_t", "gen_K_d_t")
-
-#: Shipped scenarios the compiled core does not cover, and why (the fallback's reason).
-NOT_COVERED: dict[str, str] = {}
-
-
 
 @pytest.fixture(autouse=True, scope="module")
 def _core_built():
@@ -84,14 +80,10 @@ def _compare(a, b, rtol: float, lenient=()) -> dict[str, float]:
     return bad
 
 
-def _check(rel: str, duration: float | None, rtol: float, lenient=()):
+def _check(rel: str, duration: float | None, rtol: float, lenient=(), compiled_run=None):
     a = _run(rel, "python", duration)
-    b = _run(rel, "compiled", duration)
+    b = _run(rel, "compiled", duration) if compiled_run is None else compiled_run
     assert a.meta["engine"] == "python"
-    if rel in NOT_COVERED:
-        assert b.meta["engine"] == "python"
-        assert NOT_COVERED[rel] in b.meta["engine_fallback"]
-        return
     assert b.meta["engine"] == "compiled", b.meta.get("engine_fallback")
     assert (a.status, a.stop_reason, a.stop_message) == (b.status, b.stop_reason, b.stop_message)
     assert a.warnings == b.warnings
@@ -105,8 +97,9 @@ def test_short_runs_agree(rel):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("rel", scenario_files())
-def test_full_runs_agree(rel):
-    _check(rel, None, RTOL_FULL, lenient=DIAGNOSTICS + ("saturated",))
+def test_full_runs_agree(rel, full_run):
+    _check(rel, None, RTOL_FULL, lenient=DIAGNOSTICS + ("saturated",),
+           compiled_run=full_run(ROOT / rel))
 
 
 @pytest.mark.parametrize("rel, radius", [("configs/arms/ur5/sphere/impedance.yaml", 0.01),
@@ -148,10 +141,6 @@ def test_a_noisy_six_axis_sensor_agrees(frame):
     torque = a.signals["force_task_measured"][:, rotation]
     assert torque[0, 0] != 0.0 and float(np.std(torque[:, 1])) > 0.0  # bias, noise measured
     assert _compare(a, b, RTOL) == {}
-
-
-def test_not_covered_names_only_shipped_scenarios():
-    assert set(NOT_COVERED) <= set(scenario_files())
 
 
 def test_python_engine_is_the_reference_loop():
