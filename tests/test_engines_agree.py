@@ -143,6 +143,17 @@ def test_a_noisy_six_axis_sensor_agrees(frame):
     assert _compare(a, b, RTOL) == {}
 
 
+def test_a_core_built_for_another_pinocchio_is_refused_naming_both_versions():
+    """The check made on import: the core's Pinocchio against the installed one."""
+    import pinocchio as pin
+
+    assert compiled.version_mismatch(pin.__version__, pin.__version__) is None
+    why = compiled.version_mismatch("3.9.0", pin.__version__)
+    assert why == (f"the compiled core was built against Pinocchio 3.9.0 but Pinocchio "
+                   f"{pin.__version__} is installed; rebuild it with `pip install -e .`")
+    assert compiled._core.pinocchio_version == pin.__version__  # this build is usable
+
+
 def test_python_engine_is_the_reference_loop():
     """``engine: python`` runs the Python loop without a fallback note."""
     result = _run("configs/paper/example2_fbavic.yaml", "python", 0.01)

@@ -97,6 +97,10 @@ def test_csv_round_trip_to_the_printed_precision():
     assert back.shape == (2 * CSV_BLOCK + 17, 8)
     cols = np.column_stack([r["t"], r["q"], r["force_normal"], r["X"],
                             r["saturated"].astype(float), r["gen_phi"]])
+    # byte for byte the text of the one-value-at-a-time writer (the block writer's reference)
+    reference = "\n".join([",".join(rows[0])] + [",".join(f"{x:.9g}" for x in row)
+                                                   for row in cols]) + "\n"
+    assert r._csv_text() == reference
     expected = np.array([[float(f"{x:.9g}") for x in row] for row in cols])
     np.testing.assert_array_equal(back, expected)  # nan == nan here; inf, -0 kept
     assert rows[1][-1] == "inf" and rows[2][-1] == "-inf" and rows[3][-1] == "-0"

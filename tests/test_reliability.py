@@ -853,6 +853,31 @@ def test_a_figure_process_that_dies_is_said_and_the_record_kept(tmp_path, capfd,
     assert (out / "signals.npz").is_file() and _leftovers(out) == []
 
 
+def test_ctrl_c_while_writing_kills_the_figure_process_and_places_no_figure(tmp_path,
+                                                                            monkeypatch):
+    """A Ctrl-C while the record is written (here at the npz stage) reaches the caller; the
+    forked figure process, which ignores the stop signals, is killed and joined, and no
+    figure (nor half a figures/ folder) is moved into place."""
+    import multiprocessing
+
+    import vicontrol as vc
+    from vicontrol.runner import write_run
+
+    _figures_where(monkeypatch, "forked")
+    sc = vc.load_scenario(_scenario(tmp_path, duration=0.2))
+    result = vc.simulate(sc)
+
+    def stage(name):
+        if name == "npz":
+            assert [p.name for p in multiprocessing.active_children()] == ["vicontrol-figures"]
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        write_run(result, sc, tmp_path / "run", stage=stage)
+    assert multiprocessing.active_children() == []
+    assert not (tmp_path / "run").exists() and _leftovers(tmp_path) == []
+
+
 def test_forked_figures_land_whole_and_are_digested(tmp_path, capfd, monkeypatch):
     """Drawn in a forked process while the record and replay are written: every figure is
     in place, run.json lists their digests, and the folder loads (its digests check)."""

@@ -208,6 +208,16 @@ def test_sample_figures_off_by_default_on_when_asked(tmp_path):
                      progress=False, sample_figures=True)
     assert {p.name for p in (full.samples[0].folder / "figures").glob("*.png")} >= {
         "force.png", "torque.png"}
+    # the scenario's outputs.plots: false still turns them off (and its csv: false the CSV,
+    # with sample_csv asked)
+    doc["outputs"] = {"plots": False, "csv": False}
+    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    off = run_sweep(path, grid=["controller.k_s=300"], out_dir=tmp_path / "off", workers=1,
+                    progress=False, sample_figures=True, sample_csv=True)
+    folder = off.samples[0].folder
+    assert off.ok and (folder / "signals.npz").is_file()
+    assert not (folder / "figures").exists() and not (folder / "replay.html").exists()
+    assert not (folder / "signals.csv").exists()
 
 
 def test_sample_csv_off_by_default_on_when_asked(tmp_path, capfd):

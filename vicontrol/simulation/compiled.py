@@ -48,6 +48,16 @@ from vicontrol.sensing import ForceSensor
 from vicontrol.simulation.compiled_params import parameters  # noqa: F401
 from vicontrol.simulation.result import SIGNALS
 
+
+def version_mismatch(built_with: str, installed: str) -> str | None:
+    """Why a core built against Pinocchio ``built_with`` cannot run with ``installed`` (its
+    C++ types and ABI are those of the version it was compiled with), or None."""
+    if built_with == installed:
+        return None
+    return (f"the compiled core was built against Pinocchio {built_with} but Pinocchio "
+            f"{installed} is installed; rebuild it with `pip install -e .`")
+
+
 #: Why the core cannot be used in this process (``None``: it can).
 UNAVAILABLE: str | None = None
 try:
@@ -57,10 +67,8 @@ except ImportError as exc:  # not built, or built for another Python
     UNAVAILABLE = (f"the compiled core vicontrol._vicontrol_core is missing or does not import "
                    f"({exc}); build it with `pip install -e .` in the project folder")
 else:
-    if _core.pinocchio_version != pin.__version__:
-        UNAVAILABLE = (f"the compiled core was built against Pinocchio "
-                       f"{_core.pinocchio_version} but Pinocchio {pin.__version__} is "
-                       "installed; rebuild it with `pip install -e .`")
+    UNAVAILABLE = version_mismatch(_core.pinocchio_version, pin.__version__)
+    if UNAVAILABLE is not None:
         _core = None
 
 _warned = False
