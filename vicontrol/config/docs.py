@@ -8,11 +8,15 @@
 from __future__ import annotations
 
 import sys
+import textwrap
 from pathlib import Path
 
 from vicontrol.config.engine import Field, ListOf, Mapping, OneOf, Section, join_key
 
-__all__ = ["INTRO", "config_markdown", "main", "schema_markdown"]
+__all__ = ["INTRO", "config_markdown", "main", "schema_markdown", "shared_settings"]
+
+#: Where :func:`config_markdown` writes :func:`shared_settings` into :data:`INTRO`.
+SHARED = "SHARED_SETTINGS"
 
 INTRO = """\
 This page is generated from the schema (`vicontrol/config/sections.py`) by
@@ -26,8 +30,18 @@ A scenario is one YAML file. Rules that hold for every key:
 - Write numbers with an exponent as `1.0e+3` or `1000.0`: YAML 1.1 reads `1e3` as a string.
   `yes`, `no`, `on`, `off` are booleans.
 - `extends: base.yaml` (or a list) merges the named files first, then this one: mappings merge
-  key by key, lists and numbers are replaced, and a mapping whose `type:` differs from the base's
-  replaces it whole. A key set to `null` takes its default.
+  key by key, lists and numbers are replaced. A section whose kind differs from the base's (its
+  `type:`, or `dist:` for a distribution of `sweep.monte_carlo`; when not written, the default
+  kind shown below, such as `plane` for `environment.surface`) starts again from this file's
+  keys, whether the base writes its kind or not: of the base's keys it keeps only the settings
+  the new kind shares with the old one and keys of the new kind that the old kind does not have
+  (set for the new kind ahead of its type). A base
+  `controller: {k_s: 500.0, null_space: {stiffness: 10.0}}`, with or without `type: fbavic`,
+  gives `controller: {type: impedance}` its `null_space` and not `k_s`; a base plane's `point`
+  does not reach a `sphere`; a sinusoid's `phase` does not reach a `circle`, nor a normal
+  distribution's `mean` a `lognormal` (keys of the same name, not the same setting). A key set
+  to `null` takes its default. The settings kinds share:
+SHARED_SETTINGS
 - Relative `robot.urdf` paths are relative to the file that sets them; a value without a slash
   or an extension is an example-robot-data name.
 - Units are SI: m, rad, N, N m, s.
@@ -96,7 +110,51 @@ def config_markdown() -> str:
 
     body = schema_markdown(SCENARIO, "Scenario file reference")
     first, _, rest = body.partition("\n")
-    return first + "\n\n" + INTRO + rest.lstrip("\n")
+    intro = INTRO.replace(SHARED, shared_settings(SCENARIO))
+    return first + "\n\n" + intro + rest.lstrip("\n")
+
+
+def _one_ofs(f: Field, path: str):
+    """``(path, OneOf)`` of every one-of section under ``f``, depth first."""
+    if isinstance(f, OneOf):
+        yield path, f
+        for sec in f.variants.values():
+            yield from _one_ofs(sec, path)
+    elif isinstance(f, Section):
+        for name, child in f.fields.items():
+            yield from _one_ofs(child, join_key(path, name))
+    elif isinstance(f, Mapping):
+        yield from _one_ofs(f.value, f"{path}.<{f.key_doc}>")
+    elif isinstance(f, ListOf):
+        yield from _one_ofs(f.item, f"{path}[i]")
+
+
+def shared_settings(schema: Field) -> str:
+    """The keys that a change of kind keeps (see :func:`vicontrol.config.loader.deep_merge`),
+    as a nested Markdown list: per one-of section, the keys declared with one field for several
+    of its kinds, each group followed by its kinds (``controller``: ``null_space``, ...
+    (fbavic, fbic, impedance) and ``k_s``, ... (fbavic, fbic)); ``none`` when there are none."""
+    items, seen = [], set()
+    for path, one_of in _one_ofs(schema, ""):
+        if id(one_of) in seen:
+            continue
+        seen.add(id(one_of))
+        groups: dict[tuple[str, ...], list[str]] = {}
+        done: set[int] = set()
+        for sec in one_of.variants.values():
+            for key, field in sec.fields.items():
+                kinds = tuple(n for n, s in one_of.variants.items() if s.fields.get(key) is field)
+                if len(kinds) > 1 and id(field) not in done:
+                    done.add(id(field))
+                    groups.setdefault(kinds, []).append(key)
+        if groups:
+            text = " and ".join(f"{', '.join(f'`{k}`' for k in keys)} ({', '.join(kinds)})"
+                                for kinds, keys in sorted(groups.items(),
+                                                          key=lambda g: -len(g[0])))
+            items.append(f"`{path}`: {text}")
+    return "\n".join(textwrap.fill(item, 99, initial_indent="  - ", subsequent_indent="    ",
+                                   break_long_words=False, break_on_hyphens=False)
+                     for item in items or ["none"])
 
 
 def main(argv=None) -> int:

@@ -10,13 +10,21 @@ merged in order (a later base wins), then the file itself is merged on top with
 :func:`deep_merge`:
 
 * mappings merge key by key, recursively; anything else (lists, scalars) is replaced;
-* a mapping whose ``type:`` differs from the ``type:`` of the base mapping at the same place
-  replaces it (switching ``generator: {type: avitg}`` drops the base's pbavitg-only keys);
-* a base mapping without ``type:`` is of its section's default type when a schema is given
-  (``environment.surface`` is a plane without one): a ``type:`` that differs from it keeps
-  only the base keys the new type also has (a base plane's ``point`` and ``normal`` do not
-  leak into a ``sphere``; a base ``controller: {null_space: ...}`` stays under
-  ``type: impedance``, whose key it also is);
+* a one-of section (a mapping whose kind is chosen by one key: ``type:`` in most sections,
+  ``dist:`` in the distributions of ``sweep.monte_carlo``; the schema's
+  :class:`~vicontrol.config.engine.OneOf` names it, its ``discriminator``) whose kind in the
+  file differs from its kind in the base starts again from the file's keys: of the base's keys
+  it keeps only those that are the same setting in the new kind (one field object the schema
+  declares for both kinds: a controller's ``null_space``, ``singularity``, ``effort_limit``,
+  ``rate_limit``; every key between ``fbavic`` and ``fbic``; a curved surface's
+  ``reference_point``) and keys of the new kind that the old kind does not have (set ahead of
+  the kind, as dotted overrides may be in any order). A key both kinds have as different
+  settings is dropped: a sinusoid's ``phase`` (one per axis) under a ``circle`` (one angle), a
+  ``normal`` distribution's ``mean`` under a ``lognormal`` (the mean of log x); so is a key the
+  new kind does not have (a base plane's ``point`` under a ``sphere``). The kind is the
+  selecting key when written, else the section's default kind (``environment.surface`` without
+  ``type:`` is a plane, ``controller`` without it ``fbavic``), and the rule is the same either
+  way. Without a schema only a written ``type:`` counts, and a change of it keeps no base key;
 * a key set to ``null`` stays ``null`` in the result; the schema then reads it as "use the
   default" for fields that have one (see :mod:`vicontrol.config.schema`).
 
@@ -51,6 +59,7 @@ from pathlib import Path
 
 import yaml
 
+from vicontrol.config.engine import Mapping, OneOf, Section
 from vicontrol.exceptions import ConfigError, VicontrolError
 
 __all__ = ["MAX_FILE_BYTES", "MAX_NESTING", "MAX_NODES", "deep_merge", "load_document",
@@ -252,37 +261,71 @@ def load_yaml(path: str | os.PathLike) -> dict:
     return data
 
 
-def _variant_fields(schema: object, kind: object) -> dict | None:
-    """The fields of section ``schema`` (of its variant ``kind``, ``None``: the default one,
-    for a one-of section), or ``None`` where the schema does not say."""
-    variants = getattr(schema, "variants", None)
-    if variants is not None:
-        section = variants.get(kind if kind is not None else schema.default_variant)
-        return None if section is None else section.fields
-    return getattr(schema, "fields", None)
+def _kind(schema: OneOf, written: object) -> object:
+    """The kind of a mapping at the one-of section ``schema`` whose discriminator is
+    ``written`` (``None``: absent or ``null``, the default variant)."""
+    return schema.default_variant if written is None else written
+
+
+def _variant(schema: OneOf, kind: object) -> Section | None:
+    """The variant ``kind`` of ``schema``, ``None`` for a kind it does not have (any value a
+    file can hold: a list or a mapping is no kind, not an error here)."""
+    return schema.variants.get(kind) if isinstance(kind, str) else None
+
+
+def _child(schema: object, kind: object, key: object) -> object:
+    """The field of ``key`` inside the mapping that ``schema`` (of variant ``kind`` for a
+    one-of section) describes, ``None`` where the schema does not say."""
+    if isinstance(schema, OneOf):
+        schema = _variant(schema, kind)
+    if isinstance(schema, Section):
+        return schema.fields.get(key)
+    if isinstance(schema, Mapping):
+        return schema.value
+    return None
+
+
+def _carried(base: dict, schema: OneOf, old: object, new: object) -> dict:
+    """The keys of ``base`` (of kind ``old``) that a change to kind ``new`` keeps: the keys of
+    ``new`` that are the same field in both kinds (one field object declared for both) or that
+    ``old`` does not have (set ahead for the new kind). Nothing when the schema does not know
+    a kind."""
+    old_section, new_section = _variant(schema, old), _variant(schema, new)
+    if old_section is None or new_section is None:
+        return {}
+    before, after = old_section.fields, new_section.fields
+    return {k: v for k, v in base.items()
+            if k in after and (k not in before or before[k] is after[k])}
 
 
 def deep_merge(base: object, override: object, type_key: str = "type",
                schema: object = None) -> object:
     """``override`` merged onto ``base`` (neither is modified; see module docs for the rules).
 
-    ``schema`` (a :mod:`vicontrol.config.engine` field, optional) supplies the default
-    ``type:`` of the sections that have one; without it a base mapping without ``type:`` is
-    merged key by key whatever the override's type.
+    ``schema`` (a :mod:`vicontrol.config.engine` field, optional) says, at every depth, which
+    mappings are one-of sections, the key that selects their kind (a :class:`OneOf`'s
+    ``discriminator``: ``type`` or ``dist``), their default kind and the keys of each kind.
+    Where it does not say (no schema, or inside a value it does not describe) a mapping's kind
+    is its ``type_key`` when written, and a change of kind keeps none of the base's keys.
     """
     if not (isinstance(base, dict) and isinstance(override, dict)):
         return copy.deepcopy(override)
-    if type_key in base and type_key in override and base[type_key] != override[type_key]:
-        return copy.deepcopy(override)
-    implicit = getattr(schema, "default_variant", None)
-    kind = override.get(type_key, base.get(type_key, implicit))
-    if type_key not in base and implicit is not None and kind != implicit:
-        fields = _variant_fields(schema, kind)
-        base = {k: v for k, v in base.items() if fields is not None and k in fields}
-    fields = _variant_fields(schema, kind)
+    if isinstance(schema, OneOf):
+        d = schema.discriminator
+        base_kind = _kind(schema, base.get(d))
+        kind = _kind(schema, override[d]) if d in override else base_kind
+    elif isinstance(schema, (Section, Mapping)):  # no kind
+        d = base_kind = kind = None
+    else:  # the schema does not say (no schema, or a value it does not describe)
+        schema, d = None, type_key
+        base_kind = base.get(d)
+        kind = override.get(d, base_kind)
+    if d is not None and d in override and base_kind is not None and kind != base_kind:
+        # a change of kind: only the base keys that are the same setting in the new kind
+        base = _carried(base, schema, base_kind, kind) if isinstance(schema, OneOf) else {}
     out = copy.deepcopy(base)
     for k, v in override.items():
-        child = None if fields is None else fields.get(k)
+        child = None if schema is None else _child(schema, kind, k)
         out[k] = deep_merge(base[k], v, type_key, child) if k in base else copy.deepcopy(v)
     return out
 
