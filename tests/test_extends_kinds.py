@@ -252,3 +252,15 @@ def test_shipped_scenario_chains_unchanged():
         "type": "sphere", "centre": [0.45, 0.10, -0.10], "radius": 0.2,
         "reference_point": [0.45, 0.10, 0.10]}
     assert vc.load_scenario(EXAMPLE2_FBAVIC).config["controller"]["type"] == "fbavic"
+
+
+def test_e_a_bad_distribution_in_a_base_names_the_base(tmp_path):
+    """``sweep.monte_carlo`` is keyed by key paths (``environment.surface.point``): a bad
+    value a base sets there is blamed on the base, through the dotted key."""
+    base = write(tmp_path / "base.yaml", f"extends: {MONTE_CARLO}\nsweep:\n  monte_carlo:\n"
+                 f"    {POINT}: {{dist: normal, mean: [1.0, 0.0, 0.0], std: -0.1}}\n")
+    child = write(tmp_path / "child.yaml", "extends: base.yaml\nsimulation: {duration: 0.1}\n")
+    with pytest.raises(ConfigError) as e:
+        vc.load_scenario(child)
+    assert e.value.key_path.startswith(f"sweep.monte_carlo.{POINT}.")
+    assert e.value.source == str(base.resolve()) and f"which {child} extends" in str(e.value)

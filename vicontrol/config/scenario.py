@@ -171,13 +171,24 @@ def _file_setting(files: list[str], key_path: str) -> str | None:
             node = load_yaml(f)
         except (ConfigError, OSError):
             continue
-        for k in keys:
-            if not isinstance(node, dict) or k not in node:
-                break
-            node = node[k]
-        else:
+        if _sets(node, keys):
             return f
     return None
+
+
+def _sets(node: object, keys: list[str]) -> bool:
+    """Whether the document ``node`` holds the key path ``keys``; a mapping key may itself
+    hold dots (``sweep.monte_carlo`` is keyed by key paths: ``environment.surface.point``),
+    so the longest run of keys that is one key of the mapping is taken first."""
+    if not keys:
+        return True
+    if not isinstance(node, dict):
+        return False
+    for n in range(len(keys), 0, -1):
+        key = ".".join(keys[:n])
+        if key in node and _sets(node[key], keys[n:]):
+            return True
+    return False
 
 
 # ---------------------------------------------------------------------------------- builder
