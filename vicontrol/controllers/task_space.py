@@ -136,7 +136,7 @@ class TaskSpaceController:
         info.update(self.law.after_limits(saturated, period))
         info["manipulability"] = task_dynamics.manipulability
         info["damping"] = task_dynamics.damping
-        return ControlOutput(tau=tau, tau_cmd=tau_cmd, saturated=saturated, info=info)
+        return ControlOutput(tau, tau_cmd, saturated, info)
 
     def _null_space_torque(self, state: RobotState, task_dynamics) -> np.ndarray:
         """``N^T (G_0 + tau_posture)``, ``N^T = I - J^T J_bar^T`` (nominal model)."""

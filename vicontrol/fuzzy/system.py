@@ -101,9 +101,9 @@ class FuzzySystem:
         # the grid basis is separable (see basis_batch): slices of the flat sets per input
         self._counts = counts
         self._uniform_q = len(set(counts)) == 1
-        if self._uniform_q:
-            self._centers_2d = self._centers.reshape(len(counts), counts[0])
-            self._inv_widths_2d = self._inv_widths.reshape(len(counts), counts[0])
+        self._grid_uniform = rule_base == "grid" and self._uniform_q
+        #: ``(centres, inverse widths)`` tiled to ``k`` rows, by ``k`` (see basis_batch)
+        self._tiled: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._bounds = [(int(o), int(o + c)) for o, c in zip(offsets, counts, strict=True)]
 
     @classmethod
@@ -169,15 +169,23 @@ class FuzzySystem:
         input (each normalised in log space): the same numbers, far fewer operations.
         """
         k = X.shape[0]
-        if self.rule_base == "grid" and self._uniform_q:
-            n = len(self._counts)
-            z = (X[:, :, None] - self._centers_2d) * self._inv_widths_2d  # (k, n, q)
+        if self._grid_uniform:
+            # every array the same shape and contiguous: numpy's fast loops, no broadcasting
+            n, q = len(self._counts), self._counts[0]
+            tiled = self._tiled.get(k)
+            if tiled is None:
+                tiled = (np.tile(self._centers, (k, 1)), np.tile(self._inv_widths, (k, 1)))
+                self._tiled[k] = tiled
+            z = (X.repeat(q, axis=1) - tiled[0]) * tiled[1]  # (k, n q): set l of input i
             a = -(z * z)
-            e = np.exp(a - a.max(axis=2, keepdims=True))
-            e /= e.sum(axis=2, keepdims=True)
-            out = e[:, 0]
+            a = a.reshape(k * n, q)  # one row per input of each batch entry
+            e = np.exp(a - a.max(axis=1, keepdims=True))
+            e /= e.sum(axis=1, keepdims=True)
+            e = e.reshape(k, n * q)
+            # rule j multiplies set l_i(j) of every input i, in the order of the inputs
+            out = e.take(self._flat_idx[0], axis=1)
             for i in range(1, n):
-                out = (out[:, :, None] * e[:, i, None, :]).reshape(k, -1)
+                out *= e.take(self._flat_idx[i], axis=1)
             return out
         z = (X[:, self._input_of_set] - self._centers) * self._inv_widths
         logmu = -(z * z)

@@ -326,15 +326,11 @@ class ReferenceGenerator(ABC):
             info = self._free_info()
         self._last_ref = NormalMotion(x_r, xd_r, xdd_r)
         self._last_desired = desired
-        ref = Reference(
-            X=X_d - self._E_t + d * (x_r - xd_n),
-            Xdot=Xdot_d - self._Ed_t + d * (xd_r - xdd_n),
-            Xddot=Xddot_d - Edd_t + d * (xdd_r - xddd_n),
-            in_contact=self._in_contact,
-            f_d=fd_out,
-            force_direction=d,
-            info=info,
-        )
+        ref = Reference(  # positional: X, Xdot, Xddot, in_contact, f_d, force_direction, info
+            X_d - self._E_t + d * (x_r - xd_n),
+            Xdot_d - self._Ed_t + d * (xd_r - xdd_n),
+            Xddot_d - Edd_t + d * (xdd_r - xddd_n),
+            self._in_contact, fd_out, d, info)
         self._last_ref_vectors = (ref.X, ref.Xdot, ref.Xddot)
         self._last_desired_vectors = (X_d, Xdot_d, Xddot_d)
         return ref

@@ -126,7 +126,6 @@ class RobotModel(RobotModelLoaders):
         self.task_frame = task_frame
         self.task_axes, self.rows = task_axis_rows(task_axes, self.model.nv)
         self._row_sel = row_selector(self.rows)
-        self._il = np.tril_indices(self.model.nv, -1)
         self.q0 = pin.neutral(self.model) if q0 is None else np.asarray(q0, float).copy()
         self.limits = JointLimits.of_model(self.model)
         self._rotation_rows = [i for i, r in enumerate(self.rows) if r >= 3]
@@ -347,26 +346,24 @@ class RobotModel(RobotModelLoaders):
     def compute_unchecked(self, q: np.ndarray, v: np.ndarray) -> RobotState:
         """:meth:`compute` without the size checks (float arrays ``q`` of size nq, ``v`` nv)."""
         model, data, fid = self.model, self.data, self.frame_id
-        M = pin.crba(model, data, q).copy()  # upper triangle
-        M[self._il] = M.T[self._il]
-        Minv = pin.computeMinverse(model, data, q).copy()  # upper triangle
-        Minv[self._il] = Minv.T[self._il]
-        C = pin.computeCoriolisMatrix(model, data, q, v).copy()
-        G = pin.computeGeneralizedGravity(model, data, q).copy()
+        # the bindings return new arrays, and crba and computeMinverse return them symmetric
+        # (both triangles): nothing to copy or mirror here
+        M = pin.crba(model, data, q)
+        Minv = pin.computeMinverse(model, data, q)
+        C = pin.computeCoriolisMatrix(model, data, q, v)
+        G = pin.computeGeneralizedGravity(model, data, q)
         # last: the calls above may overwrite data.J
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
-        pin.updateFramePlacement(model, data, fid)
-        J6 = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
-        Jd6 = pin.getFrameJacobianTimeVariation(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        oMf = pin.updateFramePlacement(model, data, fid)
         sel = self._row_sel
-        J = J6[sel].copy()
-        Jdot = Jd6[sel].copy()
+        # the task rows of new arrays: the slices (views) keep their frames' rows alive
+        J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[sel]
+        Jdot = pin.getFrameJacobianTimeVariation(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[sel]
         if self._rotation_rows:
-            oMf = data.oMf[fid]
             X = np.concatenate([oMf.translation, rotation_task_position(
                 oMf.rotation, self.orientation_reference)])[sel]
         else:
-            X = data.oMf[fid].translation[sel].copy()
+            X = oMf.translation[sel].copy()
         return RobotState(q, v, M, C, C @ v, G, J, Jdot, Jdot @ v, X, J @ v, Minv)
 
     def task_dynamics(

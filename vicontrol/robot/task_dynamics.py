@@ -77,7 +77,8 @@ def damped_inverse(
     """
     m = A.shape[0]
     if m == 2:
-        a, b, c = float(A[0, 0]), 0.5 * float(A[0, 1] + A[1, 0]), float(A[1, 1])
+        (a, a01), (a10, c) = A.tolist()  # plain floats: the same arithmetic, fewer calls
+        b = 0.5 * (a01 + a10)
         half_tr = 0.5 * (a + c)
         s_min = half_tr - math.sqrt(max(half_tr * half_tr - (a * c - b * b), 0.0))
     else:
@@ -100,7 +101,8 @@ def manipulability(J: np.ndarray) -> float:
     """Yoshikawa's manipulability ``sqrt(det(J J^T))`` of a task Jacobian [m^m], 0 if singular."""
     JJ = J @ J.T
     if JJ.shape[0] == 2:
-        return math.sqrt(max(float(JJ[0, 0] * JJ[1, 1] - JJ[0, 1] * JJ[1, 0]), 0.0))
+        (j00, j01), (j10, j11) = JJ.tolist()
+        return math.sqrt(max(j00 * j11 - j01 * j10, 0.0))
     return math.sqrt(max(float(np.linalg.det(JJ)), 0.0))
 
 

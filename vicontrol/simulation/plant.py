@@ -130,20 +130,25 @@ class Plant:
                 v = v + dt * a
                 q = add(q, dt * v)
             return q, v
+        half_dt, sixth_dt = 0.5 * dt, dt / 6.0  # the factors of every step, computed once
+        disturbance = self.disturbance.torque if self._has_disturbance else None
+        nv = self._nv
         for i in range(substeps):
             ti = t + i * dt
-            if self._has_disturbance:  # the torque at the three distinct stage times
-                tau0, tau_h, tau1 = (self._torque_at(tau, ti), self._torque_at(tau, ti + 0.5 * dt),
-                                     self._torque_at(tau, ti + dt))
+            if disturbance is not None:  # tau - tau_d at the three distinct stage times
+                tau0 = tau - disturbance(ti, nv)
+                tau_h = tau - disturbance(ti + half_dt, nv)
+                tau1 = tau - disturbance(ti + dt, nv)
             else:
                 tau0 = tau_h = tau1 = tau
             a1 = accel(q, v, tau0)
-            q2, v2 = add(q, 0.5 * dt * v), v + 0.5 * dt * a1
+            q2, v2 = add(q, half_dt * v), v + half_dt * a1
             a2 = accel(q2, v2, tau_h)
-            q3, v3 = add(q, 0.5 * dt * v2), v + 0.5 * dt * a2
+            q3, v3 = add(q, half_dt * v2), v + half_dt * a2
             a3 = accel(q3, v3, tau_h)
             q4, v4 = add(q, dt * v3), v + dt * a3
             a4 = accel(q4, v4, tau1)
-            q = add(q, dt / 6.0 * (v + 2 * v2 + 2 * v3 + v4))
-            v = v + dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
+            # 2.0, not 2: the same product, without converting an int every time
+            q = add(q, sixth_dt * (v + 2.0 * v2 + 2.0 * v3 + v4))
+            v = v + sixth_dt * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         return q, v

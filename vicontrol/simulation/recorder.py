@@ -51,6 +51,17 @@ class Recorder:
             arr[k] = value
         self.count = k + 1
 
+    def columns(self, names) -> list[np.ndarray]:
+        """The arrays of the declared signals ``names``, in that order (for :meth:`put_row`)."""
+        return [self.arrays[name] for name in names]
+
+    def put_row(self, k: int, columns: list[np.ndarray], values) -> None:
+        """Record sample ``k``: ``values[i]`` into ``columns[i]`` (from :meth:`columns`). The
+        same as :meth:`put_step` without building and looking up a dict every step."""
+        for column, value in zip(columns, values, strict=True):
+            column[k] = value
+        self.count = k + 1
+
     def put_info(self, k: int, prefix: str, info: dict) -> None:
         """Record the values of ``info`` as ``<prefix><key>``. The keys are fixed by the first
         call; a key missing later is recorded as NaN, a new one is ignored."""

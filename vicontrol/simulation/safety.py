@@ -15,6 +15,12 @@ import numpy as np
 from vicontrol.exceptions import SimulationStopped
 
 
+def all_finite(x) -> bool:
+    """``np.isfinite(x).all()`` for a short vector, in plain floats (cheaper than two numpy
+    calls on a few entries)."""
+    return all(map(math.isfinite, np.asarray(x).tolist()))
+
+
 class SafetyChecks:
     """The checks of one run, with the warnings they collected.
 
@@ -28,13 +34,14 @@ class SafetyChecks:
         self.settings = settings
         self.joint_names = model.joint_names
         self.lower, self.upper = model.limits.lower, model.limits.upper
+        self._limits = list(zip(self.lower.tolist(), self.upper.tolist(), strict=True))
         self.warnings = warnings
         self._warned_joints: set[int] = set()
         self._warned_manipulability = False
 
     def torque_commanded(self, k: int, t: float, tau_cmd: np.ndarray) -> None:
         """Before recording: the controller's torque is finite."""
-        if not np.isfinite(tau_cmd).all():
+        if not all_finite(tau_cmd):
             j = int(np.where(~np.isfinite(tau_cmd))[0][0])
             raise SimulationStopped(
                 "non_finite_torque",
@@ -80,13 +87,13 @@ class SafetyChecks:
 
     def after_integration(self, t_next: float, t: float, q: np.ndarray, v: np.ndarray) -> None:
         """After integrating to ``t_next``: a finite state inside the joint limits."""
-        if not (np.isfinite(q).all() and np.isfinite(v).all()):
+        if not (all_finite(q) and all_finite(v)):
             raise SimulationStopped("non_finite_state",
                                     f"the state became non-finite after t = {t:.4f} s")
         policy = self.settings.joint_limits
-        lo, hi = self.lower, self.upper
-        if policy == "ignore" or not ((q - lo) * (hi - q) < 0.0).any():
+        if policy == "ignore" or not self._outside_limits(q):
             return
+        lo, hi = self.lower, self.upper
         j = int(np.where((q < lo) | (q > hi))[0][0])
         msg = (f"joint {j} ({self.joint_names[j]}) at {q[j]:.4f} rad left its URDF limits "
                f"[{lo[j]:g}, {hi[j]:g}] at t = {t_next:.4f} s")
@@ -95,6 +102,14 @@ class SafetyChecks:
         if j not in self._warned_joints:
             self._warned_joints.add(j)
             self.warnings.append(msg)
+
+    def _outside_limits(self, q: np.ndarray) -> bool:
+        """Whether any finite ``q[j]`` has ``(q - lo) (hi - q) < 0``: the test of the numpy
+        expression, in plain floats (the same products, one joint at a time)."""
+        for x, (lo, hi) in zip(q.tolist(), self._limits, strict=True):
+            if (x - lo) * (hi - x) < 0.0:
+                return True
+        return False
 
 
 def degradation(settings, model, signals: dict) -> str:

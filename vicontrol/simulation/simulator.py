@@ -49,6 +49,12 @@ from vicontrol.simulation.safety import SafetyChecks, degradation
 from vicontrol.simulation.settings import SimulationSettings
 from vicontrol.trajectory.paths import Trajectory
 
+#: The signals the loop records every step, in the order it hands their values to the recorder.
+STEP_SIGNALS = ("t", "q", "v", "tau_applied", "tau_commanded", "X", "Xdot", "X_d", "Xdot_d",
+                "X_r", "Xdot_r", "Xddot_r", "force_task", "force_task_measured", "force_normal",
+                "force_normal_measured", "force_normal_desired", "depth", "saturated",
+                "in_contact", "contact_phase", "orientation_error")
+
 
 class Simulator:
     """One scenario, ready to run.
@@ -219,18 +225,20 @@ class Simulator:
         st = self.settings
         period = st.control_period
         n_steps = st.n_steps
+        substeps = st.substeps
         plant, nominal, true_plant = self.plant, self.nominal, self.true_plant
+        generator, controller, sensor = self.generator, self.controller, self.sensor
         env = self.environment
         normal = env.surface.normal if env is not None else None
         # a curved surface followed per step: the force direction from the local normal
         follow = (env is not None and env.follow_normal and not isinstance(env.surface, Surface)
-                  and self.generator is not None)
+                  and generator is not None)
         task_rows = plant.rows
         rows = plant._row_sel
         has_rotation = bool(np.any(task_rows >= 3))
         orientation_at = self.orientation_at
+        sample = self.trajectory.sample
         frame_id = nominal.frame_id
-        sensor_frame = self._sensor_frame
         zero3 = np.zeros(3)
         nan = float("nan")
         # with rx, ry and rz all task axes, |X rotation rows| = |log3(R R_d^T)|
@@ -240,20 +248,24 @@ class Simulator:
         nv, m = plant.nv, plant.n_task
         for name, signal in SIGNALS.items():
             recorder.declare(name, {"nv": (nv,), "m": (m,), "": ()}[signal.shape], signal.dtype)
+        step_columns = recorder.columns(STEP_SIGNALS)
         q, v = self.q0.copy(), self.v0.copy()
         # the record holds one angle per joint: q itself, or, with continuous joints (q holds
         # cos and sin), the angles unwrapped from sample to sample
         continuous = plant.nq != plant.nv
         coordinates = joint_coordinates(plant.model)  # once, not every step
         angles = joint_angles(plant.model, q) if continuous else q
-        self.controller.reset()
-        self.sensor.reset()
-        if self.generator is not None:
-            X_d, Xdot_d, _ = self.trajectory.sample(0.0)
+        controller.reset()
+        sensor.reset()
+        perfect_sensor = sensor.is_perfect  # once: its settings do not change during a run
+        if generator is not None:
+            X_d, Xdot_d, _ = sample(0.0)
             if orientation_at is not None:
                 nominal.orientation_reference = orientation_at(0.0)
             start = nominal.compute(q, v)
-            self.generator.reset(start.X, start.Xdot, X_d, Xdot_d)
+            generator.reset(start.X, start.Xdot, X_d, Xdot_d)
+        constant_force = None if callable(self.force_desired) else float(self.force_desired)
+        inward = -normal if normal is not None else None  # the force's direction on the robot
         every = max(1, n_steps // 100)
         status, reason, message = "completed", "", ""
         k = 0
@@ -266,38 +278,32 @@ class Simulator:
                     X_d, Xdot_d, Xddot_d, R_d = self.trajectory.sample_pose(t)
                     nominal.orientation_reference = R_d
                 else:
-                    X_d, Xdot_d, Xddot_d = self.trajectory.sample(t)
+                    X_d, Xdot_d, Xddot_d = sample(t)
                 state = nominal.compute_unchecked(q, v)
-                orientation_error = (float(np.linalg.norm(state.X[rotation_rows]))
-                                     if orientation_at is not None and full_rotation else nan)
-                if orientation_at is not None and not full_rotation:
-                    R = nominal.data.oMf[frame_id].rotation
-                    orientation_error = float(np.linalg.norm(pin.log3(R_d @ R.T)))
+                orientation_error = nan
+                if orientation_at is not None:
+                    if full_rotation:
+                        orientation_error = float(np.linalg.norm(state.X[rotation_rows]))
+                    else:
+                        R = nominal.data.oMf[frame_id].rotation
+                        orientation_error = float(np.linalg.norm(pin.log3(R_d @ R.T)))
                 # --- measure
                 depth, force_normal = true_plant.contact(q, v)
                 if follow:
                     normal = true_plant.contact_normal(q, v)
-                force_world = force_normal * -normal if normal is not None else np.zeros(3)
+                    inward = -normal
+                force_world = force_normal * inward if normal is not None else np.zeros(3)
                 # the wrench at the task frame: the contact point is its origin, no torque
                 wrench = np.concatenate([force_world, zero3]) if has_rotation else force_world
-                if self.sensor.is_perfect:
+                if perfect_sensor:
                     wrench_measured, force_normal_measured = wrench, force_normal
                 else:
-                    if not has_rotation:
-                        wrench_measured = self.sensor.measure(force_world, period)
-                    elif sensor_frame is None:
-                        wrench_measured = self.sensor.measure_wrench(wrench, period)
-                    else:  # measured about the sensor frame's origin, moved to the task frame
-                        p_o = nominal.data.oMf[frame_id].translation
-                        p_s = pin.updateFramePlacement(nominal.model, nominal.data,
-                                                       sensor_frame).translation
-                        wrench_measured = wrench_about(self.sensor.measure_wrench(
-                            wrench_about(wrench, p_o, p_s), period), p_s, p_o)
+                    wrench_measured = self._measure(wrench, force_world, has_rotation, period)
                     force_normal_measured = (float(-(normal @ wrench_measured[:3]))
                                              if normal is not None else 0.0)
                 force_task_measured = wrench_measured[rows]
                 # --- reference and control
-                if self.generator is not None:
+                if generator is not None:
                     if follow:
                         d = task_force_direction(normal, task_rows)
                         if d is not None:
@@ -305,26 +311,24 @@ class Simulator:
                             # where the tool tip's centre meets the surface: the closest
                             # surface point moved out by the tip's radius
                             signed = env.surface.distance_and_normal(p)[0] - env.tool_radius
-                            self.generator.follow_surface(
+                            generator.follow_surface(
                                 d, float(d @ task_point(p - signed * normal, task_rows)))
-                    ref = self.generator.step(t, X_d, Xdot_d, Xddot_d, self._desired_force(t),
-                                              force_normal_measured,
-                                              actuator_saturated=saturated_before)
+                    ref = generator.step(t, X_d, Xdot_d, Xddot_d,
+                                         self._desired_force(t) if constant_force is None
+                                         else constant_force, force_normal_measured,
+                                         actuator_saturated=saturated_before)
                 else:
                     ref = Reference(X_d, Xdot_d, Xddot_d, False, 0.0, self.force_direction)
-                out = self.controller(t, state, ref, force_task_measured,
-                                      force_normal_measured, period)
+                out = controller(t, state, ref, force_task_measured, force_normal_measured,
+                                 period)
                 safety.torque_commanded(k, t, out.tau_cmd)
-                saturated_before = bool(np.any(out.saturated))
-                # --- record
-                recorder.put_step(
-                    k, t=t, q=angles, v=v, tau_applied=out.tau, tau_commanded=out.tau_cmd,
-                    X=state.X, Xdot=state.Xdot, X_d=X_d, Xdot_d=Xdot_d, X_r=ref.X, Xdot_r=ref.Xdot,
-                    Xddot_r=ref.Xddot, force_task=wrench[rows],
-                    force_task_measured=force_task_measured, force_normal=force_normal,
-                    force_normal_measured=force_normal_measured, force_normal_desired=ref.f_d,
-                    depth=depth, saturated=out.saturated, in_contact=depth > 0.0,
-                    contact_phase=bool(ref.in_contact), orientation_error=orientation_error)
+                saturated_before = bool(out.saturated.any())
+                # --- record (the values in the order of STEP_SIGNALS)
+                recorder.put_row(k, step_columns, (
+                    t, angles, v, out.tau, out.tau_cmd, state.X, state.Xdot, X_d, Xdot_d,
+                    ref.X, ref.Xdot, ref.Xddot, wrench[rows], force_task_measured,
+                    force_normal, force_normal_measured, ref.f_d, depth, out.saturated,
+                    depth > 0.0, bool(ref.in_contact), orientation_error))
                 recorder.put_info(k, "gen_", ref.info)
                 recorder.put_info(k, "ctrl_", out.info)
                 if stop_check is not None:
@@ -337,7 +341,7 @@ class Simulator:
                 if k == n_steps - 1:
                     break
                 # --- integrate the true model
-                q, v = true_plant.integrate(q, v, out.tau, t, st.substeps)
+                q, v = true_plant.integrate(q, v, out.tau, t, substeps)
                 # unchecked: a non-finite q gives NaN angles, and the safety check stops the
                 # run, as on an arm without continuous joints
                 angles = (joint_angles(plant.model, q, angles, coordinates) if continuous
@@ -352,6 +356,22 @@ class Simulator:
             status, reason = "error", type(exc).__name__
             message = f"{type(exc).__name__} at step {k}: {exc}"
         return recorder.signals(), status, reason, message
+
+    def _measure(self, wrench, force_world, has_rotation: bool, period: float):
+        """The sensor's reading of the true ``wrench`` at the task frame (of ``force_world``
+        alone without rotation task axes), moved back to the task frame's origin when the
+        sensor measures about another frame's."""
+        sensor = self.sensor
+        if not has_rotation:
+            return sensor.measure(force_world, period)
+        if self._sensor_frame is None:
+            return sensor.measure_wrench(wrench, period)
+        nominal = self.nominal
+        p_o = nominal.data.oMf[nominal.frame_id].translation
+        p_s = pin.updateFramePlacement(nominal.model, nominal.data,
+                                       self._sensor_frame).translation
+        return wrench_about(sensor.measure_wrench(wrench_about(wrench, p_o, p_s), period),
+                            p_s, p_o)
 
     def _meta(self) -> dict:
         """The record's description of the run (before the caller's ``meta``)."""
