@@ -112,7 +112,9 @@ class FBAVIC(TaskLaw):
 
     def reset(self):
         self.theta = np.zeros((self.fls.n_rules, self.model.n_task))
-        self._fls_inputs = np.empty((self.model.n_task, 3))
+        # the FLS inputs (X, X', Lambda e*) as rows: three contiguous copies a step, handed
+        # to the FLS transposed (one row per axis)
+        self._fls_rows = np.empty((3, self.model.n_task))
         self._force_error_prev = None
         self._step = None  # (xi, s) of the last wrench, for the update after the limits
 
@@ -146,11 +148,11 @@ class FBAVIC(TaskLaw):
             lambda_e = self.lambda_free * e_s
             lambda_e_dot = self.lambda_free * e_s_dot
         s = e_s_dot + lambda_e
-        fls_inputs = self._fls_inputs
-        fls_inputs[:, 0] = state.X
-        fls_inputs[:, 1] = state.Xdot
-        fls_inputs[:, 2] = lambda_e
-        xi = self.fls.basis_batch_unchecked(fls_inputs)
+        fls_rows = self._fls_rows
+        fls_rows[0] = state.X
+        fls_rows[1] = state.Xdot
+        fls_rows[2] = lambda_e
+        xi = self.fls.basis_batch_unchecked(fls_rows.T)
         theta = self.theta
         fls_output = np.einsum("jp,pj->j", xi, theta)
         u = robust_term(s, self.w0, self.robust, self.robust_width)
@@ -172,7 +174,8 @@ class FBAVIC(TaskLaw):
         if self._step is not None:
             xi, s = self._step
             self._step = None
-            self.adaptive.update(theta, xi, s, period, bool(saturated.any()))
+            # any() of a list: a plain bool without numpy's reduction machinery
+            self.adaptive.update(theta, xi, s, period, any(np.asarray(saturated).tolist()))
         flat = theta.ravel()
         return {"theta_norm": math.sqrt(float(flat @ flat))}
 

@@ -177,10 +177,10 @@ class FuzzySystem:
                 tiled = (np.tile(self._centers, (k, 1)), np.tile(self._inv_widths, (k, 1)))
                 self._tiled[k] = tiled
             z = (X.repeat(q, axis=1) - tiled[0]) * tiled[1]  # (k, n q): set l of input i
-            a = -(z * z)
-            a = a.reshape(k * n, q)  # one row per input of each batch entry
-            e = np.exp(a - a.max(axis=1, keepdims=True))
-            e /= e.sum(axis=1, keepdims=True)
+            zz = (z * z).reshape(k * n, q)  # -log mu, one row per input of each batch entry
+            # a - max(a) with a = -zz is min(zz) - zz to the bit (one negation fewer)
+            e = np.exp(np.minimum.reduce(zz, axis=1, keepdims=True) - zz)
+            e /= np.add.reduce(e, axis=1, keepdims=True)
             e = e.reshape(k, n * q)
             # rule j multiplies set l_i(j) of every input i, in the order of the inputs
             out = e.take(self._flat_idx[0], axis=1)

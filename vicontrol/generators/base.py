@@ -242,7 +242,7 @@ class ReferenceGenerator(ABC):
         """
         d = np.asarray(force_direction, dtype=float)
         self.x_e = float(surface_offset) + self.surface_error
-        if np.array_equal(d, self.d):
+        if d.tolist() == self.d.tolist():  # np.array_equal of two short vectors, in floats
             return
         E = self._E_t + self.d * self._e_n
         Ed = self._Ed_t + self.d * self._ed_n

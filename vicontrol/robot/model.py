@@ -350,10 +350,11 @@ class RobotModel(RobotModelLoaders):
         # (both triangles): nothing to copy or mirror here
         M = pin.crba(model, data, q)
         Minv = pin.computeMinverse(model, data, q)
-        C = pin.computeCoriolisMatrix(model, data, q, v)
         G = pin.computeGeneralizedGravity(model, data, q)
-        # last: the calls above may overwrite data.J
-        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        # last: its forward pass leaves the joint placements, Jacobians and their time
+        # variation in data, as computeJointJacobiansTimeVariation would (to the bit, checked
+        # on every shipped arm), so the frame's J and Jdot are read from it
+        C = pin.computeCoriolisMatrix(model, data, q, v)
         oMf = pin.updateFramePlacement(model, data, fid)
         sel = self._row_sel
         # the task rows of new arrays: the slices (views) keep their frames' rows alive

@@ -56,6 +56,18 @@ class TaskDynamics(NamedTuple):
     damping: float
 
 
+_IDENTITIES: dict[int, np.ndarray] = {}
+
+
+def _identity(m: int) -> np.ndarray:
+    """``np.eye(m)``, built once per size (read-only)."""
+    eye = _IDENTITIES.get(m)
+    if eye is None:
+        eye = _IDENTITIES[m] = np.eye(m)
+        eye.setflags(write=False)
+    return eye
+
+
 def damped_inverse(
     A: np.ndarray,
     singular_threshold: float = DEFAULT_SINGULAR_THRESHOLD,
@@ -92,7 +104,7 @@ def damped_inverse(
         det = a_ * c_ - b * b
         M_x = np.array([[c_ / det, -b / det], [-b / det, a_ / det]])
     else:
-        M_x = np.linalg.inv(A + d * np.eye(m))
+        M_x = np.linalg.inv(A + d * _identity(m))
         M_x = 0.5 * (M_x + M_x.T)
     return M_x, d
 

@@ -23,6 +23,7 @@ models' orientation reference every step (the convention of
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import asdict
 
@@ -40,7 +41,7 @@ from vicontrol.exceptions import ParameterError, SimulationStopped
 from vicontrol.generators.base import Reference, ReferenceGenerator
 from vicontrol.robot.joints import joint_angles, joint_coordinates
 from vicontrol.robot.model import RobotModel
-from vicontrol.robot.task_frame import task_force_direction, task_frame_id
+from vicontrol.robot.task_frame import row_selector, task_force_direction, task_frame_id
 from vicontrol.sensing import ForceSensor, wrench_about
 from vicontrol.simulation.plant import Plant
 from vicontrol.simulation.recorder import Recorder
@@ -244,6 +245,8 @@ class Simulator:
         # with rx, ry and rz all task axes, |X rotation rows| = |log3(R R_d^T)|
         rotation_rows = np.where(task_rows >= 3)[0]
         full_rotation = len(rotation_rows) == 3
+        if full_rotation:
+            rotation_rows = row_selector(rotation_rows)  # a slice when contiguous
         recorder = Recorder(n_steps)
         nv, m = plant.nv, plant.n_task
         for name, signal in SIGNALS.items():
@@ -282,8 +285,9 @@ class Simulator:
                 state = nominal.compute_unchecked(q, v)
                 orientation_error = nan
                 if orientation_at is not None:
-                    if full_rotation:
-                        orientation_error = float(np.linalg.norm(state.X[rotation_rows]))
+                    if full_rotation:  # np.linalg.norm's own arithmetic, without its checks
+                        rotation = state.X[rotation_rows]
+                        orientation_error = math.sqrt(float(rotation.dot(rotation)))
                     else:
                         R = nominal.data.oMf[frame_id].rotation
                         orientation_error = float(np.linalg.norm(pin.log3(R_d @ R.T)))
@@ -322,7 +326,8 @@ class Simulator:
                 out = controller(t, state, ref, force_task_measured, force_normal_measured,
                                  period)
                 safety.torque_commanded(k, t, out.tau_cmd)
-                saturated_before = bool(out.saturated.any())
+                # any() of a list: a plain bool without numpy's reduction machinery
+                saturated_before = any(np.asarray(out.saturated).tolist())
                 # --- record (the values in the order of STEP_SIGNALS)
                 recorder.put_row(k, step_columns, (
                     t, angles, v, out.tau, out.tau_cmd, state.X, state.Xdot, X_d, Xdot_d,
