@@ -181,12 +181,10 @@ class FuzzySystem:
             # a - max(a) with a = -zz is min(zz) - zz to the bit (one negation fewer)
             e = np.exp(np.minimum.reduce(zz, axis=1, keepdims=True) - zz)
             e /= np.add.reduce(e, axis=1, keepdims=True)
-            e = e.reshape(k, n * q)
-            # rule j multiplies set l_i(j) of every input i, in the order of the inputs
-            out = e.take(self._flat_idx[0], axis=1)
-            for i in range(1, n):
-                out *= e.take(self._flat_idx[i], axis=1)
-            return out
+            # rule j multiplies set l_i(j) of every input i, in the order of the inputs (a
+            # product over a middle axis runs one input after the other)
+            memberships = e.reshape(k, n * q).take(self._flat_idx, axis=1)  # (k, n, rules)
+            return np.multiply.reduce(memberships, axis=1)
         z = (X[:, self._input_of_set] - self._centers) * self._inv_widths
         logmu = -(z * z)
         if self.rule_base == "grid":
