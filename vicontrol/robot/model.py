@@ -357,7 +357,7 @@ class RobotModel(RobotModelLoaders):
         C = pin.computeCoriolisMatrix(model, data, q, v)
         oMf = pin.updateFramePlacement(model, data, fid)
         sel = self._row_sel
-        # the task rows of new arrays: the slices (views) keep their frames' rows alive
+        # the task rows of the new 6 x nv arrays the bindings return (contiguous row slices)
         J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[sel]
         Jdot = pin.getFrameJacobianTimeVariation(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[sel]
         if self._rotation_rows:
