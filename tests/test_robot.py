@@ -76,6 +76,30 @@ def _fd_checks(robot, seed, n=10):
         np.testing.assert_allclose(state.X, robot.task_position(q), atol=1e-12)
 
 
+@pytest.mark.parametrize("arm", ["paper_true", "panda", "ur5"])
+def test_the_state_reads_the_jacobians_the_coriolis_pass_leaves(arm, request):
+    """compute_unchecked reads J and Jdot from what computeCoriolisMatrix leaves in the data
+    (no computeJointJacobiansTimeVariation of its own): to the bit what that call gives, and
+    M, C, G, Minv what their own calls give. A Pinocchio that stops leaving them fails here."""
+    import pinocchio as pin
+
+    robot = request.getfixturevalue(arm)
+    model, data, fid = robot.model, robot.model.createData(), robot.frame_id
+    for q, v in random_states(robot, 20, seed=11, vel_scale=1.5):
+        state = robot.compute(q, v)
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        pin.updateFramePlacement(model, data, fid)
+        J6 = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        Jd6 = pin.getFrameJacobianTimeVariation(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_array_equal(state.J, J6[robot.rows])
+        np.testing.assert_array_equal(state.Jdot, Jd6[robot.rows])
+        M = pin.crba(model, data, q)
+        M[np.tril_indices(robot.nv, -1)] = M.T[np.tril_indices(robot.nv, -1)]
+        np.testing.assert_array_equal(state.M, M)
+        np.testing.assert_array_equal(state.C, pin.computeCoriolisMatrix(model, data, q, v))
+        np.testing.assert_array_equal(state.G, pin.computeGeneralizedGravity(model, data, q))
+
+
 def test_jacobians_two_link(paper_true):
     _fd_checks(paper_true, seed=2)
 

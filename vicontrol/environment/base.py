@@ -127,13 +127,20 @@ class Environment:
         self.tool_radius = check_real("tool_radius", tool_radius)
         self.follow_normal = bool(follow_normal)
 
+    def tip_distance_and_normal(self, p) -> tuple[float, np.ndarray]:
+        """Signed distance [m] of the tool tip (the ball of ``tool_radius`` centred at world
+        position ``p``) to the surface, and the outward normal at the surface point closest to
+        ``p``: the centre's distance less the radius (exact against a convex solid)."""
+        signed, normal = self.surface.distance_and_normal(p)
+        if self.tool_radius:
+            signed = signed - self.tool_radius
+        return signed, normal
+
     def contact(self, p, v) -> ContactState:
         """Contact state of the tool tip centred at world position ``p`` [m], velocity ``v``
         [m/s]: depth and rate along the outward normal at the surface point closest to ``p``,
         the force along that normal."""
-        signed, normal = self.surface.distance_and_normal(p)
-        if self.tool_radius:
-            signed = signed - self.tool_radius
+        signed, normal = self.tip_distance_and_normal(p)
         depth = -signed if signed < 0.0 else 0.0
         rate = self.surface.penetration_rate(v, p)
         f = self.model.force(depth, rate)

@@ -34,6 +34,7 @@ from vicontrol.disturbance import (
     PaperDisturbance,
     SinusoidDisturbance,
 )
+from vicontrol.environment.base import Environment
 from vicontrol.environment.duffing import Duffing
 from vicontrol.environment.hunt_crossley import HuntCrossley
 from vicontrol.environment.linear import LinearSpringDamper
@@ -98,7 +99,8 @@ def _methods() -> dict[tuple[type, str], object]:
                   "_handover_depth", "_approach_step", "_start_force_law", "_eq17", "_g",
                   "_force"),
         Duffing: ("force", "depth_for_force"), LinearSpringDamper: ("force",),
-        HuntCrossley: ("force",), Sphere: ("distance_and_normal",),
+        HuntCrossley: ("force",), Environment: ("tip_distance_and_normal",),
+        Sphere: ("distance_and_normal",),
         Cylinder: ("distance_and_normal",), Box: ("distance_and_normal",),
         RobotModel: ("compute_unchecked", "task_dynamics"),
         Plant: ("integrate", "acceleration", "_contact_eval", "contact"),

@@ -92,9 +92,7 @@ class Plant:
             normal = self._normal
             signed = float(normal @ p) - self._normal_offset
         else:
-            signed, normal = self.environment.surface.distance_and_normal(p)
-            if self._tool_radius:  # a ball-ended tip: exact against convex solids
-                signed = signed - self._tool_radius
+            signed, normal = self.environment.tip_distance_and_normal(p)
         if signed >= 0.0:
             return 0.0, 0.0, normal
         vel = pin.getFrameVelocity(m, d, self._frame_id, pin.LOCAL_WORLD_ALIGNED).linear

@@ -314,7 +314,7 @@ class Simulator:
                             p = nominal.data.oMf[frame_id].translation
                             # where the tool tip's centre meets the surface: the closest
                             # surface point moved out by the tip's radius
-                            signed = env.surface.distance_and_normal(p)[0] - env.tool_radius
+                            signed = env.tip_distance_and_normal(p)[0]
                             generator.follow_surface(
                                 d, float(d @ task_point(p - signed * normal, task_rows)))
                     ref = generator.step(t, X_d, Xdot_d, Xddot_d,
