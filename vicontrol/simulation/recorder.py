@@ -41,23 +41,13 @@ class Recorder:
             self.arrays[name] = arr
         return arr
 
-    def put_step(self, k: int, **signals) -> None:
-        """Record sample ``k`` of every signal given."""
-        arrays = self.arrays
-        for name, value in signals.items():
-            arr = arrays.get(name)
-            if arr is None:
-                arr = self._array(name, value)
-            arr[k] = value
-        self.count = k + 1
-
     def columns(self, names) -> list[np.ndarray]:
         """The arrays of the declared signals ``names``, in that order (for :meth:`put_row`)."""
         return [self.arrays[name] for name in names]
 
     def put_row(self, k: int, columns: list[np.ndarray], values) -> None:
-        """Record sample ``k``: ``values[i]`` into ``columns[i]`` (from :meth:`columns`). The
-        same as :meth:`put_step` without building and looking up a dict every step."""
+        """Record sample ``k``: ``values[i]`` into ``columns[i]`` (from :meth:`columns`): one
+        row a step, without building and looking up a dict of names every step."""
         for column, value in zip(columns, values, strict=True):
             column[k] = value
         self.count = k + 1
