@@ -266,3 +266,41 @@ def test_simulator_runs_a_continuous_arm(continuous_arm, omega):
         assert shoulder.max() > np.pi + 0.3
     else:
         assert shoulder.min() < -np.pi - 0.3
+
+
+RAIL_ARM = """<robot name="rail_arm"><link name="world"/>
+  <link name="carriage"><inertial><mass value="2.0"/><inertia ixx="0.01" iyy="0.01" izz="0.01"
+    ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="link1"><inertial><origin xyz="0.25 0 0"/><mass value="1.0"/><inertia ixx="0.001"
+    iyy="0.02" izz="0.02" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="tool"/>
+  <joint name="rail" type="prismatic"><parent link="world"/><child link="carriage"/>
+    <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="200" velocity="0.5"/></joint>
+  <joint name="shoulder" type="revolute"><parent link="carriage"/><child link="link1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="80" velocity="3"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="link1"/><child link="tool"/>
+    <origin xyz="0.5 0 0"/></joint></robot>"""
+
+
+def test_a_prismatic_joint_is_said_in_metres():
+    """A rail (prismatic) leaving its limits is said in m, a revolute joint in rad; the
+    velocity-limit verdict in m/s and rad/s."""
+    from vicontrol.exceptions import SimulationStopped
+    from vicontrol.robot.joints import coordinate_units
+    from vicontrol.simulation.safety import SafetyChecks, degradation
+    from vicontrol.simulation.settings import SimulationSettings
+
+    arm = RobotModel.from_urdf_string(RAIL_ARM, "tool", ("x", "y"), [0.0, 0.0, -9.81])
+    assert coordinate_units(arm.model) == ("m", "rad")
+    checks = SafetyChecks(SimulationSettings(joint_limits="stop"), arm, [])
+    with pytest.raises(SimulationStopped, match=r"joint 0 \(rail\) at 1\.5000 m left its URDF "
+                                                r"limits \[-1, 1\]"):
+        checks.after_integration(0.1, 0.099, np.array([1.5, 0.0]), np.zeros(2))
+    with pytest.raises(SimulationStopped, match=r"joint 1 \(shoulder\) at 3\.5000 rad left"):
+        checks.after_integration(0.1, 0.099, np.array([0.0, 3.5]), np.zeros(2))
+    n = 50
+    signals = {"t": np.linspace(0.0, 0.049, n), "v": np.tile([0.8, 0.0], (n, 1)),
+               "tau_commanded": np.zeros((n, 2)), "tau_applied": np.zeros((n, 2)),
+               "saturated": np.zeros((n, 2), bool), "q": np.zeros((n, 2))}
+    why = degradation(SimulationSettings(), arm, signals)
+    assert "first joint 0 (rail, limit 0.5 m/s)" in why

@@ -27,6 +27,7 @@ from vicontrol.exceptions import RobotLoadError
 __all__ = [
     "check_joint_kinds",
     "configuration",
+    "coordinate_units",
     "is_continuous",
     "joint_angles",
     "position_limits",
@@ -41,6 +42,17 @@ def is_continuous(joint: pin.JointModel) -> bool:
 def _is_single(joint: pin.JointModel) -> bool:
     """A revolute or prismatic joint with one coordinate (not a mimic joint)."""
     return joint.nq == 1 and joint.nv == 1 and "Mimic" not in joint.shortname()
+
+
+def coordinate_units(model: pin.Model) -> tuple[str, ...]:
+    """The unit of each joint's position, in the order of ``v``: ``"m"`` for a prismatic
+    joint, ``"rad"`` for a revolute or continuous one (its velocity: the same per second)."""
+    units: list[str] = []
+    for j in range(1, model.njoints):
+        kind = model.joints[j].shortname()  # JointModelPX, ...PrismaticUnaligned, ...RZ
+        prismatic = kind.startswith("JointModelP") and "Planar" not in kind
+        units += ["m" if prismatic else "rad"] * model.joints[j].nv
+    return tuple(units)
 
 
 def check_joint_kinds(model: pin.Model, source: str) -> None:

@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from vicontrol.exceptions import SimulationStopped
+from vicontrol.robot.joints import coordinate_units
 
 
 def all_finite(x) -> bool:
@@ -33,6 +34,7 @@ class SafetyChecks:
     def __init__(self, settings, model, warnings: list[str]):
         self.settings = settings
         self.joint_names = model.joint_names
+        self.units = coordinate_units(model.model)
         self.lower, self.upper = model.limits.lower, model.limits.upper
         self._limits = list(zip(self.lower.tolist(), self.upper.tolist(), strict=True))
         self.warnings = warnings
@@ -95,8 +97,8 @@ class SafetyChecks:
             return
         lo, hi = self.lower, self.upper
         j = int(np.where((q < lo) | (q > hi))[0][0])
-        msg = (f"joint {j} ({self.joint_names[j]}) at {q[j]:.4f} rad left its URDF limits "
-               f"[{lo[j]:g}, {hi[j]:g}] at t = {t_next:.4f} s")
+        msg = (f"joint {j} ({self.joint_names[j]}) at {q[j]:.4f} {self.units[j]} left its URDF "
+               f"limits [{lo[j]:g}, {hi[j]:g}] at t = {t_next:.4f} s")
         if policy == "stop":
             raise SimulationStopped("joint_limit", msg)
         if j not in self._warned_joints:
@@ -135,5 +137,6 @@ def degradation(settings, model, signals: dict) -> str:
         reasons.append(
             f"{m['velocity_limit_breaches']} velocity-limit breaches (tolerated: "
             f"{settings.velocity_breaches_tolerated}), first joint {j} "
-            f"({model.joint_names[j]}, limit {model.limits.velocity[j]:g} rad/s)")
+            f"({model.joint_names[j]}, limit {model.limits.velocity[j]:g} "
+            f"{coordinate_units(model.model)[j]}/s)")
     return "; ".join(reasons)
