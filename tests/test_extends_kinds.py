@@ -88,23 +88,27 @@ def test_a_b_fbavic_to_fbic_keeps_every_key(tmp_path, written):
 
 
 @pytest.mark.parametrize("written", [True, False], ids=["written", "implied"])
-def test_a_b_change_of_generator_type_keeps_no_key_of_the_old_type(tmp_path, written):
-    """Each generator type declares its own free, contact and force_ramp (a pbavitg's contact
-    has k_d, an avitg's has not): none of them comes along, with or without a written base
-    type (the default type is constant)."""
+def test_a_b_change_of_generator_type_keeps_the_keys_every_generator_has(tmp_path, written):
+    """free, surface_error and force_ramp are the same settings in every generator: they come
+    along; the contact impedance is each type's own (a pbavitg's has k_d, an avitg's has not)
+    and does not, with or without a written base type (the default type is constant)."""
     head = "  type: pbavitg\n  alpha: 0.002\n" if written else ""
     write(tmp_path / "base.yaml", "extends: PANDA\ngenerator:\n" + head + (
         "  free: {m_d: 1.0, b_d: 60.0, k_d: 600.0}\n"
         "  contact: {m_d: 2.0, b_d: 30.0, k_d: 40.0}\n"
+        "  surface_error: 0.002\n"
         "  force_ramp: 0.1\n"))
     child = write(tmp_path / "child.yaml", "extends: base.yaml\n"
                   "generator: {type: avitg, sigma: 0.0005, contact: {b_d: 20.0}}\n")
     sc = vc.load_scenario(child)
-    assert sc.document["generator"] == {"type": "avitg", "sigma": 0.0005,
-                                        "contact": {"b_d": 20.0}}
+    assert sc.document["generator"] == {
+        "type": "avitg", "sigma": 0.0005, "contact": {"b_d": 20.0},
+        "free": {"m_d": 1.0, "b_d": 60.0, "k_d": 600.0}, "surface_error": 0.002,
+        "force_ramp": 0.1}
     gen = sc.config["generator"]
-    assert gen["contact"] == {"m_d": 1.0, "b_d": 20.0} and gen["force_ramp"] == 0.0
-    assert gen["free"] == {"m_d": 1.0, "b_d": 50.0, "k_d": 500.0}
+    assert gen["contact"] == {"m_d": 1.0, "b_d": 20.0}
+    assert (gen["force_ramp"], gen["surface_error"]) == (0.1, 0.002)
+    assert gen["free"] == {"m_d": 1.0, "b_d": 60.0, "k_d": 600.0}
 
 
 def test_a_a_motion_replaced_by_another_type_keeps_no_key_of_the_same_name(tmp_path):

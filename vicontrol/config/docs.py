@@ -39,8 +39,10 @@ A scenario is one YAML file. Rules that hold for every key:
   `controller: {k_s: 500.0, null_space: {stiffness: 10.0}}`, with or without `type: fbavic`,
   gives `controller: {type: impedance}` its `null_space` and not `k_s`; a base plane's `point`
   does not reach a `sphere`; a sinusoid's `phase` does not reach a `circle`, nor a normal
-  distribution's `mean` a `lognormal` (keys of the same name, not the same setting). A key set
-  to `null` takes its default. The settings kinds share:
+  distribution's `mean` a `lognormal` (keys of the same name, not the same setting). A base
+  section with no kind, written or default (`desired.motion` and the distributions have no
+  default), has none to differ from: it is merged key by key. A key set to `null` takes its
+  default. The settings kinds share:
 SHARED_SETTINGS
 - Relative `robot.urdf` paths are relative to the file that sets them; a value without a slash
   or an extension is an example-robot-data name.
@@ -140,12 +142,12 @@ def shared_settings(schema: Field) -> str:
             continue
         seen.add(id(one_of))
         groups: dict[tuple[str, ...], list[str]] = {}
-        done: set[int] = set()
+        done: set[tuple[str, int]] = set()  # a key per field: one field may serve two keys
         for sec in one_of.variants.values():
             for key, field in sec.fields.items():
                 kinds = tuple(n for n, s in one_of.variants.items() if s.fields.get(key) is field)
-                if len(kinds) > 1 and id(field) not in done:
-                    done.add(id(field))
+                if len(kinds) > 1 and (key, id(field)) not in done:
+                    done.add((key, id(field)))
                     groups.setdefault(kinds, []).append(key)
         if groups:
             text = " and ".join(f"{', '.join(f'`{k}`' for k in keys)} ({', '.join(kinds)})"

@@ -111,18 +111,22 @@ def impedance_schema(doc: str, default: Impedance, with_k: bool = True) -> Secti
     return Section(fields, doc, default={})
 
 
+#: The keys every generator has, one field object each, shared by every generator's section:
+#: a child file that changes ``generator.type`` keeps them (the ``extends:`` rule).
+COMMON_FIELDS = {
+    "free": impedance_schema("free-space impedance (paper: 1, 50, 500)", PAPER_FREE),
+    "surface_error": Float("error of the generator's surface position along the force "
+                           "direction (its x_e = true x_e + this)", unit="m", default=0.0),
+    "force_ramp": Float("time over which the desired force rises from 0 to F_d at the start "
+                        "of each contact phase, a minimum-jerk blend (0: the step of the "
+                        "printed Examples)", unit="s", default=0.0, min=0.0),
+}
+
+
 def generator_schema(fields: dict, doc: str) -> Section:
-    """A generator's section: the keys every generator has (``free``, ``surface_error``), then
-    its own."""
-    common = {
-        "free": impedance_schema("free-space impedance (paper: 1, 50, 500)", PAPER_FREE),
-        "surface_error": Float("error of the generator's surface position along the force "
-                               "direction (its x_e = true x_e + this)", unit="m", default=0.0),
-        "force_ramp": Float("time over which the desired force rises from 0 to F_d at the start "
-                            "of each contact phase, a minimum-jerk blend (0: the step of the "
-                            "printed Examples)", unit="s", default=0.0, min=0.0),
-    }
-    return Section({**common, **fields}, doc)
+    """A generator's section: the keys every generator has (:data:`COMMON_FIELDS`), then its
+    own."""
+    return Section({**COMMON_FIELDS, **fields}, doc)
 
 
 class NormalMotion(NamedTuple):
