@@ -154,6 +154,26 @@ def test_nan_torque_stops_and_keeps_record(paper_true, tmp_path):
     assert (tmp_path / "run" / "signals.csv").read_text().count("\n") == 501
 
 
+def test_a_custom_controller_may_report_one_saturation_flag_and_no_desired_force(paper_true):
+    """A user's controller that returns one flag for all joints (a bool) runs, its flag
+    recorded for every joint; a run without a generator never reads ``force_desired``, so
+    ``None`` there is not an error."""
+    q0 = np.array([0.4, 0.9])
+
+    class OneFlag(FnController):
+        def __call__(self, t, state, ref, F, f, period):
+            out = super().__call__(t, state, ref, F, f, period)
+            return ControlOutput(tau=out.tau, tau_cmd=out.tau_cmd, saturated=t >= 0.1)
+
+    sim = Simulator(paper_true, paper_true, OneFlag(gravity_comp(paper_true)),
+                    Constant(paper_true.task_position(q0)), q0=q0, v0=np.zeros(2),
+                    settings=SimulationSettings(duration=0.2), force_desired=None)
+    r = sim.run()
+    assert r.status in ("completed", "completed_degraded"), r.stop_message
+    assert r["saturated"].shape == (r.n_samples, 2)
+    assert not r["saturated"][:100].any() and r["saturated"][100:].all()
+
+
 def test_exception_in_loop_keeps_record(paper_true):
     q0 = np.array([0.4, 0.9])
 

@@ -459,8 +459,8 @@ def test_a_mesh_file_is_read_relative_to_the_scenario_that_names_it(tmp_path, mo
     assert sc.config["environment"]["surface"]["file"] == str(folder / "cube.obj")
     surface = vc.environment.surface_from_config(sc.config["environment"]["surface"])
     assert isinstance(surface, ConvexMesh) and len(surface.vertices) == 8
-    # the run folder keeps the mesh in inputs/ (digested), and the replay uses that copy when
-    # the file the scenario names is gone
+    # the run folder keeps the mesh in inputs/ (digested), and the replay uses that copy, also
+    # when the file the scenario names was edited or is gone
     from vicontrol.runner import write_run
     from vicontrol.viz.replay import load_run_scene
 
@@ -468,6 +468,9 @@ def test_a_mesh_file_is_read_relative_to_the_scenario_that_names_it(tmp_path, mo
     run = write_run(vc.simulate(sc), sc, tmp_path / "run")
     assert (run / "inputs" / "cube.obj").read_text() == (folder / "cube.obj").read_text()
     assert "inputs/cube.obj" in json.loads((run / "run.json").read_text())["files"]
+    (folder / "cube.obj").write_text(obj.replace("0.1", "0.3"))  # edited after the run
+    _, _, kept = load_run_scene(run)
+    np.testing.assert_array_equal(kept.vertices, surface.vertices)
     (folder / "cube.obj").unlink()
     _, _, kept = load_run_scene(run)
     np.testing.assert_array_equal(kept.vertices, surface.vertices)

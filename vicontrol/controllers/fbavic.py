@@ -175,7 +175,7 @@ class FBAVIC(TaskLaw):
             xi, s = self._step
             self._step = None
             # any() of a list: a plain bool without numpy's reduction machinery
-            self.adaptive.update(theta, xi, s, period, any(np.asarray(saturated).tolist()))
+            self.adaptive.update(theta, xi, s, period, any(np.ravel(saturated).tolist()))
         flat = theta.ravel()
         return {"theta_norm": math.sqrt(float(flat @ flat))}
 

@@ -173,9 +173,9 @@ class FuzzySystem:
             # every array the same shape and contiguous: numpy's fast loops, no broadcasting
             n, q = len(self._counts), self._counts[0]
             tiled = self._tiled.get(k)
-            if tiled is None:
+            if tiled is None:  # kept for the last batch size only (a loop asks for one)
                 tiled = (np.tile(self._centers, (k, 1)), np.tile(self._inv_widths, (k, 1)))
-                self._tiled[k] = tiled
+                self._tiled = {k: tiled}
             z = (X.repeat(q, axis=1) - tiled[0]) * tiled[1]  # (k, n q): set l of input i
             zz = (z * z).reshape(k * n, q)  # -log mu, one row per input of each batch entry
             # a - max(a) with a = -zz is min(zz) - zz to the bit (one negation fewer)

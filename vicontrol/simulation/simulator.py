@@ -23,6 +23,7 @@ models' orientation reference every step (the convention of
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Callable
 from dataclasses import asdict
@@ -267,7 +268,10 @@ class Simulator:
                 nominal.orientation_reference = orientation_at(0.0)
             start = nominal.compute(q, v)
             generator.reset(start.X, start.Xdot, X_d, Xdot_d)
-        constant_force = None if callable(self.force_desired) else float(self.force_desired)
+        constant_force = None  # F_d read once when it is a number; else _desired_force(t)
+        if generator is not None and not callable(self.force_desired):
+            with contextlib.suppress(TypeError, ValueError):  # else raised in the loop, recorded
+                constant_force = float(self.force_desired)
         inward = -normal if normal is not None else None  # the force's direction on the robot
         every = max(1, n_steps // 100)
         status, reason, message = "completed", "", ""
@@ -326,8 +330,9 @@ class Simulator:
                 out = controller(t, state, ref, force_task_measured, force_normal_measured,
                                  period)
                 safety.torque_commanded(k, t, out.tau_cmd)
-                # any() of a list: a plain bool without numpy's reduction machinery
-                saturated_before = any(np.asarray(out.saturated).tolist())
+                # any() of a list: a plain bool without numpy's reduction machinery (ravel: a
+                # custom controller may report one flag for all joints)
+                saturated_before = any(np.ravel(out.saturated).tolist())
                 # --- record (the values in the order of STEP_SIGNALS)
                 recorder.put_row(k, step_columns, (
                     t, angles, v, out.tau, out.tau_cmd, state.X, state.Xdot, X_d, Xdot_d,

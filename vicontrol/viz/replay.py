@@ -7,6 +7,7 @@ meshcat animation; :func:`replay` does that for a run folder written by ``vicont
 
 from __future__ import annotations
 
+import filecmp
 import math
 import sys
 import time
@@ -157,12 +158,15 @@ def load_run_scene(run_dir):
 
 
 def _kept_copy(run_dir: Path, path: str) -> str:
-    """``path``, or the run's own copy in ``inputs/`` when ``path`` is gone (the folder moved
-    to another machine, the file was deleted)."""
-    if Path(path).expanduser().exists():
-        return path
+    """The file the run read: ``path`` while it is as it was run (a URDF beside it finds its
+    meshes by relative paths), else the run's own copy in ``inputs/`` (digested in
+    ``run.json``: the original was edited, deleted or left on another machine), else ``path``
+    (a folder written without a copy)."""
     kept = run_dir / "inputs" / Path(path).name
-    return str(kept) if kept.is_file() else path
+    original = Path(path).expanduser()
+    if not kept.is_file() or (original.is_file() and filecmp.cmp(original, kept, shallow=False)):
+        return path
+    return str(kept)
 
 
 def load_run_view(run_dir):
