@@ -298,6 +298,12 @@ def test_a_prismatic_joint_is_said_in_metres():
         checks.after_integration(0.1, 0.099, np.array([1.5, 0.0]), np.zeros(2))
     with pytest.raises(SimulationStopped, match=r"joint 1 \(shoulder\) at 3\.5000 rad left"):
         checks.after_integration(0.1, 0.099, np.array([0.0, 3.5]), np.zeros(2))
+    # an initial position outside the rail's limits: in m, without the degrees hint
+    from vicontrol.checks import inside_limits
+
+    assert inside_limits(arm, 0, 7.0) == ("a position of joint rail inside its URDF limits "
+                                          "-1 <= q <= 1 m")
+    assert "looks like degrees" in inside_limits(arm, 1, 90.0)
     n = 50
     signals = {"t": np.linspace(0.0, 0.049, n), "v": np.tile([0.8, 0.0], (n, 1)),
                "tau_commanded": np.zeros((n, 2)), "tau_applied": np.zeros((n, 2)),

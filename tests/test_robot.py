@@ -76,16 +76,30 @@ def _fd_checks(robot, seed, n=10):
         np.testing.assert_allclose(state.X, robot.task_position(q), atol=1e-12)
 
 
-@pytest.mark.parametrize("arm", ["paper_true", "panda", "ur5"])
+def _continuous_arm():
+    return vc.RobotModel.from_urdf(Path(__file__).parent / "fixtures" /
+                                   "continuous_shoulder_arm.urdf", "tool", ("x", "y"))
+
+
+def _rail_arm():
+    from .test_joints import RAIL_ARM
+
+    return vc.RobotModel.from_urdf_string(RAIL_ARM, "tool", ("x", "y"), [0.0, 0.0, -9.81])
+
+
+@pytest.mark.parametrize("arm", ["paper_true", "panda", "ur5", "continuous", "rail"])
 def test_the_state_reads_the_jacobians_the_coriolis_pass_leaves(arm, request):
     """compute_unchecked reads J and Jdot from what computeCoriolisMatrix leaves in the data
     (no computeJointJacobiansTimeVariation of its own): to the bit what that call gives, and
-    M, C, G, Minv what their own calls give. A Pinocchio that stops leaving them fails here."""
+    M, Minv, C, G what their own calls give, on arms with revolute, continuous and prismatic
+    joints. A Pinocchio that stops leaving them fails here."""
     import pinocchio as pin
 
-    robot = request.getfixturevalue(arm)
+    robot = {"continuous": _continuous_arm, "rail": _rail_arm}.get(
+        arm, lambda: request.getfixturevalue(arm))()
     model, data, fid = robot.model, robot.model.createData(), robot.frame_id
-    for q, v in random_states(robot, 20, seed=11, vel_scale=1.5):
+    for angles, v in random_states(robot, 20, seed=11, vel_scale=1.5):
+        q = robot.configuration(angles)
         state = robot.compute(q, v)
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
         pin.updateFramePlacement(model, data, fid)
@@ -93,9 +107,13 @@ def test_the_state_reads_the_jacobians_the_coriolis_pass_leaves(arm, request):
         Jd6 = pin.getFrameJacobianTimeVariation(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
         np.testing.assert_array_equal(state.J, J6[robot.rows])
         np.testing.assert_array_equal(state.Jdot, Jd6[robot.rows])
+        lower = np.tril_indices(robot.nv, -1)
         M = pin.crba(model, data, q)
-        M[np.tril_indices(robot.nv, -1)] = M.T[np.tril_indices(robot.nv, -1)]
+        M[lower] = M.T[lower]
         np.testing.assert_array_equal(state.M, M)
+        Minv = pin.computeMinverse(model, data, q)
+        Minv[lower] = Minv.T[lower]
+        np.testing.assert_array_equal(state.Minv, Minv)
         np.testing.assert_array_equal(state.C, pin.computeCoriolisMatrix(model, data, q, v))
         np.testing.assert_array_equal(state.G, pin.computeGeneralizedGravity(model, data, q))
 

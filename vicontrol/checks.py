@@ -35,6 +35,7 @@ import math
 import numpy as np
 
 from vicontrol.exceptions import ParameterError
+from vicontrol.robot.joints import coordinate_units
 
 
 def sampled_gain_warnings(name: str, stiffness: float, damping: float, inertia: float,
@@ -158,12 +159,21 @@ def check_posture_inside_limits(sim) -> list[str]:
     target = np.asarray(posture.posture, float)
     lo, hi = model.limits.lower, model.limits.upper
     for j in np.flatnonzero((target < lo) | (target > hi)):
-        raise ParameterError(
-            f"posture[{j}]", float(target[j]),
-            f"a position of joint {model.joint_names[j]} inside its URDF limits "
-            f"{lo[j]:g} <= q <= {hi[j]:g} rad{degrees_hint(model, j, float(target[j]))}",
-            key_path=f"null_space.posture[{j}]")
+        raise ParameterError(f"posture[{j}]", float(target[j]),
+                             inside_limits(model, j, float(target[j])),
+                             key_path=f"null_space.posture[{j}]")
     return []
+
+
+def inside_limits(model, j: int, value: float) -> str:
+    """What a position of joint ``j`` must be: ``a position of joint NAME inside its URDF
+    limits lo <= q <= hi UNIT`` (m for a prismatic joint, rad otherwise), with the hint of
+    :func:`degrees_hint` for ``value``."""
+    lo, hi = model.limits.lower[j], model.limits.upper[j]
+    unit = coordinate_units(model.model)[j]
+    hint = degrees_hint(model, j, value) if unit == "rad" else ""
+    return (f"a position of joint {model.joint_names[j]} inside its URDF limits "
+            f"{lo:g} <= q <= {hi:g} {unit}{hint}")
 
 
 def degrees_hint(model, j: int, value: float) -> str:

@@ -31,7 +31,7 @@ from dataclasses import asdict
 import numpy as np
 import pinocchio as pin
 
-from vicontrol.checks import degrees_hint
+from vicontrol.checks import inside_limits
 from vicontrol.controllers.law import TaskLaw
 from vicontrol.controllers.limits import UNLIMITED, EffortLimit
 from vicontrol.controllers.task_space import TaskSpaceController
@@ -141,11 +141,8 @@ class Simulator:
         angles = plant.joint_angles(q0)  # one angle per joint (q itself without continuous)
         lo, hi = plant.limits.lower, plant.limits.upper
         for j in np.where((angles < lo) | (angles > hi))[0]:
-            raise ParameterError(
-                f"q[{j}]", float(angles[j]),
-                f"a position of joint {plant.joint_names[j]} inside its URDF limits "
-                f"{lo[j]:g} <= q <= {hi[j]:g} rad{degrees_hint(plant, j, float(angles[j]))}",
-                key_path=f"q[{j}]")
+            raise ParameterError(f"q[{j}]", float(angles[j]),
+                                 inside_limits(plant, j, float(angles[j])), key_path=f"q[{j}]")
         return q0, v0
 
     def _contact_model_meta(self) -> dict | None:
