@@ -13,6 +13,10 @@ void Plant::init() {
   data = pin::Data(model);
   J6 = pin::Data::Matrix6x::Zero(6, model.nv);
   continuous = model.nq != model.nv;
+  for (Vec* x : {&tau_eff, &tau_half, &tau_end, &v2, &v3, &v4, &a1, &a2, &a3, &a4, &dq, &tau_contact})
+    x->resize(model.nv);
+  for (Vec* x : {&q2, &q3, &q4, &q_next}) x->resize(model.nq);
+  normal_torque.resize(model.nv);
 }
 
 void Plant::contact(const Vec& q, const Vec& v, double& depth, double& force) {
@@ -45,8 +49,9 @@ void Plant::acceleration(const Vec& q, const Vec& v, const Vec& tau, Vec& a, boo
     if (force > 0.0) {
       J6.setZero();
       pin::computeFrameJacobian(model, data, q, fid, pin::LOCAL_WORLD_ALIGNED, J6);
-      Vec t2 = tau + force * (local_normal.transpose() * J6.topRows<3>()).transpose();
-      a = pin::aba(model, data, q, v, t2);
+      normal_torque.noalias() = local_normal.transpose() * J6.topRows<3>();
+      tau_contact = tau + force * normal_torque.transpose();
+      a = pin::aba(model, data, q, v, tau_contact);
       return;
     }
   }
@@ -54,12 +59,11 @@ void Plant::acceleration(const Vec& q, const Vec& v, const Vec& tau, Vec& a, boo
 }
 
 void Plant::add(const Vec& q, const Vec& d, Vec& out) const {
-  if (continuous) out = pin::integrate(model, q, d);
+  if (continuous) pin::integrate(model, q, d, out);
   else out = q + d;
 }
 
 void Plant::integrate(Vec& q, Vec& v, const Vec& tau, double t, long substeps, long k) {
-  Vec a1, a2, a3, a4, q2, q3, q4, v2, v3, v4, tau_h, tau1, qn;
   // the loop measured the contact at (q, v) just before: the first stage reuses it
   bool kept = contact_kept;
   contact_kept = false;
@@ -68,8 +72,9 @@ void Plant::integrate(Vec& q, Vec& v, const Vec& tau, double t, long substeps, l
       dist.apply(tau_eff, tau, t + i * dt, k, i, 0);
       acceleration(q, v, tau_eff, a1, kept && i == 0);
       v = v + dt * a1;
-      add(q, dt * v, qn);
-      q = qn;
+      dq = dt * v;
+      add(q, dq, q_next);
+      q = q_next;
     }
     contact_kept = false;  // the stages measured other states
     return;
@@ -77,20 +82,24 @@ void Plant::integrate(Vec& q, Vec& v, const Vec& tau, double t, long substeps, l
   for (long i = 0; i < substeps; ++i) {
     double ti = t + i * dt;
     dist.apply(tau_eff, tau, ti, k, i, 0);
-    dist.apply(tau_h, tau, ti + 0.5 * dt, k, i, 1);
-    dist.apply(tau1, tau, ti + dt, k, i, 2);
+    dist.apply(tau_half, tau, ti + 0.5 * dt, k, i, 1);
+    dist.apply(tau_end, tau, ti + dt, k, i, 2);
     acceleration(q, v, tau_eff, a1, kept && i == 0);
-    add(q, 0.5 * dt * v, q2);
+    dq = 0.5 * dt * v;
+    add(q, dq, q2);
     v2 = v + 0.5 * dt * a1;
-    acceleration(q2, v2, tau_h, a2);
-    add(q, 0.5 * dt * v2, q3);
+    acceleration(q2, v2, tau_half, a2);
+    dq = 0.5 * dt * v2;
+    add(q, dq, q3);
     v3 = v + 0.5 * dt * a2;
-    acceleration(q3, v3, tau_h, a3);
-    add(q, dt * v3, q4);
+    acceleration(q3, v3, tau_half, a3);
+    dq = dt * v3;
+    add(q, dq, q4);
     v4 = v + dt * a3;
-    acceleration(q4, v4, tau1, a4);
-    add(q, dt / 6.0 * (v + 2 * v2 + 2 * v3 + v4), qn);
-    q = qn;
+    acceleration(q4, v4, tau_end, a4);
+    dq = dt / 6.0 * (v + 2 * v2 + 2 * v3 + v4);
+    add(q, dq, q_next);
+    q = q_next;
     v = v + dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4);
   }
   contact_kept = false;  // the stages measured other states

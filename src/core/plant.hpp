@@ -132,7 +132,14 @@ struct Plant {
   bool euler = false;
   bool continuous = false;  // nq != nv
   pin::Data::Matrix6x J6;
-  Vec tau_eff;
+  // work buffers of integrate() and acceleration(), sized by init() and overwritten at every
+  // stage, so that a step allocates nothing: the held torque less the disturbance (at the
+  // stage's start, half and end time), the stages' states and accelerations, the step added
+  // to q, and the torque of the contact force (n^T J_v per newton, then tau plus it)
+  Vec tau_eff, tau_half, tau_end;
+  Vec q2, q3, q4, q_next, v2, v3, v4, a1, a2, a3, a4, dq;
+  Eigen::RowVectorXd normal_torque;
+  Vec tau_contact;
   // the last contact() answer, still valid for the state the loop integrates from (the first
   // RK4 or Euler stage asks again for it: simulation/plant.py keeps it the same way)
   bool contact_kept = false;
@@ -143,6 +150,7 @@ struct Plant {
   void contact(const Vec& q, const Vec& v, double& depth, double& force);
   // the joint accelerations; `kept`: the contact at (q, v) is the last contact() answer
   void acceleration(const Vec& q, const Vec& v, const Vec& tau, Vec& a, bool kept = false);
+  // q (+) d into out (not q): q + d, or Pinocchio's integrate on continuous joints
   void add(const Vec& q, const Vec& d, Vec& out) const;
   // `substeps` steps of dt from (q, v) at time t with tau held (controller step k)
   void integrate(Vec& q, Vec& v, const Vec& tau, double t, long substeps, long k);
