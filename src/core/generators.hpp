@@ -44,6 +44,10 @@ struct Generator {
   // the last reference and desired motion as task vectors (re-projected on a new d)
   Vec last_ref_X, last_ref_Xdot, last_ref_Xddot, last_des_X, last_des_Xdot, last_des_Xddot;
   double surface_error = 0;
+  // step()'s and follow_surface()'s work, kept between steps: the tangent error's
+  // acceleration, the whole errors before a new d, and the tangent projector I - d d^T
+  Vec Edd_t, E_whole, Ed_whole;
+  Mat P_t;
   // AVITG
   double sigma = 0, e = 0, ed = 0, phi = 0, df_prev = 0;
   // PBAVITG
@@ -159,12 +163,13 @@ struct Generator {
   void follow_surface(const Vec& dn, double surface_offset) {
     x_e = surface_offset + surface_error;
     if (dn == d) return;
-    Vec E = E_t + d * e_n, Ed = Ed_t + d * ed_n;
+    E_whole = E_t + d * e_n;
+    Ed_whole = Ed_t + d * ed_n;
     d = dn;
-    Mat P_t = Mat::Identity(m, m) - d * d.transpose();
-    E_t = P_t * E;
-    Ed_t = P_t * Ed;
-    if (!law_active) { e_n = d.dot(E); ed_n = d.dot(Ed); }
+    P_t.noalias() = Mat::Identity(m, m) - d * d.transpose();
+    E_t.noalias() = P_t * E_whole;
+    Ed_t.noalias() = P_t * Ed_whole;
+    if (!law_active) { e_n = d.dot(E_whole); ed_n = d.dot(Ed_whole); }
     last_ref = Motion{d.dot(last_ref_X), d.dot(last_ref_Xdot), d.dot(last_ref_Xddot)};
     last_desired = Motion{d.dot(last_des_X), d.dot(last_des_Xdot), d.dot(last_des_Xddot)};
   }
@@ -172,7 +177,7 @@ struct Generator {
   void step(double t, const Vec& X_d, const Vec& Xdot_d, const Vec& Xddot_d, double f_d, double f_meas,
             bool saturated, Reference& ref, GenInfo& info) {
     const double lam = period;
-    Vec Edd_t = cb * Ed_t + ck * E_t;
+    Edd_t = cb * Ed_t + ck * E_t;
     Ed_t = Ed_t + lam * Edd_t;
     E_t = E_t + lam * Ed_t;
     Motion des{d.dot(X_d), d.dot(Xdot_d), d.dot(Xddot_d)};

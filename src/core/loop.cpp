@@ -10,16 +10,8 @@
 namespace vc {
 
 void Loop::angles_of(const Vec& q, const Vec* previous, Vec& out) const {
-  const int nv = plant.model.nv;
   if (!plant.continuous) { out = q; return; }
-  out.resize(nv);
-  for (int j = 0; j < nv; ++j) {
-    if (cont_flag[j]) {
-      double a = std::atan2(q[cont_iq[j] + 1], q[cont_iq[j]]);
-      if (previous) a += 2.0 * M_PI * std::nearbyint(((*previous)[j] - a) / (2.0 * M_PI));
-      out[j] = a;
-    } else out[j] = q[cont_iq[j]];
-  }
+  joint_angles(q, cont_iq, cont_flag, previous, out);
 }
 
 nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
@@ -60,14 +52,20 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
   nb::object stop = nb::none();
   std::string status = "completed";
   long every = std::max(1L, n_steps / 100), count = 0, k = 0;
-  bool saturated_before = false, warned_manip = false, has_y = false, has_ty = false;
+  bool saturated_before = false, warned_manip = false;
   std::vector<bool> warned_joint(nv, false);
-  Eigen::Vector3d y = Eigen::Vector3d::Zero(), ty = Eigen::Vector3d::Zero();
+  LowPass force_filter, torque_filter;  // the sensor's filters of the force and the torque
   NominalState st;
   TaskDynamics td;
   Reference ref;
   GenInfo ginfo;
   LawInfo linfo;
+  // the step's vectors, sized here once and overwritten at every step so that the loop does
+  // not allocate: the task wrench (measured, true), the desired motion's row, the wrench of
+  // the law, the torques (commanded, applied), the clip flags, the tracking error
+  Vec ftm(m), ft(m), Xd(m), Xdd(m), Xddd(m), w(m), tau_cmd(nv), tau(nv), sat(nv), err(m);
+  Vec tau0(nv), jbar_tau0(m), null_torque(nv);  // the null-space torque N^T tau0
+  Vec dn(m), tp(m);  // a followed surface: the force direction and its point, task rows
   Eigen::Vector3d normal = record_normal;
   auto t0 = std::chrono::steady_clock::now();
   for (k = 0; k < N; ++k) {
@@ -84,10 +82,7 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
     if (!sensor_perfect) {
       Eigen::Vector3d x = fw + bias;
       if (noise_std > 0.0) x += noise_std * noise.row(k).transpose();
-      if (sensor_filter) {
-        if (!has_y) { y = x; has_y = true; fwm = x; }
-        else { y += sensor_alpha * (x - y); fwm = y; }
-      } else fwm = x;
+      fwm = sensor_filter ? force_filter.step(x, sensor_alpha) : x;
       fnm = plant.has_env ? -(normal.dot(fwm)) : 0.0;
       if (has_rotation) {
         // the true torque about the task frame is zero (a point contact at its origin); a
@@ -101,15 +96,11 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
         }
         tw = tw + torque_bias;
         if (torque_noise_std > 0.0) tw = tw + torque_noise_std * torque_noise.row(k).transpose();
-        if (sensor_filter) {
-          if (!has_ty) { ty = tw; has_ty = true; twm = tw; }
-          else { ty += sensor_alpha * (tw - ty); twm = ty; }
-        } else twm = tw;
+        twm = sensor_filter ? torque_filter.step(tw, sensor_alpha) : tw;
         if (sensor_elsewhere) twm = twm + (p_s - p_o).cross(fwm);
       }
     }
     // the wrench at the task frame: the contact point is its origin, no torque
-    Vec ftm(m), ft(m);
     for (int i = 0; i < m; ++i) {
       ftm[i] = rows[i] < 3 ? fwm[rows[i]] : twm[rows[i] - 3];
       ft[i] = rows[i] < 3 ? fw[rows[i]] : 0.0;
@@ -125,9 +116,11 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
         orientation_error = std::sqrt(e.dot(e));
       }
     }
-    Vec Xd = X_d.row(k).transpose(), Xdd = Xdot_d.row(k).transpose(), Xddd = Xddot_d.row(k).transpose();
+    Xd = X_d.row(k).transpose();
+    Xdd = Xdot_d.row(k).transpose();
+    Xddd = Xddot_d.row(k).transpose();
     if (has_gen && follow) {  // task_force_direction of robot/task_frame.py, then the surface
-      Vec dn = Vec::Zero(m);
+      dn.setZero();
       for (int i = 0; i < m; ++i) if (rows[i] < 3) dn[i] = -normal[rows[i]];
       const double norm = std::sqrt(dn.dot(dn));
       if (!(norm < 1e-9)) {
@@ -136,7 +129,7 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
         Eigen::Vector3d unused;
         const double signed_distance = plant.solid.distance_and_normal(p, unused) - plant.tool_radius;
         const Eigen::Vector3d point = p - signed_distance * normal;
-        Vec tp = Vec::Zero(m);
+        tp.setZero();
         for (int i = 0; i < m; ++i) if (rows[i] < 3) tp[i] = point[rows[i]];
         gen.follow_surface(dn, dn.dot(tp));
       }
@@ -144,17 +137,18 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
     if (has_gen) gen.step(t, Xd, Xdd, Xddd, f_d[k], fnm, saturated_before, ref, ginfo);
     else { ref.X = Xd; ref.Xdot = Xdd; ref.Xddot = Xddd; ref.in_contact = false; ref.f_d = 0.0; ref.d = force_direction; }
     task_dynamics(st, sing_threshold, sing_max_damping, td);
-    Vec w = law.wrench(st, td, ref, ftm, fnm, period, linfo);
-    Vec tau_cmd = st.J.transpose() * w;
-    if (redundant) {
-      Vec tau0 = st.G;
+    law.wrench(st, td, ref, ftm, fnm, period, linfo, w);
+    tau_cmd.noalias() = st.J.transpose() * w;
+    if (redundant) {  // tau_cmd + N^T tau0, N^T tau0 = tau0 - J^T (J_bar^T tau0)
+      tau0 = st.G;
       if (posture.on) posture.add_torque(nominal.model, tau0, q, v, cont_iq, cont_flag);
-      tau_cmd = tau_cmd + (tau0 - st.J.transpose() * (td.J_bar.transpose() * tau0));
+      jbar_tau0.noalias() = td.J_bar.transpose() * tau0;
+      null_torque.noalias() = st.J.transpose() * jbar_tau0;
+      tau_cmd = tau_cmd + (tau0 - null_torque);
     }
-    Vec tau = tau_cmd;
+    tau = tau_cmd;
     for (const Limit& L : limits) L.apply(tau, period);
     for (Limit& L : limits) L.applied(tau);
-    Vec sat(nv);
     bool any_sat = false;
     for (int j = 0; j < nv; ++j) { bool s = tau[j] != tau_cmd[j]; sat[j] = s; any_sat |= s; }
     law.after_limits(any_sat, period, linfo);
@@ -198,7 +192,7 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
       warned_manip = true;
       events.append(nb::make_tuple("manipulability", k, t, td.manipulability, td.damping));
     }
-    Vec err = st.X - ref.X;
+    err = st.X - ref.X;
     if ((strict_limits && any_sat) || (!std::isnan(max_force) && fn > max_force) ||
         (!std::isnan(max_depth) && depth > max_depth) || std::sqrt(err.dot(err)) > divergence_bound) {
       stop = nb::make_tuple("after_control", k, t);

@@ -29,6 +29,18 @@ struct Record {
   void put(int i, long k, double x) { signals[i].data(k, 0) = x; }
 };
 
+// The sensor's first-order low-pass (sensing.py): the first sample passes, each next one moves
+// the output by alpha of its difference to it
+struct LowPass {
+  bool started = false;
+  Eigen::Vector3d y = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d& step(const Eigen::Vector3d& x, double alpha) {
+    if (!started) { y = x; started = true; }
+    else y += alpha * (x - y);
+    return y;
+  }
+};
+
 struct Loop {
   // settings
   long n_steps = 0, substeps = 1;

@@ -46,26 +46,24 @@ void NominalModel::compute(const Vec& q, const Vec& v, NominalState& s) {
     s.Jdot.row(i) = Jd6.row(rows[i]);
     s.X[i] = rows[i] < 3 ? p[rows[i]] : r[rows[i] - 3];
   }
-  s.Xdot = s.J * v;
+  s.Xdot.noalias() = s.J * v;
 }
 
 void Posture::add_torque(const pin::Model& model, Vec& tau0, const Vec& q, const Vec& v,
-                         const std::vector<int>& cont_iq, const std::vector<int>& cont_flag) const {
-    Vec angles;
-    if (model.nq != model.nv) {
-      Vec diff = pin::difference(model, q, target_q);
-      tau0 += stiffness * diff - damping * v;
-      angles.resize(model.nv);
-      for (int j = 0; j < model.nv; ++j)
-        angles[j] = cont_flag[j] ? std::atan2(q[cont_iq[j] + 1], q[cont_iq[j]]) : q[cont_iq[j]];
-    } else {
-      tau0 += stiffness * (target - q) - damping * v;
-      angles = q;
-    }
-    if (band) {
-      Vec push = (lo_edge - angles).cwiseMax(0.0) - (angles - hi_edge).cwiseMax(0.0);
-      tau0 += limit_stiffness * push;
-    }
+                         const std::vector<int>& cont_iq, const std::vector<int>& cont_flag) {
+  const bool continuous = model.nq != model.nv;
+  if (continuous) {
+    difference.resize(model.nv);  // Pinocchio writes into a vector of the right size
+    pin::difference(model, q, target_q, difference);
+    tau0 += stiffness * difference - damping * v;
+    joint_angles(q, cont_iq, cont_flag, nullptr, angles);
+  } else {
+    tau0 += stiffness * (target - q) - damping * v;
   }
+  if (band) {  // the push back into the band [lo_edge, hi_edge]
+    const Vec& a = continuous ? angles : q;
+    tau0 += limit_stiffness * ((lo_edge - a).cwiseMax(0.0) - (a - hi_edge).cwiseMax(0.0));
+  }
+}
 
 }  // namespace vc
