@@ -42,13 +42,28 @@ void Plant::contact(const Vec& q, const Vec& v, double& depth, double& force) {
   kept_force = force;
 }
 
+// computeFrameJacobian(model, data, q, fid, LOCAL_WORLD_ALIGNED, J6) less its first pass: that
+// pass recomputes the joint placements of q, which contact()'s forwardKinematics at this q left
+// in data; the Jacobian pass is Pinocchio's own, on the same placements
+void Plant::contact_jacobian() {
+  using JacobianPass = pin::impl::JointJacobianLocalWorldAlignedForwardStep<
+      double, 0, pin::JointCollectionDefaultTpl, pin::Data::Matrix6x>;
+  const pin::JointIndex joint_id = model.frames[fid].parentJoint;
+  const pin::Model::IndexVector& support = model.supports[joint_id];
+  pin::SE3& oMframe = data.oMf[fid];
+  oMframe = data.oMi[joint_id] * model.frames[fid].placement;
+  for (size_t k = 1; k < support.size(); ++k)
+    JacobianPass::run(model.joints[support[k]], data.joints[support[k]],
+                      JacobianPass::ArgsType(data, oMframe, J6));
+}
+
 void Plant::acceleration(const Vec& q, const Vec& v, const Vec& tau, Vec& a, bool kept) {
   if (has_env) {
     double depth, force = kept_force;
     if (!kept) contact(q, v, depth, force);
     if (force > 0.0) {
       J6.setZero();
-      pin::computeFrameJacobian(model, data, q, fid, pin::LOCAL_WORLD_ALIGNED, J6);
+      contact_jacobian();
       normal_torque.noalias() = local_normal.transpose() * J6.topRows<3>();
       tau_contact = tau + force * normal_torque.transpose();
       a = pin::aba(model, data, q, v, tau_contact);
@@ -106,13 +121,13 @@ void Plant::integrate(Vec& q, Vec& v, const Vec& tau, double t, long substeps, l
 }
 
 double Plant::bare_evaluation(const Vec& q, const Vec& v, const Vec& tau) {
-double sink = 0;
-if (has_env) {
-  pin::forwardKinematics(model, data, q, v);
-  pin::updateFramePlacement(model, data, fid);
-  sink += pin::getFrameVelocity(model, data, fid, pin::LOCAL_WORLD_ALIGNED).linear()[0];
-  pin::computeFrameJacobian(model, data, q, fid, pin::LOCAL_WORLD_ALIGNED, J6);
-}
+  double sink = 0;
+  if (has_env) {  // the contact's calls as acceleration() makes them
+    pin::forwardKinematics(model, data, q, v);
+    pin::updateFramePlacement(model, data, fid);
+    sink += pin::getFrameVelocity(model, data, fid, pin::LOCAL_WORLD_ALIGNED).linear()[0];
+    contact_jacobian();
+  }
   sink += pin::aba(model, data, q, v, tau)[0];
   return sink;
 }

@@ -148,6 +148,9 @@ struct Plant {
   void init();
   // (depth, force) at (q, v); the force acts along `local_normal` on the robot
   void contact(const Vec& q, const Vec& v, double& depth, double& force);
+  // the contact frame's Jacobian (LOCAL_WORLD_ALIGNED) into J6, from the joint placements in
+  // data: forwardKinematics must have run at the same q (contact() runs it)
+  void contact_jacobian();
   // the joint accelerations; `kept`: the contact at (q, v) is the last contact() answer
   void acceleration(const Vec& q, const Vec& v, const Vec& tau, Vec& a, bool kept = false);
   // q (+) d into out (not q): q + d, or Pinocchio's integrate on continuous joints
