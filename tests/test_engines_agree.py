@@ -154,6 +154,30 @@ def test_a_core_built_for_another_pinocchio_is_refused_naming_both_versions():
     assert compiled._core.pinocchio_version == pin.__version__  # this build is usable
 
 
+def test_the_import_refuses_a_core_of_another_pinocchio_and_runs_python(monkeypatch):
+    """The guard on import itself: with another Pinocchio installed (faked), the module
+    refuses the core, and a run takes the Python loop naming both versions; the module is
+    imported again as it was afterwards."""
+    import importlib
+
+    import pinocchio as pin
+
+    real = pin.__version__
+    monkeypatch.setattr(pin, "__version__", "9.9.9")
+    try:
+        importlib.reload(compiled)
+        assert not compiled.available() and "Pinocchio 9.9.9 is installed" in compiled.UNAVAILABLE
+        assert f"built against Pinocchio {real}" in compiled.UNAVAILABLE
+        with pytest.warns(RuntimeWarning, match="9.9.9"):
+            result = _run("configs/paper/example2_fbavic.yaml", "compiled", 0.01)
+        assert result.meta["engine"] == "python"
+        assert "Pinocchio 9.9.9" in result.meta["engine_fallback"]
+    finally:
+        monkeypatch.undo()
+        importlib.reload(compiled)
+    assert compiled.available() and compiled.UNAVAILABLE is None
+
+
 def test_python_engine_is_the_reference_loop():
     """``engine: python`` runs the Python loop without a fallback note."""
     result = _run("configs/paper/example2_fbavic.yaml", "python", 0.01)
