@@ -113,7 +113,10 @@ def signals_markdown() -> str:
              "`signals.csv`; `result[name]` in Python). `N` is the number of samples, `nv` the "
              "number of joints, `m` the number of task axes. This page is generated from "
              "`SIGNALS` in `vicontrol/simulation/result.py` by `vicontrol signals-docs -o "
-             "docs/signals.md`; a test fails when it is out of date.", "",
+             "docs/signals.md`; a test fails when it is out of date. The joint units are a "
+             "revolute joint's: a prismatic joint's `q` is in m, its `v` in m/s and its "
+             "`tau_applied`, `tau_commanded` in N (a peak torque metric over all joints, in "
+             "N m, then takes its number in N).", "",
              "| name | shape | unit | meaning |", "| --- | --- | --- | --- |"]
     lines += [f"| `{name}` | {_SHAPES[sig.shape]} | {sig.unit} | {sig.meaning} |"
               for name, sig in SIGNALS.items()]
