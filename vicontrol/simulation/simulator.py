@@ -23,7 +23,6 @@ models' orientation reference every step (the convention of
 
 from __future__ import annotations
 
-import contextlib
 import math
 from collections.abc import Callable
 from dataclasses import asdict
@@ -265,10 +264,6 @@ class Simulator:
                 nominal.orientation_reference = orientation_at(0.0)
             start = nominal.compute(q, v)
             generator.reset(start.X, start.Xdot, X_d, Xdot_d)
-        constant_force = None  # F_d read once when it is a number; else _desired_force(t)
-        if generator is not None and not callable(self.force_desired):
-            with contextlib.suppress(TypeError, ValueError):  # else raised in the loop, recorded
-                constant_force = float(self.force_desired)
         inward = -normal if normal is not None else None  # the force's direction on the robot
         every = max(1, n_steps // 100)
         status, reason, message = "completed", "", ""
@@ -318,9 +313,8 @@ class Simulator:
                             signed = env.tip_distance_and_normal(p)[0]
                             generator.follow_surface(
                                 d, float(d @ task_point(p - signed * normal, task_rows)))
-                    ref = generator.step(t, X_d, Xdot_d, Xddot_d,
-                                         self._desired_force(t) if constant_force is None
-                                         else constant_force, force_normal_measured,
+                    ref = generator.step(t, X_d, Xdot_d, Xddot_d, self._desired_force(t),
+                                         force_normal_measured,
                                          actuator_saturated=saturated_before)
                 else:
                     ref = Reference(X_d, Xdot_d, Xddot_d, False, 0.0, self.force_direction)
