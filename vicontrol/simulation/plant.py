@@ -46,7 +46,9 @@ class Plant:
         self._nv = model.nv
         self._contact_memo = None
         self._has_disturbance = not isinstance(disturbance, NoDisturbance)
-        self._rk4_factors = (None, ())  # (dt, factors), see _factors
+        # RK4's factors dt/2, dt, dt/6 and 2 as 0-d arrays: numpy multiplies an array by one
+        # about 40 % faster than by a Python float, and the products are the same
+        self._rk4_factors = tuple(np.array(x) for x in (0.5 * dt, dt, dt / 6.0, 2.0))
         if environment is not None:
             self._plane = isinstance(environment.surface, Surface)
             self._normal = environment.surface.normal.copy()
@@ -113,14 +115,6 @@ class Plant:
                 tau_effective = tau_effective + force * (normal @ J[:3])
         return pin.aba(m, d, q, v, tau_effective)
 
-    def _factors(self, dt: float) -> tuple[np.ndarray, ...]:
-        """RK4's factors ``dt/2, dt, dt/6`` and 2 as 0-d arrays, kept for the last ``dt``:
-        numpy multiplies an array by one about 40 % faster than by a Python float, and the
-        products are the same."""
-        if self._rk4_factors[0] != dt:
-            self._rk4_factors = (dt, tuple(np.array(x) for x in (0.5 * dt, dt, dt / 6.0, 2.0)))
-        return self._rk4_factors[1]
-
     def integrate(self, q, v, tau, t: float, substeps: int):
         """``substeps`` steps of ``dt`` from ``(q, v)`` at time ``t`` with ``tau`` held.
 
@@ -137,16 +131,12 @@ class Plant:
                 v = v + dt * a
                 q = add(q, dt * v)
             return q, v
-        half_dt = 0.5 * dt
-        h, full, sixth, two = self._factors(dt)
-        disturbance = self.disturbance.torque if self._has_disturbance else None
-        nv = self._nv
+        h, full, sixth, two = self._rk4_factors
         for i in range(substeps):
             ti = t + i * dt
-            if disturbance is not None:  # tau - tau_d at the three distinct stage times
-                tau0 = tau - disturbance(ti, nv)
-                tau_h = tau - disturbance(ti + half_dt, nv)
-                tau1 = tau - disturbance(ti + dt, nv)
+            if self._has_disturbance:  # the torque at the three distinct stage times
+                tau0, tau_h, tau1 = (self._torque_at(tau, ti), self._torque_at(tau, ti + 0.5 * dt),
+                                     self._torque_at(tau, ti + dt))
             else:
                 tau0 = tau_h = tau1 = tau
             a1 = accel(q, v, tau0)
