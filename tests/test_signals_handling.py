@@ -29,9 +29,11 @@ from .helpers import EXAMPLE2_FBAVIC
 ROOT = Path(__file__).resolve().parents[1]
 #: Bound of every wait for a process or a file [s].
 WAIT_S = 120.0
-#: A duration the signal always interrupts (the scenario's own): the run stops at its next
-#: step, so it costs nothing [s].
-LONG = 20
+#: A duration the signal always interrupts: the run stops at its next step, so it costs
+#: nothing [s]. The compiled loop simulates Example 2's 20 s in about 0.1 s, less than a busy
+#: machine may take between the marker a test waits for and the signal it sends (20 s let a
+#: sweep's long sample finish first); 300 s take about 1.5 s, the record 120 MB.
+LONG = 300
 
 
 def _scenario(folder: Path, duration: float = LONG) -> Path:
