@@ -240,3 +240,13 @@ def test_ctrl_c_while_the_command_line_loads_is_exit_130(monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "vicontrol.cli", Loading("vicontrol.cli"))
     assert entry.main() == 130
     assert capsys.readouterr().err.strip() == "interrupted"
+
+
+def test_python_dash_m_runs_the_command():
+    """``python -m vicontrol`` is the ``vicontrol`` command (for a scripts folder off PATH)."""
+    import vicontrol
+
+    done = subprocess.run([sys.executable, "-m", "vicontrol", "--version"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert vicontrol.__version__ in done.stdout

@@ -310,3 +310,60 @@ def test_a_prismatic_joint_is_said_in_metres():
                "saturated": np.zeros((n, 2), bool), "q": np.zeros((n, 2))}
     why = degradation(SimulationSettings(), arm, signals)
     assert "first joint 0 (rail, limit 0.5 m/s)" in why
+
+
+def test_a_prismatic_joints_effort_is_said_in_newtons():
+    """A run of the rail arm records each joint's unit; its metrics say which efforts are in N;
+    the metric tables then label the torque peaks ``N m or N`` (the paper's arm keeps
+    ``N m``); the figures label the rail's axes in N and m; a saturation verdict on the rail
+    gives its peak in N."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from vicontrol.plots.robot import joint_angles, torque
+    from vicontrol.simulation.result import compute_metrics
+    from vicontrol.simulation.safety import degradation
+    from vicontrol.simulation.settings import SimulationSettings
+    from vicontrol.simulation.simulator import Simulator
+    from vicontrol.tables import RUN_TABLE_METRICS, metric_columns
+
+    arm = RobotModel.from_urdf_string(RAIL_ARM, "tool", ("x", "y"), [0.0, 0.0, -9.81])
+    nominal = RobotModel.from_urdf_string(RAIL_ARM, "tool", ("x", "y"), [0.0, 0.0, -9.81])
+    q0 = np.array([0.0, 0.5])
+    x0 = arm.task_position(arm.check_state(q0)[0])
+    hold = Sinusoid(amplitude=[0.0, 0.0], omega=1.0, offset=list(x0))
+    sim = Simulator(arm, nominal, ImpedanceController(nominal, stiffness=300.0), hold,
+                    settings=SimulationSettings(duration=0.05), q0=q0)
+    result = sim.run()
+    assert result.meta["joint_units"] == ["m", "rad"]
+    metrics = compute_metrics(result)
+    assert metrics["effort_units_per_joint"] == ["N", "N m"]
+    labels = {c.key: c.label for c in metric_columns(RUN_TABLE_METRICS, [metrics])}
+    assert labels["torque_peak_nm"] == "peak applied |tau| [N m or N]"
+    assert labels["torque_commanded_peak_nm"] == "peak commanded |tau| [N m or N]"
+    assert labels["torque_total_variation_nm_per_s"] == "TV(tau) [N m/s or N/s]"
+    revolute = {c.key: c.label for c in metric_columns(
+        RUN_TABLE_METRICS, [{"effort_units_per_joint": ["N m", "N m"]}])}
+    assert revolute["torque_peak_nm"] == "peak applied |tau| [N m]"
+
+    def heading(text):
+        return text
+
+    fig = torque({"rail": result}, heading)
+    assert [ax.get_ylabel() for ax in fig.axes[:2]] == ["force [N]", "torque [N m]"]
+    plt.close(fig)
+    fig = joint_angles({"rail": result}, heading)
+    assert [ax.get_ylabel() for ax in fig.axes[:2]] == ["position [m]", "angle [rad]"]
+    plt.close(fig)
+
+    n = 50
+    saturated = np.zeros((n, 2), bool)
+    saturated[:, 0] = True
+    signals = {"t": np.linspace(0.0, 0.049, n), "v": np.zeros((n, 2)),
+               "tau_commanded": np.tile([250.0, 300.0], (n, 1)),
+               "tau_applied": np.tile([200.0, 80.0], (n, 1)), "saturated": saturated,
+               "q": np.zeros((n, 2))}
+    why = degradation(SimulationSettings(), arm, signals)
+    assert "most on joint 0 (rail, 100.0 %, peak commanded 250 N)" in why

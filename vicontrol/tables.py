@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 __all__ = [
     "METRIC_COLUMNS",
@@ -33,6 +33,9 @@ class MetricColumn:
             ``"absmax"`` (the largest magnitude, sign kept).
         optional: Shown only when some run reports it (the orientation metrics of tasks with
             rotation axes).
+        effort: A joint effort (over every joint): in N m on a revolute joint, in N on a
+            prismatic one. When a run in the table has a prismatic joint, the label says
+            ``N m or N``.
     """
 
     key: str
@@ -40,6 +43,12 @@ class MetricColumn:
     scale: float = 1.0
     worst: str = "max"
     optional: bool = False
+    effort: bool = False
+
+    def for_mixed_efforts(self) -> MetricColumn:
+        """The column for runs with prismatic joints, whose efforts are in N, not N m."""
+        return replace(self, label=self.label.replace("[N m/s]", "[N m/s or N/s]").replace(
+            "[N m]", "[N m or N]"))
 
     def for_axis(self, axis: str) -> MetricColumn:
         """The column of one axis of a per-axis metric (a rotation axis, ``rx, ry, rz``, holds
@@ -60,13 +69,13 @@ METRIC_COLUMNS: dict[str, MetricColumn] = {c.key: c for c in (
     MetricColumn("force_rms_error_n", "RMS force error [N]"),
     MetricColumn("force_peak_n", "peak force [N]"),
     MetricColumn("position_rms_error_m", "RMS e_{axis} [mm]", scale=1e3),
-    MetricColumn("torque_peak_nm", "peak applied |tau| [N m]"),
-    MetricColumn("torque_commanded_peak_nm", "peak commanded |tau| [N m]"),
+    MetricColumn("torque_peak_nm", "peak applied |tau| [N m]", effort=True),
+    MetricColumn("torque_commanded_peak_nm", "peak commanded |tau| [N m]", effort=True),
     MetricColumn("saturated_fraction", "saturated [-]"),
     MetricColumn("saturated_time_pct", "saturated [%]"),
     MetricColumn("saturation_longest_episode_s", "longest saturation [s]"),
     MetricColumn("velocity_limit_breaches", "velocity breaches [-]"),
-    MetricColumn("torque_total_variation_nm_per_s", "TV(tau) [N m/s]"),
+    MetricColumn("torque_total_variation_nm_per_s", "TV(tau) [N m/s]", effort=True),
     MetricColumn("theta_norm_max", "max ||Theta||"),
     MetricColumn("orientation_error_max_deg", "max orientation error [deg]", optional=True),
     MetricColumn("orientation_rms_error_deg", "RMS orientation error [deg]", optional=True),
@@ -88,11 +97,14 @@ def metric_columns(keys: Sequence[str], metrics: Iterable[dict | None]) -> list[
     """The columns of ``keys`` (keys of :data:`METRIC_COLUMNS`), each per-axis metric expanded
     into one column per axis found in ``metrics`` (in order of first appearance)."""
     metrics = [m or {} for m in metrics]
+    mixed = any("N" in (m.get("effort_units_per_joint") or ()) for m in metrics)
     cols: list[MetricColumn] = []
     for key in keys:
         col = METRIC_COLUMNS[key]
         if col.optional and not any(key in m for m in metrics):
             continue
+        if col.effort and mixed:
+            col = col.for_mixed_efforts()
         if key not in PER_AXIS:
             cols.append(col)
             continue

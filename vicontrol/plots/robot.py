@@ -28,6 +28,13 @@ def _joint_names(result, n: int) -> list[str]:
     return names if len(names) == n else [f"joint{j + 1}" for j in range(n)]
 
 
+def _joint_units(result, n: int) -> list[str]:
+    """Each joint's position unit, ``"rad"`` or ``"m"`` (``"rad or m"`` for a record written
+    before ``meta["joint_units"]``)."""
+    units = list(result.meta.get("joint_units") or [])
+    return units if len(units) == n else ["rad or m"] * n
+
+
 def _effort_limit(result, n: int) -> np.ndarray | None:
     lim = result.meta.get("effort_limit")
     if lim is None or np.size(lim) != n:
@@ -60,6 +67,7 @@ def torque(results: dict, heading: Callable[[str], str]):
     fig.suptitle(heading(("Commanded and applied joint torque" if single
                           else "Applied joint torque") + frac))
     joints, limit = _joint_names(first, n), _effort_limit(first, n)
+    units = _joint_units(first, n)
     for j, ax in enumerate(axs):
         shade(ax, first.t, contact_phase(first), label=j == 0)
         for c in curves:
@@ -85,7 +93,9 @@ def torque(results: dict, heading: Callable[[str], str]):
         if lim is not None:
             ax.set_ylim(*lim)
         ax.set_title(f"({chr(97 + j)}) {joints[j]}", loc="left")
-        finish(ax, "torque [N m]", xlabel=j == len(axs) - 1)
+        unit = units[j]
+        finish(ax, "force [N]" if unit == "m" else "torque [N m]" if unit == "rad"
+               else "torque [N m] or force [N]", xlabel=j == len(axs) - 1)
     return fig
 
 
@@ -100,7 +110,7 @@ def joint_angles(results: dict, heading: Callable[[str], str]):
     lim = position_limits(first.meta, n)
     fig, axs = figure(n, height=2.1)
     fig.suptitle(heading("Joint angles and joint limits"))
-    joints = _joint_names(first, n)
+    joints, units = _joint_names(first, n), _joint_units(first, n)
     for j, ax in enumerate(axs):
         shade(ax, first.t, contact_phase(first), label=j == 0)
         for c in curves:
@@ -111,7 +121,8 @@ def joint_angles(results: dict, heading: Callable[[str], str]):
         if lim is not None:
             _limits(ax, lim[0][j], lim[1][j])
         ax.set_title(f"({chr(97 + j)}) {joints[j]}", loc="left")
-        finish(ax, "angle [rad or m]", xlabel=j == len(axs) - 1)
+        finish(ax, "position [m]" if units[j] == "m" else f"angle [{units[j]}]",
+               xlabel=j == len(axs) - 1)
     return fig
 
 

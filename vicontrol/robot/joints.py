@@ -28,6 +28,7 @@ __all__ = [
     "check_joint_kinds",
     "configuration",
     "coordinate_units",
+    "effort_unit",
     "is_continuous",
     "joint_angles",
     "position_limits",
@@ -53,6 +54,12 @@ def coordinate_units(model: pin.Model) -> tuple[str, ...]:
         prismatic = kind.startswith("JointModelP") and "Planar" not in kind
         units += ["m" if prismatic else "rad"] * model.joints[j].nv
     return tuple(units)
+
+
+def effort_unit(coordinate_unit: str) -> str:
+    """The unit of a joint's effort for the unit of its position: ``"N"`` on a prismatic joint
+    (``"m"``), ``"N m"`` on a revolute one (``"rad"``)."""
+    return "N" if coordinate_unit == "m" else "N m"
 
 
 def check_joint_kinds(model: pin.Model, source: str) -> None:

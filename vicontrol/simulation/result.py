@@ -13,6 +13,7 @@ from typing import NamedTuple
 import numpy as np
 
 from vicontrol.io import RunFolderError, write_npz_atomic, write_text_atomic
+from vicontrol.robot.joints import effort_unit
 from vicontrol.simulation.digests import check_digests, content_digests
 from vicontrol.simulation.metrics import (
     actuator_metrics,
@@ -115,8 +116,10 @@ def signals_markdown() -> str:
              "`SIGNALS` in `vicontrol/simulation/result.py` by `vicontrol signals-docs -o "
              "docs/signals.md`; a test fails when it is out of date. The joint units are a "
              "revolute joint's: a prismatic joint's `q` is in m, its `v` in m/s and its "
-             "`tau_applied`, `tau_commanded` in N (a peak torque metric over all joints, in "
-             "N m, then takes its number in N).", "",
+             "`tau_applied`, `tau_commanded` in N. `run.json` says which in "
+             "`meta.joint_units` (`rad` or `m` per joint), `metrics.json` in "
+             "`effort_units_per_joint`; a metric table with such a run labels its torque "
+             "peaks `[N m or N]`, and the figures label each joint's axes in its units.", "",
              "| name | shape | unit | meaning |", "| --- | --- | --- | --- |"]
     lines += [f"| `{name}` | {_SHAPES[sig.shape]} | {sig.unit} | {sig.meaning} |"
               for name, sig in SIGNALS.items()]
@@ -350,7 +353,9 @@ def compute_metrics(result: SimulationResult) -> dict:
     ``<metric>_max`` (over the run) and ``<metric>_final`` (last sample). A task with
     rotation axes adds ``orientation_error_max_deg`` and ``orientation_rms_error_deg``, the
     angle of ``log3(R_d R^T)`` over the contact phases [deg] (its position entries of the
-    rotation axes are in rad).
+    rotation axes are in rad). The torque metrics are in N m on a revolute joint and in N on
+    a prismatic one: ``effort_units_per_joint`` (from ``meta["joint_units"]``, absent in
+    records written before it) says which.
     """
     s, meta = result.signals, result.meta
     t = s["t"]
@@ -382,6 +387,8 @@ def compute_metrics(result: SimulationResult) -> dict:
     if any(str(a).startswith("r") for a in axes) and "orientation_error" in s:
         out.update(orientation_metrics(s["orientation_error"], phase))
     out.update(torque_metrics(t, s["tau_applied"], s["saturated"]))
+    if meta.get("joint_units"):
+        out["effort_units_per_joint"] = [effort_unit(u) for u in meta["joint_units"]]
     velocity_limit = meta.get("velocity_limit", np.inf)
     out.update(actuator_metrics(t, s["tau_commanded"], s["tau_applied"], s["saturated"],
                                 s["v"], np.inf if velocity_limit is None else velocity_limit))

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from vicontrol.exceptions import SimulationStopped
-from vicontrol.robot.joints import coordinate_units
+from vicontrol.robot.joints import coordinate_units, effort_unit
 
 
 def all_finite(x) -> bool:
@@ -130,8 +130,9 @@ def degradation(settings, model, signals: dict) -> str:
         reasons.append(
             f"torque saturated {m['saturated_time_pct']:.1f} % of the time (tolerated: "
             f"{settings.saturation_tolerance_pct:g} %), most on joint {j} "
-            f"({model.joint_names[j]}, {m['saturated_time_pct_per_joint'][j]:.1f} %); peak "
-            f"commanded {m['torque_commanded_peak_nm']:.4g} N m")
+            f"({model.joint_names[j]}, {m['saturated_time_pct_per_joint'][j]:.1f} %, peak "
+            f"commanded {m['torque_commanded_peak_nm_per_joint'][j]:.4g} "
+            f"{effort_unit(coordinate_units(model.model)[j])})")
     if m["velocity_limit_breaches"] > settings.velocity_breaches_tolerated:
         j = int(np.argmax(m["velocity_limit_breaches_per_joint"]))
         reasons.append(

@@ -39,7 +39,7 @@ from vicontrol.environment.base import Environment, task_point
 from vicontrol.environment.surface import Surface
 from vicontrol.exceptions import ParameterError, SimulationStopped
 from vicontrol.generators.base import Reference, ReferenceGenerator
-from vicontrol.robot.joints import joint_angles, joint_coordinates
+from vicontrol.robot.joints import coordinate_units, joint_angles, joint_coordinates
 from vicontrol.robot.model import RobotModel
 from vicontrol.robot.task_frame import row_selector, task_force_direction, task_frame_id
 from vicontrol.sensing import ForceSensor, wrench_about
@@ -380,6 +380,7 @@ class Simulator:
         return {
             "task_axes": list(plant.task_axes),
             "joint_names": plant.joint_names,
+            "joint_units": list(coordinate_units(plant.model)),
             "force_direction": self.force_direction.tolist(),
             "settings": asdict(st),
             "robot": plant.source,
