@@ -142,13 +142,17 @@ def test_run_with_dead_viewer_still_completes(tmp_path):
 
 
 @pytest.mark.slow
-def test_default_run_is_the_papers_example2_with_figures(tmp_path, monkeypatch):
+def test_default_run_is_the_papers_example2_with_figures(tmp_path, monkeypatch, capsys):
     """`vicontrol run` with no scenario runs configs/paper/example2_fbavic.yaml (20 s)."""
     monkeypatch.chdir(tmp_path)
     # exit 3: the run reaches its end, but the printed step F_d = 50 N saturates the 200 N m
     # actuator at contact entry; tests/test_actuator_verdict.py lists it among the known
     # degraded scenarios
     assert main(["run"]) == 3
+    err = capsys.readouterr().err
+    # the verdict once, as a warning naming the joint; no "stop:" for a run that did not stop
+    assert err.count("torque saturated") == 1 and "stop: " not in err
+    assert "warning: degraded: torque saturated" in err and "joint 0 (joint1" in err
     runs = list((tmp_path / "runs").iterdir())
     assert len(runs) == 1 and runs[0].name.startswith("example2_fbavic-")
     m = json.loads((runs[0] / "metrics.json").read_text())

@@ -123,7 +123,7 @@ def _cmd_run(args) -> int:
     sim_t = float(result.t[-1]) if result.n_samples else 0.0
     print(f"{result.status}: {sim_t:.2f} s simulated in {wall:.2f} s "
           f"({sim_t / max(wall, 1e-9):.1f}x real time)")
-    if result.stop_message:
+    if result.stop_message and result.status != "completed_degraded":  # a warning says that
         print(f"stop: {result.stop_message}", file=sys.stderr)
     for w in result.warnings:
         print(f"warning: {w}", file=sys.stderr)
