@@ -100,11 +100,14 @@ def _late_spread(r, window: float = 5.0) -> float:
 
 def verdict(ok_paper: bool | None, ok_tuned: bool | None) -> str:
     """Reproduced when the claim holds for both parameter sets, partly when for one. A pair with
-    a run beyond its actuator (``None``) is not a result and is left out of the verdict."""
+    a run beyond its actuator (``None``) is not a result and is left out of the verdict, which
+    then names the one set it rests on."""
     judged = [ok for ok in (ok_paper, ok_tuned) if ok is not None]
     if not judged:
         return "**not judged** (every run beyond its actuator)"
-    suffix = "" if len(judged) == 2 else " (one parameter set; the other is beyond its actuator)"
+    suffix = "" if len(judged) == 2 else (
+        " on the tuned set only (the printed runs are beyond the actuator)" if ok_paper is None
+        else " on the printed set only (the tuned runs are beyond the actuator)")
     if all(judged):
         return "**reproduced**" + suffix
     if any(judged):

@@ -1,8 +1,9 @@
 # The hard case under a Monte Carlo of the wall and the nominal model. Run with
 #   vicontrol sweep configs/paper/hard/montecarlo.yaml --monte-carlo 100 --seed 1
 # Each sample draws the Duffing coefficients a1, a2 within +-30 % of the paper's (the generator
-# keeps the paper's model, so this is its model error), the wall position (x_e = 1 m, 3 mm
-# standard deviation, unknown to the generator) and a further perturbation of the nominal model.
+# keeps the paper's model, so this is its model error), an error of the generator's model of the
+# wall position (normal, 3 mm standard deviation: the wall stays at x_e = 1 m, the generator
+# believes it at 1 m + surface_error) and a further perturbation of the nominal model.
 name: "Hard case: Monte Carlo"
 extends: base.yaml
 nominal:
@@ -13,5 +14,5 @@ sweep:
   monte_carlo:
     environment.model.a1: {dist: uniform, low: 5.6, high: 10.4}
     environment.model.a2: {dist: uniform, low: 4.2e+5, high: 7.8e+5}
-    environment.surface.point: {dist: normal, mean: [1.0, 0.0, 0.0], std: [0.003, 0.0, 0.0]}
+    generator.surface_error: {dist: normal, mean: 0.0, std: 0.003}
     nominal.random.seed: {dist: integers, low: 0, high: 1000000}

@@ -3,8 +3,10 @@
 #   vicontrol sweep configs/paper/montecarlo/example2_fbavic.yaml --monte-carlo 100 --seed 1
 # Each sample draws, independently (seeded by the sweep seed, the sample index and the key):
 # - the Duffing coefficients a1, a2 within +-30 % of the paper's (m = 2 kg: 8 N/m, 6e5 N/m^3);
-# - the wall position, x_e = 1 m with a 3 mm standard deviation (the generator keeps x_e = 1 m
-#   unless its surface_error is set, so this is an environment the generator does not know);
+# - the wall position, x_e = 1 m with a 3 mm standard deviation. The generator's model of the
+#   wall position is the true one plus generator.surface_error (0 here), so the generator is told
+#   where each sample's wall is: this samples the geometry, not a model error (the hard case's
+#   Monte Carlo, configs/paper/hard/montecarlo.yaml, samples surface_error for that);
 # - a further random perturbation of the nominal model around the paper's nominal (mass and
 #   inertia factors in [0.9, 1.1], centre-of-mass offsets with a 1 cm standard deviation).
 name: "Example 2: FBAVIC, Monte Carlo"
