@@ -140,8 +140,8 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
       "a run beyond its actuator (`completed_degraded`) is not a result and is not judged: "
       "the verdict then rests on the other set alone and says so (in Example 2 every printed "
       "run is beyond the actuator, so every verdict there rests on the tuned set, which "
-      "carries departures 10 and 15). How the equations were realised, and where that departs from the printed text, is in "
-      "[paper-realisation.md](paper-realisation.md).")
+      "carries departures 10 and 15). How the equations were realised, and where that "
+      "departs from the printed text, is in [paper-realisation.md](paper-realisation.md).")
     w("")
     w("Metrics (first contact phase unless stated): overshoot of the normal force above `F_d` "
       "after first contact; settling time into a +-2 % (+-5 %) band for the rest of the phase; "
