@@ -80,6 +80,25 @@ def test_validate_ok(tmp_path, capsys):
     assert out.count("ok: ") == 2
 
 
+def test_validate_checks_every_file(tmp_path, capsys):
+    """A bad file among several is said on its own line; the others are still checked."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(f"extends: {PAPER / 'example2_fbavic.yaml'}\ngenerator: {{alpha: -1}}\n")
+    assert main(["validate", str(PAPER / "example1_avitg.yaml"), str(bad),
+                 str(PAPER / "example2_fbic.yaml")]) == 2
+    captured = capsys.readouterr()
+    assert captured.out.count("ok: ") == 2 and "example2_fbic.yaml" in captured.out
+    errors = [ln for ln in captured.err.splitlines() if ln.startswith("error: ")]
+    assert len(errors) == 1 and str(bad) in errors[0] and "generator.alpha" in errors[0]
+
+
+def test_realtime_without_a_viewer_is_refused(tmp_path, capsys):
+    assert main(["run", str(PAPER / "example2_fbavic.yaml"), "--realtime",
+                 "--out", str(tmp_path / "r")]) == 2
+    assert "--realtime paces the live view: give --viz too" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
 def test_compare_writes_one_table_with_both(tmp_path, capsys):
     a = shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.5)
     b = shortened(tmp_path, PAPER / "example2_fbic.yaml", 0.5)

@@ -99,6 +99,10 @@ def _cmd_run(args) -> int:
     from vicontrol.runner import prepare
     from vicontrol.tables import metrics_table
 
+    if args.realtime and not args.viz:
+        print("error: --realtime paces the live view: give --viz too (a run without a viewer "
+              "runs as fast as it can)", file=sys.stderr)
+        return EXIT_BAD_INPUT
     path = args.scenario or DEFAULT_SCENARIO
     sc, sim = prepare(path)  # bad input is exit 2, before any viewer starts
     out = (Path(args.out) if args.out else
@@ -172,17 +176,22 @@ def cmd_validate(args) -> int:
     from vicontrol.config.scenario import load_scenario
     from vicontrol.runner import check_record_memory
 
-    for p in args.scenarios:
-        sc = load_scenario(p)
-        sim = sc.build()
-        check_record_memory(sc, sim)
-        warns = sim.build_warnings
+    code = EXIT_OK
+    for p in args.scenarios:  # every file checked, each bad one said on its own line
+        try:
+            sc = load_scenario(p)
+            sim = sc.build()
+            check_record_memory(sc, sim)
+        except VicontrolError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            code = EXIT_BAD_INPUT
+            continue
         print(f"ok: {p} ({sc.name}; {sim.plant.nv} joints, task axes "
               f"{', '.join(sim.plant.task_axes)}, {sc.config['generator']['type']} + "
               f"{sc.config['controller']['type']})")
-        for w in warns:
+        for w in sim.build_warnings:
             print(f"warning: {p}: {w}", file=sys.stderr)
-    return EXIT_OK
+    return code
 
 
 def cmd_view(args) -> int:
@@ -289,7 +298,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_output_options(r, "run folder (default runs/<scenario>-<time>)")
     r.add_argument("--viz", action="store_true", help="show the run live in Meshcat")
     _add_meshcat_options(r, "seconds to wait for the viewer before going on without it")
-    r.add_argument("--realtime", action="store_true", help="pace the run to wall time (--viz)")
+    r.add_argument("--realtime", action="store_true", help="pace the run to wall time (with --viz; refused without)")
     r.set_defaults(func=cmd_run)
 
     c = sub.add_parser("compare", help="run several scenarios and overlay them",
