@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import vicontrol as vc
-from tests.helpers import EXAMPLE2_FBAVIC, ROOT
+from tests.helpers import EXAMPLE2_FBAVIC, PAPER, ROOT
 from tools.record_metrics import scenario_files
 from vicontrol.simulation.metrics import actuator_metrics
 
@@ -82,3 +82,19 @@ def test_shipped_scenarios_stay_within_their_actuators(rel, full_run, request):
     r = full_run(ROOT / rel)
     assert r.status == "completed", f"{rel}: {r.status}: {r.stop_message}"
     assert r.metrics["velocity_limit_breaches"] == 0
+
+
+@pytest.mark.slow
+def test_saturation_within_the_tolerance_is_said_not_hidden(full_run):
+    """The tuned Example 2 clips 2.24 % of the time (the out-of-reach window), within the paper
+    scenarios' 2.5 %: it completes, and a warning says how long it saturated and where."""
+    r = full_run(PAPER / "tuned" / "example2_fbavic.yaml")
+    assert r.status == "completed"
+    notes = [w for w in r.warnings if w.startswith("actuator: within the tolerance: ")]
+    assert len(notes) == 1, r.warnings
+    pct = r.metrics["saturated_time_pct"]
+    assert 2.0 < pct < 2.5 and f"torque saturated {pct:.1f} % of the time" in notes[0]
+    assert "(tolerated: 2.5 %), most on joint" in notes[0]
+    never = full_run(PAPER / "hard" / "model_low.yaml")  # never saturates: nothing to say
+    assert never.metrics["saturated_time_pct"] == 0.0
+    assert not any(w.startswith("actuator:") for w in never.warnings)

@@ -308,7 +308,7 @@ def test_a_prismatic_joint_is_said_in_metres():
     signals = {"t": np.linspace(0.0, 0.049, n), "v": np.tile([0.8, 0.0], (n, 1)),
                "tau_commanded": np.zeros((n, 2)), "tau_applied": np.zeros((n, 2)),
                "saturated": np.zeros((n, 2), bool), "q": np.zeros((n, 2))}
-    why = degradation(SimulationSettings(), arm, signals)
+    why, _ = degradation(SimulationSettings(), arm, signals)
     assert "first joint 0 (rail, limit 0.5 m/s)" in why
 
 
@@ -365,5 +365,5 @@ def test_a_prismatic_joints_effort_is_said_in_newtons():
                "tau_commanded": np.tile([250.0, 300.0], (n, 1)),
                "tau_applied": np.tile([200.0, 80.0], (n, 1)), "saturated": saturated,
                "q": np.zeros((n, 2))}
-    why = degradation(SimulationSettings(), arm, signals)
+    why, _ = degradation(SimulationSettings(), arm, signals)
     assert "most on joint 0 (rail, 100.0 %, peak commanded 250 N)" in why

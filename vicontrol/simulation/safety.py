@@ -114,30 +114,36 @@ class SafetyChecks:
         return False
 
 
-def degradation(settings, model, signals: dict) -> str:
-    """Why a completed run is degraded (saturated too long, or above a velocity limit), naming
-    the joint; ``""`` when it is not."""
+def degradation(settings, model, signals: dict) -> tuple[str, str]:
+    """The actuator verdict of a completed run: ``(why, note)``. ``why`` says why the run is
+    degraded (saturated longer than tolerated, or above a velocity limit), naming the joint,
+    ``""`` when it is not; ``note`` says how long a run that is not degraded by it still
+    saturated (within the tolerance), ``""`` when it never did."""
     from vicontrol.simulation.metrics import actuator_metrics
 
     t = signals["t"]
     if t.size == 0:
-        return ""
+        return "", ""
     m = actuator_metrics(t, signals["tau_commanded"], signals["tau_applied"],
                          signals["saturated"], signals["v"], model.limits.velocity)
-    reasons = []
+    units = coordinate_units(model.model)
+    j = int(np.argmax(m["saturated_time_pct_per_joint"]))
+    saturation = (
+        f"torque saturated {m['saturated_time_pct']:.1f} % of the time (tolerated: "
+        f"{settings.saturation_tolerance_pct:g} %), most on joint {j} "
+        f"({model.joint_names[j]}, {m['saturated_time_pct_per_joint'][j]:.1f} %, peak "
+        f"commanded {m['torque_commanded_peak_nm_per_joint'][j]:.4g} "
+        f"{effort_unit(units[j])})")
+    reasons, note = [], ""
     if m["saturated_time_pct"] > settings.saturation_tolerance_pct:
-        j = int(np.argmax(m["saturated_time_pct_per_joint"]))
-        reasons.append(
-            f"torque saturated {m['saturated_time_pct']:.1f} % of the time (tolerated: "
-            f"{settings.saturation_tolerance_pct:g} %), most on joint {j} "
-            f"({model.joint_names[j]}, {m['saturated_time_pct_per_joint'][j]:.1f} %, peak "
-            f"commanded {m['torque_commanded_peak_nm_per_joint'][j]:.4g} "
-            f"{effort_unit(coordinate_units(model.model)[j])})")
+        reasons.append(saturation)
+    elif m["saturated_time_pct"] > 0.0:
+        note = f"within the tolerance: {saturation}"
     if m["velocity_limit_breaches"] > settings.velocity_breaches_tolerated:
         j = int(np.argmax(m["velocity_limit_breaches_per_joint"]))
         reasons.append(
             f"{m['velocity_limit_breaches']} velocity-limit breaches (tolerated: "
             f"{settings.velocity_breaches_tolerated}), first joint {j} "
             f"({model.joint_names[j]}, limit {model.limits.velocity[j]:g} "
-            f"{coordinate_units(model.model)[j]}/s)")
-    return "; ".join(reasons)
+            f"{units[j]}/s)")
+    return "; ".join(reasons), note

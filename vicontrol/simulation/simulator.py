@@ -206,10 +206,12 @@ class Simulator:
         if progress is not None:
             progress(1.0)
         if status == "completed":
-            why = degradation(st, plant, signals)
+            why, note = degradation(st, plant, signals)
             if why:
                 status, reason, message = "completed_degraded", "actuator_limits", why
                 warnings.append(f"degraded: {why}")
+            if note:  # saturated, within the tolerance: said, not hidden
+                warnings.append(f"actuator: {note}")
         meta = self._meta()
         meta["engine"] = engine
         if fallback is not None:
