@@ -298,7 +298,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_output_options(r, "run folder (default runs/<scenario>-<time>)")
     r.add_argument("--viz", action="store_true", help="show the run live in Meshcat")
     _add_meshcat_options(r, "seconds to wait for the viewer before going on without it")
-    r.add_argument("--realtime", action="store_true", help="pace the run to wall time (with --viz; refused without)")
+    r.add_argument("--realtime", action="store_true",
+                   help="pace the run to wall time (with --viz; refused without)")
     r.set_defaults(func=cmd_run)
 
     c = sub.add_parser("compare", help="run several scenarios and overlay them",
