@@ -108,6 +108,10 @@ def test_compare_writes_one_table_with_both(tmp_path, capsys):
     md = (out / "metrics.md").read_text()
     csv = (out / "metrics.csv").read_text().strip().splitlines()
     assert "Example 2: FBAVIC" in md and "Example 2: FBIC" in md
+    # under the table, what its columns cover: Example 2 presses along x
+    assert md.rstrip().splitlines()[-1].startswith("Overshoot, settling and ss error: the "
+                                                   "first contact phase")
+    assert "except on the force axis (e_x): free space only" in md
     assert len(csv) == 3 and csv[0].startswith("run,status")
     assert (out / "figures" / "compare_force.png").exists()
     assert (out / a.stem / "metrics.json").exists() and (out / b.stem / "metrics.json").exists()

@@ -205,3 +205,18 @@ def test_torque_metrics_square_wave():
     json.dumps(res)
     with pytest.raises(ParameterError, match=r"^saturated = "):
         torque_metrics(t, tau, np.zeros((5, 2), bool))
+
+
+def test_table_notes_name_the_force_axes_of_the_runs():
+    """The line under a metrics table says which force metrics are of the first contact phase
+    and, per force axis of the runs, that its position column is free space only."""
+    from vicontrol.tables import metrics_table_notes
+
+    assert metrics_table_notes({}) == ""
+    free = metrics_table_notes({"a": {"position": {"x": {"role": "motion"}}}})
+    assert free.startswith("Overshoot, settling and ss error: the first contact phase")
+    assert "peak force: the whole run" in free and "except" not in free
+    two = metrics_table_notes({
+        "ur5": {"position": {"x": {"role": "motion"}, "z": {"role": "force"}}},
+        "wall": {"position": {"x": {"role": "force"}, "y": {"role": "motion"}}}})
+    assert "except on the force axes (e_z, e_x): free space only" in two

@@ -97,7 +97,7 @@ def cmd_run(args) -> int:
 def _cmd_run(args) -> int:
     from vicontrol.io import folder_lock
     from vicontrol.runner import prepare
-    from vicontrol.tables import metrics_table
+    from vicontrol.tables import metrics_table, metrics_table_notes
 
     if args.realtime and not args.viz:
         print("error: --realtime paces the live view: give --viz too (a run without a viewer "
@@ -124,6 +124,7 @@ def _cmd_run(args) -> int:
         if result is None:  # stopped by a signal before the run folder was written
             return _signal_exit(received, EXIT_RUN_FAILED)
     print(metrics_table({sc.name: result.metrics}), end="")
+    print(metrics_table_notes({sc.name: result.metrics}))
     sim_t = float(result.t[-1]) if result.n_samples else 0.0
     print(f"{result.status}: {sim_t:.2f} s simulated in {wall:.2f} s "
           f"({sim_t / max(wall, 1e-9):.1f}x real time)")
@@ -141,7 +142,7 @@ def cmd_compare(args) -> int:
     from vicontrol.plots import plot_compare
     from vicontrol.report import write_collection_report
     from vicontrol.runner import prepare, run_folder_names
-    from vicontrol.tables import metrics_table
+    from vicontrol.tables import metrics_table, metrics_table_notes
 
     out = Path(args.out) if args.out else Path("runs") / f"compare-{time.strftime('%Y%m%d-%H%M%S')}"
     # every scenario valid (first: a bad one leaves no folder behind), every run folder
@@ -160,7 +161,8 @@ def cmd_compare(args) -> int:
         metrics[name] = result.metrics
         if result.status != "completed":
             print(f"{name}: {result.status}: {result.stop_message}", file=sys.stderr)
-    md, csv_text = metrics_table(metrics), metrics_table(metrics, "csv")
+    md = metrics_table(metrics) + "\n" + metrics_table_notes(metrics) + "\n"
+    csv_text = metrics_table(metrics, "csv")
     write_text_atomic(out / "metrics.md", md)
     write_text_atomic(out / "metrics.csv", csv_text)
     if not args.no_plots:

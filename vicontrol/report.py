@@ -133,7 +133,7 @@ def write_run_report(run_dir, replay: bool = True, stage=None, replay_error: str
         replay_error: Why the replay written beforehand (``replay`` False) failed, for the
             page (:func:`replay_or_why`).
     """
-    from vicontrol.tables import metrics_table
+    from vicontrol.tables import metrics_table, metrics_table_notes
 
     run_dir = Path(run_dir)
     record = json.loads((run_dir / "run.json").read_text(encoding="utf-8"))
@@ -153,8 +153,10 @@ def write_run_report(run_dir, replay: bool = True, stage=None, replay_error: str
     body.append("<h2>Warnings</h2>" + ("<ul class=\"warn\">" + "".join(
         f"<li>{html.escape(w)}</li>" for w in warnings) + "</ul>" if warnings
         else "<p>None.</p>"))
-    body.append("<h2>Metrics</h2>" + (_csv_table(metrics_table({str(name): metrics}, "csv"))
-                                      if metrics else "<p>No metrics.</p>"))
+    body.append("<h2>Metrics</h2>" + (
+        _csv_table(metrics_table({str(name): metrics}, "csv"))
+        + f"<p>{html.escape(metrics_table_notes({str(name): metrics}))}</p>"
+        if metrics else "<p>No metrics.</p>"))
     body.append("<h2>3D replay</h2>")
     why = replay_error
     if replay:

@@ -16,6 +16,7 @@ __all__ = [
     "metric_columns",
     "metric_value",
     "metrics_table",
+    "metrics_table_notes",
     "render_table",
 ]
 
@@ -166,3 +167,25 @@ def metrics_table(rows: dict[str, dict], fmt: str = "markdown") -> str:
              + [format_metric(metric_value(m, c.key), c.scale) for c in cols]
              for name, m in rows.items()]
     return render_table(header, lines, fmt)
+
+
+def metrics_table_notes(rows: dict[str, dict]) -> str:
+    """What the columns of :func:`metrics_table` cover, for the runs of ``rows``: which force
+    metrics are of the first contact phase, and over which samples each position column is
+    taken (one line; ``""`` for no run)."""
+    if not rows:
+        return ""
+    force_axes: list[str] = []
+    for m in rows.values():
+        for axis, entry in ((m or {}).get("position") or {}).items():
+            if isinstance(entry, dict) and entry.get("role") == "force" and axis not in force_axes:
+                force_axes.append(axis)
+    note = ("Overshoot, settling and ss error: the first contact phase (every phase in "
+            "metrics.json, `phases`); RMS force error: all contact phases; peak force: the "
+            "whole run. RMS e_<axis>: X - X_d over the whole run")
+    if force_axes:
+        axes = ", ".join(f"e_{a}" for a in force_axes)
+        note += (f", except on the force {'axis' if len(force_axes) == 1 else 'axes'} "
+                 f"({axes}): free space only (in contact X_d lies inside the surface and the "
+                 "task along it is the force; nan for a run always in contact)")
+    return note + "."
