@@ -12,7 +12,8 @@ import yaml
 import vicontrol as vc
 from vicontrol.cli import main
 from vicontrol.exceptions import ConfigError, VicontrolError
-from vicontrol.sweep import DONE, draw_monte_carlo, parse_grid, run_sweep
+from vicontrol.runner import OutputFolderError
+from vicontrol.sweep import DONE, SweepFolderError, draw_monte_carlo, parse_grid, run_sweep
 
 from .helpers import PAPER, cli_in_process
 
@@ -96,6 +97,113 @@ def test_rerun_only_runs_the_missing_samples(local_grid, scenario, tmp_path):
         run_sweep(scenario, grid=GRID, out_dir=out, workers=1, plots=False, progress=False)
 
 
+def _snapshot(folder):
+    """Every path under ``folder`` with its bytes and modification time."""
+    return {p.relative_to(folder): (p.read_bytes() if p.is_file() else None, p.stat().st_mtime_ns)
+            for p in sorted(folder.rglob("*"))}
+
+
+@pytest.mark.parametrize("kw, why", [
+    ({"grid": ["generator.alpha=0.0005"]},
+     "its grid is generator.alpha=0.0005,0.0009; controller.k_s=300,500, not "
+     "generator.alpha=0.0005"),
+    ({"grid": ["generator.alpha=0.0005,0.0009", "controller.k_s=300"]}, "its grid is"),
+    ({"grid": [GRID[1], GRID[0]]}, "its grid is"),  # the same values, another order
+    ({"monte_carlo": 2}, "it holds a grid sweep, not a Monte Carlo one"),
+    ({"grid": GRID, "other": "moved"}, "it is a sweep of "),
+    ({"grid": GRID, "other": "edited"}, "the scenario files changed since it ran: sample 0000-"),
+])
+def test_a_different_plan_is_refused_and_leaves_the_folder_as_it_was(local_grid, scenario,
+                                                                     tmp_path, kw, why):
+    out = tmp_path / "grid"
+    shutil.copytree(local_grid.out_dir, out)
+    other = kw.pop("other", None)
+    if other:  # the same grid of another scenario file, or of this one edited since
+        doc = yaml.safe_load(scenario.read_text())
+        doc["simulation"]["duration"] = 0.4
+        old, scenario = scenario, tmp_path / "short.yaml"
+        scenario.write_text(yaml.safe_dump(doc), encoding="utf-8")
+        why += str(old) if other == "moved" else ""
+        if other == "edited":
+            plan = json.loads((out / "sweep.json").read_text())
+            (out / "sweep.json").write_text(json.dumps({**plan, "scenario": str(scenario)}))
+    before = _snapshot(out)
+    with pytest.raises(SweepFolderError) as e:
+        run_sweep(scenario, out_dir=out, workers=1, progress=False, **kw)
+    assert isinstance(e.value, OutputFolderError) and e.value.folder == out
+    assert str(e.value).startswith(f"outputs: sweep folder {out} holds a different sweep (")
+    assert why in str(e.value) and str(e.value).endswith("choose another folder or pass "
+                                                         "overwrite=True")
+    assert "\n" not in str(e.value)
+    assert _snapshot(out) == before
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []  # no lock
+
+
+def test_cli_refuses_a_different_plan_in_one_line_exit_2(local_grid, scenario, tmp_path, capfd):
+    out = tmp_path / "grid"
+    shutil.copytree(local_grid.out_dir, out)
+    before = _snapshot(out)
+    code, _, err = cli_in_process(capfd, "sweep", scenario, "--grid", "generator.alpha=0.002",
+                                  "--out", out, "--workers", "1", "--no-plots")
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1, err
+    assert lines[0].startswith(f"error: outputs: sweep folder {out} holds a different sweep (")
+    assert "not generator.alpha=0.002" in lines[0]
+    assert lines[0].endswith("choose another --out or pass --overwrite")
+    assert _snapshot(out) == before
+    # --overwrite replaces the old sweep with the new plan's samples, nothing else left
+    code, _, err = cli_in_process(capfd, "sweep", scenario, "--grid", "generator.alpha=0.002",
+                                  "--out", out, "--workers", "1", "--no-plots", "--overwrite")
+    assert code == 0, err
+    assert sorted(p.name for p in (out / "samples").iterdir()) == ["0000-alpha=0.002"]
+
+
+def test_a_moved_scenario_with_the_same_documents_resumes(local_grid, scenario, tmp_path):
+    out = tmp_path / "grid"
+    shutil.copytree(local_grid.out_dir, out)
+    moved = tmp_path / scenario.name
+    shutil.copy(scenario, moved)
+    r = run_sweep(moved, grid=GRID, out_dir=out, workers=1, plots=False, progress=False)
+    assert r.ran == [] and r.skipped == [0, 1, 2, 3]
+    assert json.loads((out / "sweep.json").read_text())["scenario"] == str(moved)
+
+
+def test_a_folder_already_mixing_two_plans_is_refused(local_grid, scenario, tmp_path):
+    """A samples/ folder holding a sample of no plan (as the sweep wrote before plans were
+    compared) is not resumed into: its summary would leave that sample out."""
+    out = tmp_path / "mixed"
+    shutil.copytree(local_grid.out_dir, out)
+    stray = out / "samples" / local_grid.samples[0].name
+    shutil.copytree(stray, stray.with_name("0000-alpha=0.002"))
+    with pytest.raises(SweepFolderError, match=r"samples/0000-alpha=0.002 is not one of this "
+                                               "sweep's samples"):
+        run_sweep(scenario, grid=GRID, out_dir=out, workers=1, progress=False)
+    (out / "sweep.json").write_text("{")  # a plan that cannot be read is not a plan to resume
+    with pytest.raises(SweepFolderError, match="its sweep.json cannot be read"):
+        run_sweep(scenario, grid=GRID, out_dir=out, workers=1, progress=False)
+
+
+def test_overwrite_replaces_the_old_sweep_whole(local_grid, scenario, tmp_path):
+    out = tmp_path / "grid"
+    shutil.copytree(local_grid.out_dir, out)
+    r = run_sweep(scenario, grid=["controller.k_s=400"], out_dir=out, workers=1, plots=False,
+                  progress=False, overwrite=True)
+    assert r.ok and r.ran == [0]
+    assert [p.name for p in (out / "samples").iterdir()] == ["0000-k_s=400"]
+    plan = json.loads((out / "sweep.json").read_text())
+    assert plan["grid"] == {"controller.k_s": [400]} and len(plan["samples"]) == 1
+    # overwrite runs every sample again, also of the same plan; a bad plan leaves it as it was
+    before = _snapshot(out / "samples")
+    with pytest.raises(ConfigError):
+        run_sweep(scenario, grid=["generator.alpah=1"], out_dir=out, progress=False,
+                  overwrite=True)
+    assert _snapshot(out / "samples") == before
+    again = run_sweep(scenario, grid=["controller.k_s=400"], out_dir=out, workers=1,
+                      plots=False, progress=False, overwrite=True)
+    assert again.ran == [0] and again.skipped == []
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []
+
+
 def test_monte_carlo_draws_depend_on_seed_and_index_only(scenario, tmp_path):
     a = draw_monte_carlo(MC, 5, seed=7)
     assert a == draw_monte_carlo(MC, 5, seed=7)
@@ -126,6 +234,16 @@ def test_monte_carlo_draws_depend_on_seed_and_index_only(scenario, tmp_path):
     figs = {p.name for p in (r.out_dir / "figures").glob("*.png")}
     assert {"force_rms_error_n.png", "torque_peak_nm.png", "position_rms_error_m_y.png"} <= figs
     assert not (r.samples[0].folder / "figures").exists()  # outputs.plots: false
+
+    # more samples extend the sweep (the first ones are the same); fewer, or another seed, are
+    # another plan
+    more = run_sweep(scenario, monte_carlo=3, seed=7, out_dir=tmp_path / "mc", workers=1,
+                     plots=False, progress=False)
+    assert more.ran == [2] and more.skipped == [0, 1]
+    for kw, why in (({"monte_carlo": 2, "seed": 7}, "it has 3 samples, not 2"),
+                    ({"monte_carlo": 3, "seed": 8}, "its seed is 7, not 8")):
+        with pytest.raises(SweepFolderError, match=why):
+            run_sweep(scenario, out_dir=tmp_path / "mc", workers=1, progress=False, **kw)
 
 
 @pytest.mark.parametrize("grid, key", [

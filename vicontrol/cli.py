@@ -213,6 +213,7 @@ def cmd_view(args) -> int:
 
 
 def cmd_sweep(args) -> int:
+    from vicontrol.runner import OutputFolderError
     from vicontrol.sweep import run_sweep
 
     if args.monte_carlo is None and not args.grid:
@@ -222,11 +223,14 @@ def cmd_sweep(args) -> int:
     # SIGTERM/SIGHUP stop the sweep as Ctrl-C does: its workers are stopped, the summary of
     # what finished is written, then exit 128 + N (main)
     with stop_on_signals(defer=False):
-        res = run_sweep(args.scenario, grid=args.grid, monte_carlo=args.monte_carlo,
-                        seed=args.seed, out_dir=args.out, engine=args.engine,
-                        scheduler=args.scheduler, workers=args.workers,
-                        plots=not args.no_plots, sample_figures=args.sample_figures,
-                        sample_csv=args.sample_csv)
+        try:
+            res = run_sweep(args.scenario, grid=args.grid, monte_carlo=args.monte_carlo,
+                            seed=args.seed, out_dir=args.out, engine=args.engine,
+                            scheduler=args.scheduler, workers=args.workers,
+                            plots=not args.no_plots, sample_figures=args.sample_figures,
+                            sample_csv=args.sample_csv, overwrite=args.overwrite)
+        except OutputFolderError as exc:
+            raise exc.reworded("choose another --out", "pass --overwrite") from None
     print(res.table(), end="")
     n_ok = sum(s.status == "completed" for s in res.samples)
     print(f"{n_ok} of {len(res.samples)} samples completed ({len(res.ran)} run now, "
@@ -340,7 +344,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "keys), e.g. generator.alpha=0.0005,0.0009")
     s.add_argument("--monte-carlo", type=int, metavar="N", help="number of Monte Carlo samples")
     s.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
-    _add_output_options(s, "sweep folder (default runs/sweep-<scenario>)", overwrite=False)
+    _add_output_options(s, "sweep folder (default runs/sweep-<scenario>)")
     s.add_argument("--sample-figures", action="store_true",
                    help="also write each sample's figures and 3D replay (off by default: they "
                    "cost about as much as the sample's simulation; the summary figures are "

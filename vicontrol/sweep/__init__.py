@@ -29,7 +29,11 @@ Output layout (``OUT``)::
 
 A sample whose folder has ``metrics.json`` and ``done.json`` with the same fingerprint (a hash of
 its validated document) is not run again, so an interrupted sweep resumes where it stopped when
-rerun with the same ``--out``.
+rerun with the same ``--out``. A folder holding another plan's sweep (another scenario, grid,
+Monte Carlo distributions, seed or a smaller sample count) is refused before anything in it
+changes (:class:`~vicontrol.sweep.plan.SweepFolderError`, naming what differs), unless
+``overwrite=True`` replaces it; a plan that only adds samples at the end (a larger Monte Carlo
+count) extends it.
 
 Engines: ``local`` (a :class:`concurrent.futures.ProcessPoolExecutor` with the ``spawn``
 context, one process per core by default; ``workers=1`` runs in this process) and ``dask`` (a
@@ -45,7 +49,7 @@ engines), :mod:`.summary` (records, statistics, tables), :mod:`.figures` (summar
 from vicontrol.sweep.engines import DASK_HINT, ENGINES, run_sample
 from vicontrol.sweep.figures import plot_summary
 from vicontrol.sweep.params import apply_overrides, draw_monte_carlo, parse_grid
-from vicontrol.sweep.plan import DONE, OVERRIDES, PLAN
+from vicontrol.sweep.plan import DONE, OVERRIDES, PLAN, SweepFolderError
 from vicontrol.sweep.run import run_sweep
 from vicontrol.sweep.summary import MAIN_METRICS, SampleRecord, SweepResult
 
@@ -57,6 +61,7 @@ __all__ = [
     "OVERRIDES",
     "PLAN",
     "SampleRecord",
+    "SweepFolderError",
     "SweepResult",
     "apply_overrides",
     "draw_monte_carlo",

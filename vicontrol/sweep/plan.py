@@ -16,11 +16,12 @@ from vicontrol.config.scenario import SCENARIO, SCENARIO_PATH_KEYS, Scenario
 from vicontrol.exceptions import ConfigError
 from vicontrol.io import RunFolderError
 from vicontrol.naming import slug
+from vicontrol.runner import OutputFolderError
 from vicontrol.simulation.digests import check_digests
 from vicontrol.sweep.params import apply_overrides, draw_monte_carlo, parse_grid
 
-__all__ = ["DONE", "OVERRIDES", "PLAN", "Sample", "SweepPlan", "check_sample", "finished",
-           "make_plan", "read_json", "sample_slug"]
+__all__ = ["DONE", "OVERRIDES", "PLAN", "Sample", "SweepFolderError", "SweepPlan", "check_sample",
+           "finished", "make_plan", "plan_difference", "read_json", "sample_slug"]
 
 #: Written last into a sample folder: the sample finished (its fingerprint and status).
 DONE = "done.json"
@@ -176,3 +177,103 @@ def finished(folder: Path) -> dict | None:
     except RunFolderError:
         return None
     return done
+
+
+class SweepFolderError(OutputFolderError):
+    """A sweep folder that holds another sweep: resuming into it would mix two plans.
+
+    Attributes:
+        why: What differs, briefly (``"its grid is ..., not ..."``).
+    """
+
+    def __init__(self, folder: Path, why: str, choose: str = "choose another folder",
+                 force: str = "pass overwrite=True"):
+        self.what, self.folder, self.not_empty, self.why = "sweep folder", Path(folder), True, why
+        ConfigError.__init__(self, f"sweep folder {folder} holds a different sweep ({why}): "
+                             f"{choose} or {force}", "outputs")
+
+    def reworded(self, choose: str, force: str) -> SweepFolderError:
+        """The same error with other remedies (``"choose another --out"``, ``"pass
+        --overwrite"``)."""
+        return SweepFolderError(self.folder, self.why, choose, force)
+
+
+_KINDS = {"grid": "grid", "monte_carlo": "Monte Carlo"}
+
+
+def _grid_text(axes) -> str:
+    if not isinstance(axes, dict):
+        return "none"
+    text = "; ".join(f"{k}={','.join(show(v, 30) for v in vals)}" if isinstance(vals, list)
+                    else f"{k}={show(vals, 30)}" for k, vals in axes.items())
+    return text if len(text) <= 100 else text[:96] + " ..."
+
+
+def _sample_key(s) -> tuple | None:
+    if not isinstance(s, dict):
+        return None
+    return s.get("index"), s.get("name"), s.get("overrides"), s.get("fingerprint")
+
+
+def plan_difference(old, new: dict, samples_dir: Path) -> str | None:
+    """Why a sweep folder whose :data:`PLAN` holds ``old`` (its JSON, None when unreadable)
+    and whose sample folders are in ``samples_dir`` is not one of the plan ``new`` (a
+    :data:`PLAN` document, JSON values), briefly; None when it is.
+
+    It is when every sample ``old`` lists is the sample of ``new`` with its index (same name,
+    overrides and fingerprint, so the same scenario documents) and every sample folder is one
+    of ``new``'s: the same plan resumes, and one that only adds samples at the end (a larger
+    Monte Carlo count, more values of the first grid key) extends it. The scenario file's path
+    is not compared: a moved file with the same documents gives the same fingerprints.
+    """
+    if not isinstance(old, dict) or not isinstance(old.get("samples"), list):
+        return f"its {PLAN} cannot be read"
+    new_samples = new["samples"]
+    keys = [_sample_key(s) for s in new_samples]
+    changed = [s for s in old["samples"] if not (
+        isinstance(s, dict) and isinstance(s.get("index"), int)
+        and 0 <= s["index"] < len(keys) and _sample_key(s) == keys[s["index"]])]
+    if changed:
+        return _describe(old, new, changed[0])
+    names = {s["name"] for s in new_samples}
+    try:
+        strays = sorted(p.name for p in samples_dir.iterdir()
+                        if not p.name.startswith(".") and p.name not in names)
+    except OSError:  # no samples folder yet
+        strays = []
+    if strays:
+        return f"samples/{strays[0]} is not one of this sweep's samples"
+    return None
+
+
+def _describe(old: dict, new: dict, first) -> str:
+    """What differs between the plans ``old`` and ``new``; ``first`` is the first sample of
+    ``old`` that ``new`` does not have."""
+    kind = new["kind"]
+    if old.get("kind") != kind:
+        return (f"it holds a {_KINDS.get(old.get('kind'), repr(old.get('kind')))} sweep, "
+                f"not a {_KINDS[kind]} one")
+    if kind == "grid":
+        a, b = old.get("grid"), new["grid"]
+        if not isinstance(a, dict) or list(a.items()) != list(b.items()):
+            return f"its grid is {_grid_text(a)}, not {_grid_text(b)}"
+    else:
+        a, b = old.get("monte_carlo"), new["monte_carlo"]
+        if a != b:
+            a = a if isinstance(a, dict) else {}
+            keys = [k for k in dict.fromkeys([*a, *b]) if a.get(k) != b.get(k)]
+            return (f"its Monte Carlo distributions differ: {', '.join(keys)}"[:120]
+                    if keys else "its Monte Carlo distributions differ")
+        if old.get("seed") != new["seed"]:
+            return f"its seed is {show(old.get('seed'))}, not {new['seed']}"
+        if len(old["samples"]) > len(new["samples"]):
+            return f"it has {len(old['samples'])} samples, not {len(new['samples'])}"
+    if not isinstance(first, dict) or not isinstance(first.get("index"), int) \
+            or not 0 <= first["index"] < len(new["samples"]):
+        return f"it has {len(old['samples'])} samples, not {len(new['samples'])}"
+    ours = new["samples"][first["index"]]
+    if first.get("name") != ours["name"] or first.get("overrides") != ours["overrides"]:
+        return f"its sample {first['index']} is {first.get('name')}, not {ours['name']}"
+    if old.get("scenario") != new["scenario"]:
+        return f"it is a sweep of {old.get('scenario')}"
+    return f"the scenario files changed since it ran: sample {ours['name']} differs"

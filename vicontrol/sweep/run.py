@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
+import tempfile
 from pathlib import Path
 
 import yaml
@@ -18,9 +20,11 @@ from vicontrol.sweep.figures import plot_summary
 from vicontrol.sweep.plan import (
     PLAN,
     Sample,
+    SweepFolderError,
     check_sample,
     finished,
     make_plan,
+    plan_difference,
     read_json,
     sample_slug,
 )
@@ -32,7 +36,8 @@ __all__ = ["run_sweep"]
 def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: int = 0,
               out_dir=None, engine: str = "local", scheduler=None, workers: int | None = None,
               plots: bool = True, progress: bool = True,
-              sample_figures: bool = False, sample_csv: bool = False) -> SweepResult:
+              sample_figures: bool = False, sample_csv: bool = False,
+              overwrite: bool = False) -> SweepResult:
     """Run a grid or Monte Carlo sweep of a scenario file (see the module docs).
 
     Args:
@@ -41,8 +46,11 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
         monte_carlo: Number of Monte Carlo samples drawn from the scenario's
             ``sweep.monte_carlo`` distributions (instead of ``grid``).
         seed: Monte Carlo seed, a whole number >= 0.
-        out_dir: Sweep folder (default ``runs/sweep-<scenario file stem>``); rerunning into the
-            same folder skips the samples already finished.
+        out_dir: Sweep folder (default ``runs/sweep-<scenario file stem>``); rerunning the
+            same plan into the same folder skips the samples already finished (a plan that only
+            adds samples at the end, such as a larger ``monte_carlo``, extends it); a folder
+            holding another plan's sweep is refused (:class:`~vicontrol.sweep.plan.
+            SweepFolderError`) unless ``overwrite``.
         engine: ``"local"`` (process pool) or ``"dask"``.
         scheduler: Dask scheduler address (``tcp://host:8786``) or a ``distributed.Client``;
             ``None`` with ``engine="dask"`` starts a ``LocalCluster``.
@@ -56,6 +64,10 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
         sample_csv: Also write each sample's ``signals.csv`` (its ``signals.npz`` holds the
             same signals and is written always); off by default: the CSV of a 20 s run costs
             more than its compiled simulation (``vicontrol sweep --sample-csv``).
+        overwrite: Replace the sweep in ``out_dir``: once every sample of this plan is
+            validated and built, the folder's old sweep is removed whole and every sample
+            runs (nothing is resumed). A non-empty folder that is not a sweep folder is still
+            refused.
 
     Returns:
         A :class:`SweepResult`.
@@ -63,6 +75,9 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
     Raises:
         ConfigError: A bad grid, distribution or seed, or a sample that does not validate or
             build (raised before any sample runs).
+        SweepFolderError: The folder holds a different sweep (another scenario, grid, Monte
+            Carlo distributions, seed or sample count; the message says which) and not
+            ``overwrite``; raised before anything in the folder changes.
         VicontrolError: The folder holds other files or a different sweep's finished sample,
             another sweep is writing it (:class:`~vicontrol.io.FolderBusy`, the lock file
             ``.<folder>.lock`` next to it), or dask is missing (for ``engine="dask"``).
@@ -88,7 +103,16 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
                              "choose another --out")
     with folder_lock(out, what="sweep folder"):  # one sweep per folder at a time
         return _run_locked(plan, out, engine, scheduler, workers, plots, progress,
-                           sample_figures, sample_csv)
+                           sample_figures, sample_csv, overwrite)
+
+
+def _remove_folder(out: Path) -> None:
+    """Remove the folder ``out`` whole: renamed first to the hidden name
+    ``.<name>.trash-<pid>-<tag>`` next to it (as :func:`vicontrol.io.folder_atomic` does with an
+    old folder), so a killed removal never leaves part of the old sweep at ``out``."""
+    trash = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.trash-{os.getpid()}-"))
+    os.replace(out, trash / out.name)
+    shutil.rmtree(trash, ignore_errors=True)
 
 
 def _csv_wanted(folder: Path) -> bool:
@@ -122,32 +146,46 @@ def _recover(todo: list[Sample], sdir: Path, results: dict[int, dict]) -> None:
 
 def _run_locked(plan, out: Path, engine: str, scheduler, workers, plots: bool,
                 progress: bool, sample_figures: bool = False,
-                sample_csv: bool = False) -> SweepResult:
+                sample_csv: bool = False, overwrite: bool = False) -> SweepResult:
     """:func:`run_sweep` once its folder is checked and locked."""
     source, files, samples = plan.source, plan.files, plan.samples
     sdir = out / "samples"
+    resume = (out / PLAN).is_file() and not overwrite
 
     # validate (and build) every sample first; find the finished ones
-    todo, reused = [], {}
+    found = {}
     for s in samples:
-        done = finished(sdir / s.name)
+        done = finished(sdir / s.name) if resume else None
         check_sample(s, source, files, build=done is None)
         if done is not None:
-            if done.get("fingerprint") != s.fingerprint:
-                raise VicontrolError(
-                    f"{sdir / s.name} holds a finished run of another scenario or other "
-                    "overrides (the scenario files or the sweep changed): choose another --out "
-                    "or delete that folder")
-            reused[s.index] = done
-        else:
-            todo.append(s)
+            found[s.index] = done
 
-    out.mkdir(parents=True, exist_ok=True)
     plan_doc = {"scenario": os.path.abspath(source), "files": files, "kind": plan.kind,
                 "parameters": plan.params, **plan.spec, "engine": engine,
                 "samples": [{"index": s.index, "name": s.name, "overrides": s.overrides,
                              "fingerprint": s.fingerprint} for s in samples]}
-    write_text_atomic(out / PLAN, json.dumps(json_clean(plan_doc), indent=2, default=str) + "\n")
+    plan_text = json.dumps(json_clean(plan_doc), indent=2, default=str) + "\n"
+    if resume:  # never mix two plans in one folder
+        why = plan_difference(read_json(out / PLAN), json.loads(plan_text), sdir)
+        if why is not None:
+            raise SweepFolderError(out, why)
+    todo, reused = [], {}
+    for s in samples:
+        done = found.get(s.index)
+        if done is None:
+            todo.append(s)
+        elif done.get("fingerprint") != s.fingerprint:
+            raise VicontrolError(
+                f"{sdir / s.name} holds a finished run of another scenario or other "
+                "overrides (the scenario files or the sweep changed): choose another --out "
+                "or delete that folder")
+        else:
+            reused[s.index] = done
+
+    if overwrite and out.is_dir() and any(out.iterdir()):
+        _remove_folder(out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out / PLAN, plan_text)
 
     tasks = [{"index": s.index, "name": s.name, "overrides": s.overrides, "doc": s.doc,
               "source": source, "files": list(files), "folder": str(sdir / s.name),
