@@ -35,6 +35,29 @@ FULL_LENGTH_SCENARIOS = [EXAMPLE2_FBAVIC, EXAMPLE2_FBIC, *ARM_FBAVIC_SCENARIOS,
 
 LOCALHOST = "127.0.0.1"
 
+#: Top-level scenario keys that do not change what is simulated: the names, the outputs, the
+#: viewer and a sweep's plan.
+NOT_SIMULATED = ("name", "description", "outputs", "sweep", "viz")
+
+
+def distinct_runs(files: list[str]) -> list[str]:
+    """The files of ``files`` (relative to the project) each of which simulates what no earlier
+    one does: two files whose loaded scenarios are equal but for :data:`NOT_SIMULATED` (the
+    Example 1 runs and their cells of the 2x2) are one run, kept once."""
+    import json
+
+    import vicontrol as vc
+
+    seen, kept = set(), []
+    for rel in files:
+        config = {k: v for k, v in vc.load_scenario(str(ROOT / rel)).config.items()
+                  if k not in NOT_SIMULATED}
+        key = json.dumps(config, sort_keys=True, default=str)
+        if key not in seen:
+            seen.add(key)
+            kept.append(rel)
+    return kept
+
 
 def cli_in_process(capfd, *args) -> tuple[int, str, str]:
     """Run ``vicontrol.cli.main`` in this process; return (exit code, stdout, stderr)."""

@@ -20,7 +20,9 @@ flags (a clip decided by a rounding) are compared where both engines define them
 
 The core runs every shipped scenario: a fallback to the Python loop fails the test. The full
 runs take the compiled run from the session's ``full_run`` (the tests of the metric tables and
-of the actuator verdicts read the same run), so only the Python reference is simulated here.
+of the actuator verdicts read the same run), so only the Python reference is simulated here,
+once per distinct run: four files of the Example 1 2x2 are the Example 1 scenarios under
+another name (``helpers.distinct_runs``; a test below checks that this is all it leaves out).
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.helpers import distinct_runs
 from tools.record_metrics import scenario_files
 from vicontrol import load_scenario
 from vicontrol.simulation import compiled
@@ -95,8 +98,21 @@ def test_short_runs_agree(rel):
     _check(rel, SHORT, RTOL)
 
 
+def test_only_renamed_copies_are_left_out_of_the_full_runs():
+    """Every shipped file is a full run below, or one of the four 2x2 cells that simulate an
+    Example 1 scenario as it is (same generator, wall and parameters)."""
+    left_out = sorted(set(scenario_files()) - set(FULL_RUNS))
+    assert left_out == [f"configs/paper/example1_2x2/{cell}_{s}.yaml"
+                        for cell in ("avitg_linear", "pbavitg_duffing") for s in ("paper", "tuned")]
+    assert len(FULL_RUNS) == len(set(FULL_RUNS)) == len(scenario_files()) - 4
+
+
+#: One file per distinct run, the Example 1 scenarios kept under their own names.
+FULL_RUNS = distinct_runs(sorted(scenario_files(), key=lambda rel: "/example1_2x2/" in rel))
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("rel", scenario_files())
+@pytest.mark.parametrize("rel", FULL_RUNS)
 def test_full_runs_agree(rel, full_run):
     _check(rel, None, RTOL_FULL, lenient=DIAGNOSTICS + ("saturated",),
            compiled_run=full_run(ROOT / rel))

@@ -4,5 +4,5 @@ name: "Example 1 2x2: pbavitg / duffing (paper)"
 extends: ../example1_pbavitg.yaml
 environment:
   model: {type: duffing, mass: 2.0, omega0: 0.2, beta0_sq_eps: 0.4}
-generator:
-  model: {mass: 2.0, omega0: 0.2, beta0_sq_eps: 0.4}   # PBAVITG keeps its Duffing model on either wall
+# PBAVITG's model is this wall's (its default; the linear cells give it this Duffing model
+# explicitly): this cell is the Example 1 scenario it extends, under the 2x2's name.
