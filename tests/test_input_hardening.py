@@ -1,9 +1,11 @@
-"""Input hardening (issue "Reliability outside the loop"): docs/reliability.md, cases 18 to 21.
+"""Input hardening (issue "Reliability outside the loop"): docs/reliability.md, cases 18 to 21,
+and 27 to 30 (a user review).
 
 One parametrised table per class: ``YAML_CASES`` (the YAML front end: aliases, nesting, control
 characters, bytes that are not UTF-8, size; through ``vicontrol validate``), ``BODY_CASES``
 (physically impossible robot links, in the URDF), ``NOMINAL_CASES`` (the perturbed nominal model)
-and ``API_CASES`` (wrong arguments of the Python API), then hypothesis property tests feeding
+and ``API_CASES`` (wrong arguments of the Python API), ``KEY_PATH_CASES`` (errors at their full
+key path), then hypothesis property tests feeding
 ``vicontrol validate`` random bytes and random YAML-like text.
 """
 
@@ -14,6 +16,7 @@ import io
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
@@ -227,11 +230,199 @@ def test_limiting_bodies_still_load(inertia):
     vc.RobotModel.from_urdf_string(xml, "ee", ("x", "y"))
 
 
+ZERO_INERTIAL = ('<inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" '
+                 'iyz="0"/></inertial>')
+POINT_KG = ('<inertial><mass value="1"/><inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" '
+            'ixz="0" iyz="0"/></inertial>')
+
+
 def test_massless_frame_link_still_loads():
+    """A massless link on a fixed joint (the ee frame link, as Panda's panda_hand_tcp) loads,
+    and so does a massless moving link whose subtree carries mass (link2, its ee of 1 kg)."""
+    xml = TWO_LINK.read_text(encoding="utf-8").replace(
+        '<link name="ee">', f'<link name="ee">{ZERO_INERTIAL}', 1)
+    vc.RobotModel.from_urdf_string(xml, "ee", ("x", "y"))
     xml = _second_link(MASS_TAG, '<mass value="0"/>')
     xml = _second_link(INERTIA_TAG, '<inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/>',
                        xml)
+    xml = xml.replace('<link name="ee">', f'<link name="ee">{POINT_KG}', 1)
     vc.RobotModel.from_urdf_string(xml, "ee", ("x", "y"))
+
+
+# ======================================== 27: a moving joint that moves no mass
+FOUR_DOF_URDF = FOUR_DOF.with_suffix(".urdf")
+
+
+def _without_inertial(text: str, link: str) -> str:
+    """``text`` with the ``<inertial>`` of ``link`` removed."""
+    i = text.index(f'<link name="{link}"')
+    j, k = text.index("<inertial>", i), text.index("</inertial>", i) + len("</inertial>")
+    assert j < text.index("</link>", i)
+    return text[:j] + text[k:]
+
+
+def _massless_hand_scenario(folder: Path) -> Path:
+    """The four-joint fixture arm and its scenario, with no <inertial> on the distal link
+    ``hand`` (moved by ``wrist``; the ``tool`` frame link after it has none either)."""
+    urdf = folder / "arm.urdf"
+    urdf.write_text(_without_inertial(FOUR_DOF_URDF.read_text(encoding="utf-8"), "hand"),
+                    encoding="utf-8")
+    path = folder / "massless.yaml"
+    path.write_text(f"extends: {FOUR_DOF}\nrobot: {{urdf: {urdf}}}\n", encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_massless_distal_link_names_the_joint_exit_2(tmp_path, capfd, command):
+    """A moving joint whose links have no mass makes M singular: exit 2 naming the joint and
+    the fix (it was an internal error, exit 4, from deep in NumPy)."""
+    path = _massless_hand_scenario(tmp_path)
+    args = [command, path] + (["--out", tmp_path / "out"] if command == "run" else [])
+    code, out, err = cli_in_process(capfd, *args)
+    assert code == 2, (out, err)
+    line = one_line_error(err)
+    assert line.startswith(f"error: {path}: robot: bad URDF joint in {tmp_path / 'arm.urdf'}: "
+                           "joint 'wrist' (revolute) moves no mass"), line
+    for w in ["links it carries (hand, tool)", "total mass of 0 kg", "M is singular",
+              "allowed: a positive mass", "give link 'hand' an <inertial> with a positive mass"]:
+        assert w in line, line
+    assert not (tmp_path / "out").exists()
+
+
+def test_massless_subtree_checks():
+    """The subtree mass counts locked joints' links upstream; a locked massless joint and a
+    mimic follower (locked out of the model) are not checked; a massless prismatic joint and
+    a point mass on the axis of the last joint (M singular though the mass is positive) are
+    refused, naming the joint."""
+    from vicontrol.robot.loading import load_urdf_string
+
+    text = FOUR_DOF_URDF.read_text(encoding="utf-8")
+    no_hand = _without_inertial(text, "hand")
+    load_urdf_string(no_hand, locked_joints={"wrist": 0.0})  # locked: the forearm carries it
+    with pytest.raises(RobotLoadError, match=r"joint 'elbow' \(revolute\) moves no mass: the "
+                       r"links it carries \(forearm, hand, tool\)"):
+        load_urdf_string(_without_inertial(no_hand, "forearm"), source="arm.urdf")
+    slide = no_hand.replace('<joint name="wrist" type="revolute">',
+                            '<joint name="wrist" type="prismatic">')
+    with pytest.raises(RobotLoadError, match=r"joint 'wrist' \(prismatic\) moves no mass"):
+        load_urdf_string(slide)
+    # the hand a point mass on the wrist's axis (its origin, y axis): M has a zero eigenvalue
+    on_axis = text.replace('<origin xyz="0.05 0 0"/>\n      <mass value="0.4"/>\n      <inertia '
+                           'ixx="0.0002" ixy="0" ixz="0" iyy="0.0004" iyz="0" izz="0.0004"/>',
+                           '<origin xyz="0 0 0"/>\n      <mass value="0.4"/>\n      <inertia '
+                           'ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>')
+    assert on_axis != text
+    with pytest.raises(RobotLoadError, match=r"M is singular at the reference posture .* along "
+                       r"joint 'wrist'"):
+        load_urdf_string(on_axis)
+    mimic = (ROOT / "tests" / "fixtures" / "mimic_gripper_arm.urdf").read_text(encoding="utf-8")
+    # a massless mimic follower is locked out of the model: not checked, loads
+    assert load_urdf_string(_without_inertial(mimic, "finger_right")).model.nv == 4
+
+
+# ============================== 28-29: a name or a value reported at its full key path
+def _non_convex_obj(folder: Path) -> str:
+    """A tetrahedron with a vertex inside it, as an OBJ file in ``folder``."""
+    (folder / "dent.obj").write_text(
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 0.1 0.1 0.1\n"
+        "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 5\nf 2 5 4\nf 3 4 5\n", encoding="utf-8")
+    return "dent.obj"
+
+
+#: (id, make(folder) -> override of Example 2, the full key path, words)
+KEY_PATH_CASES = [
+    ("task frame", lambda d: {"robot": {"task_frame": "tol"}}, "robot.task_frame",
+     ["task frame 'tol' is not in the model", "the model has: ", "ee"]),
+    ("locked joint", lambda d: {"robot": {"locked_joints": {"wrist": 0.0}}},
+     "robot.locked_joints.wrist", ["locked joint 'wrist' is not a joint of ",
+                                   "two_link_paper.urdf", "its joints are: joint1, joint2"]),
+    ("nominal link", lambda d: {"nominal": {"links": {"uper": {"mass_scale": 1.1}}}},
+     "nominal.links.uper", ["link 'uper' is not in the model", "base, link1, link2, ee"]),
+    ("missing mesh file", lambda d: {"environment": {"surface": {"type": "mesh",
+                                                                 "file": "nothere.stl"}}},
+     "environment.surface.file", ["nothere.stl", "expected an existing mesh file"]),
+    ("non-convex mesh file", lambda d: {"environment": {"surface": {
+        "type": "mesh", "file": _non_convex_obj(d)}}},
+     "environment.surface.file", ["dent.obj", "expected a convex mesh", "inside the hull"]),
+    ("normal off the task axes", lambda d: {"environment": {"surface": {
+        "point": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]}}},
+     "environment.surface.normal", ["[0.0, 0.0, 1.0]", "expected a normal with a component "
+                                    "along the task's translational axes (x, y)"]),
+]
+
+
+@pytest.mark.parametrize("name, make, key, words", KEY_PATH_CASES,
+                         ids=[c[0] for c in KEY_PATH_CASES])
+def test_errors_carry_the_full_key_path(tmp_path, name, make, key, words):
+    line = _validate_line(tmp_path, EX2, make(tmp_path))
+    assert line.startswith(f"error: {tmp_path / 'nominal.yaml'}: {key}: "), line
+    for w in words:
+        assert w in line, line
+    assert "(x, y, z)" not in line, line
+
+
+def test_normal_off_a_rotation_only_task_names_its_axes():
+    from vicontrol.environment import Duffing, Environment, Surface
+
+    env = Environment(Surface([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]), Duffing(1.0, 1.0))
+    with pytest.raises(ParameterError, match=r"translational axes \(x, y\)"):
+        env.force_direction([0, 1])
+    with pytest.raises(ParameterError, match=r"a task with a translational axis .* the task "
+                       r"axes are rx, rz"):
+        env.force_direction([3, 5])
+
+
+# ============================================== 30: an initial.q away from X_d(0)
+def _off_path(folder: Path, q: list[float], base: Path = FOUR_DOF) -> Path:
+    path = folder / "off.yaml"
+    path.write_text(yaml.safe_dump({"extends": str(base), "initial": {"q": q}}),
+                    encoding="utf-8")
+    return path
+
+
+def test_initial_q_away_from_the_desired_start_warns(tmp_path, capfd, monkeypatch):
+    """The fixture's start turned 0.55 rad about the base: the tool is about 19 cm from the
+    first waypoint. It validates, with one warning naming initial.q and the distance in mm."""
+    from vicontrol import checks
+
+    q = [0.55, -0.6417, 1.6404, 1.761]
+    arm = vc.RobotModel.from_urdf(FOUR_DOF_URDF, "tool")
+    distance = float(np.linalg.norm(arm.frame_position(q) - [0.35, 0.0, 0.12]))
+    assert 0.18 < distance < 0.2
+    path = _off_path(tmp_path, q)
+    code, out, err = cli_in_process(capfd, "validate", path)
+    assert code == 0 and out.startswith("ok: "), (out, err)
+    lines = [ln for ln in err.splitlines() if "initial.q" in ln]
+    assert len(lines) == 1, err
+    line = lines[0]
+    assert line.startswith(f"warning: {path}: initial.q: the task point starts "
+                           f"{distance * 1e3:.1f} mm from the desired start X_d(0)"), line
+    assert "X_d(0) = [0.35, 0.0, 0.12] m" in line and "more than 10 mm" in line, line
+    # the threshold is the one constant; the fixture as shipped starts on its path
+    monkeypatch.setattr(checks, "INITIAL_OFFSET_WARNING", distance + 1e-3)
+    assert "initial.q" not in cli_in_process(capfd, "validate", path)[2]
+    monkeypatch.undo()
+    assert "initial.q" not in cli_in_process(capfd, "validate", FOUR_DOF)[2]
+
+
+def test_initial_offset_along_the_force_direction_of_a_contact_start_is_not_flagged(
+        tmp_path, capfd):
+    """A desired path inside the surface presses from t = 0 (the contact phase is on): the
+    position along the force direction is force-controlled, not tracked. The fixture's path
+    moved 3 cm down into the table from the start: no warning; moved 3 cm along x: one."""
+    from vicontrol.checks import check_initial_position
+
+    base = load_scenario(FOUR_DOF)
+    doc = base.document
+    waypoints = doc["desired"]["motion"]["waypoints"]
+    down = [[x, y, z - 0.03] for x, y, z in waypoints]
+    sim = base.with_overrides({"desired.motion.waypoints": down}).build()
+    assert sim.generator.d @ sim.trajectory.sample(0.0)[0] >= sim.generator.x_e  # in contact
+    assert check_initial_position(sim) == []
+    aside = [[x + 0.03, y, z - 0.03] for x, y, z in waypoints]
+    (warning,) = check_initial_position(
+        base.with_overrides({"desired.motion.waypoints": aside}).build())
+    assert "30.0 mm" in warning and "on the tangent plane" in warning, warning
 
 
 # ================================================= 20: the perturbed nominal model

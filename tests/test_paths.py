@@ -76,7 +76,9 @@ def test_circle_in_a_scenario_needs_three_task_axes():
     sc.build()
     with pytest.raises(ConfigError, match="desired.motion.radius"):
         sc.with_overrides({"desired.motion.radius": -0.1})
-    planar = sc.with_overrides({"robot.task_axes": ["x", "y"], "initial.q": None})
+    # without the table, whose normal (z) a planar task could not press along either
+    planar = sc.with_overrides({"robot.task_axes": ["x", "y"], "initial.q": None,
+                                "environment": None})
     with pytest.raises(ConfigError, match=r"circle needs the task axes \[x, y, z\]"):
         planar.build()
 

@@ -174,9 +174,11 @@ E_CASES = [
      "robot", ["parent link [nobase] of joint [joint1] not found"]),
     # 8. names that are not in the model, with the valid ones
     (8, "locked joint", lambda d: _scenario(d, {"robot": {"locked_joints": {"jointX": 0.0}}}),
-     "robot", ["'jointX'", "did you mean", "joint1, joint2"]),
+     "robot.locked_joints.jointX", ["'jointX'", "did you mean", "joint1, joint2"]),
     (8, "nominal link", lambda d: _scenario(d, {"nominal": {"links": {"lnk2": {"mass": 1.0}}}}),
-     "nominal", ["'lnk2'", "did you mean 'link2'", "base, link1, link2, ee"]),
+     "nominal.links.lnk2", ["'lnk2'", "did you mean 'link2'", "base, link1, link2, ee"]),
+    (8, "task frame", lambda d: _scenario(d, {"robot": {"task_frame": "e"}}),
+     "robot.task_frame", ["task frame 'e'", "did you mean 'ee'"]),
     # 9. bad URDF limits, naming the joint (the full table is URDF_CASES)
     (9, "lower > upper", lambda d: _with_urdf(
         d, LIMIT_TAG, '<limit lower="1" upper="-1" effort="200" velocity="20"/>'),

@@ -26,6 +26,14 @@ the nominal ``M_x,xx = 0.75 kg`` puts the bound on ``k_s`` at 1504 N s/m; the tr
 (smallest eigenvalue of its ``M_x`` 1.0 kg), still tracks at 2000 and diverges at 3000.
 A suggested value is half the bound (for the damping, ``b = m / T``: the damping mode settles
 in one period).
+
+The start: the run begins at ``initial.q``, the controller tracks ``X_d(t)`` from ``t = 0``. When
+the task point at ``initial.q`` is more than :data:`INITIAL_OFFSET_WARNING` (1 cm) from
+``X_d(0)`` on the translational task axes, the first control steps pull the arm onto the path
+at once (a jump of the torque and the force): :func:`check_initial_position` warns, giving the
+distance in mm. In a contact phase from ``t = 0`` (a desired path inside the surface) the
+position along the force direction is force-controlled, so only the offset on the tangent
+plane counts. Without ``initial.q`` the start is inverse kinematics to ``X_d(0)`` (no offset).
 """
 
 from __future__ import annotations
@@ -188,6 +196,64 @@ def degrees_hint(model, j: int, value: float) -> str:
     return ""
 
 
+#: Distance [m] between the task point at ``initial.q`` and the desired start ``X_d(0)`` (on
+#: the translational task axes) above which :func:`check_initial_position` warns.
+INITIAL_OFFSET_WARNING = 0.01
+
+
+def _start_force_direction(sim, p0):
+    """The generator's force direction ``d`` (task vector) and surface position ``x_e`` at the
+    start, as the run's first step has them (the local normal at the tool on a curved surface
+    with ``follow_normal``), or ``None`` without a generator or an environment."""
+    from vicontrol.environment.base import task_point
+    from vicontrol.environment.surface import Surface
+    from vicontrol.robot.task_frame import task_force_direction
+
+    env, generator, rows = sim.environment, sim.generator, sim.plant.rows
+    if env is None or generator is None:
+        return None
+    if env.follow_normal and not isinstance(env.surface, Surface):
+        signed, normal = env.tip_distance_and_normal(p0)
+        d = task_force_direction(normal, rows)
+        if d is not None:
+            return d, float(d @ task_point(p0 - signed * normal, rows)) + generator.surface_error
+    return np.asarray(generator.d, float), float(generator.x_e)
+
+
+def check_initial_position(sim) -> list[str]:
+    """Warn when the task point at the initial posture is more than
+    :data:`INITIAL_OFFSET_WARNING` from ``X_d(0)`` on the translational task axes (the
+    rotation axes are not compared). When the generator's contact phase is on at ``t = 0``
+    (``d . X_d(0) >= x_e``: a desired path inside the surface, to press from the start) the
+    position along the force direction ``d`` is force-controlled, not tracked: only the offset
+    on the tangent plane counts."""
+    plant = sim.plant
+    linear = [i for i, r in enumerate(plant.rows) if r < 3]
+    if not linear:
+        return []
+    X0 = np.asarray(plant.task_position(sim.q0), float)
+    X_d0 = np.asarray(sim.trajectory.sample(0.0)[0], float)
+    offset = X0 - X_d0
+    along = ""
+    start = _start_force_direction(sim, plant.frame_position(sim.q0))
+    if start is not None and float(start[0] @ X_d0) >= start[1]:
+        d = start[0]
+        offset = offset - d * float(d @ offset)
+        along = (" on the tangent plane; the contact phase is on at t = 0, so the position "
+                 "along the force direction is not compared")
+    distance = float(np.linalg.norm(offset[linear]))
+    if not distance > INITIAL_OFFSET_WARNING:
+        return []
+    axes = ", ".join(plant.task_axes[i] for i in linear)
+    return [f"initial.q: the task point starts {distance * 1e3:.1f} mm from the desired start "
+            f"X_d(0) (|X(q0) - X_d(0)| on the task axes {axes}{along}; X(q0) = "
+            f"{np.round(X0[linear], 4).tolist()} m, X_d(0) = "
+            f"{np.round(X_d0[linear], 4).tolist()} m), more than "
+            f"{INITIAL_OFFSET_WARNING * 1e3:g} mm: the run starts with a jump onto the path; "
+            "give an initial.q at X_d(0), or none (inverse kinematics to X_d(0)), or start the "
+            "desired motion at X(q0)"]
+
+
 def surface_normal_warnings(cfg: dict) -> list[str]:
     """A plane's normal given with a length other than one is normalised: say so."""
     surface = (cfg.get("environment") or {}).get("surface") or {}
@@ -231,8 +297,8 @@ def check_orientation_target(sim) -> list[str]:
 
 
 #: Every check, in the order they run.
-CHECKS = (check_posture_inside_limits, check_null_space_gains, check_task_gains,
-          check_orientation_target)
+CHECKS = (check_posture_inside_limits, check_initial_position, check_null_space_gains,
+          check_task_gains, check_orientation_target)
 
 
 def before_running(sim) -> list[str]:

@@ -90,12 +90,13 @@ class FrameNotFound(VicontrolError, KeyError):
         frames: The frame names the model has.
     """
 
-    def __init__(self, name: str, frames: Iterable[str], what: str = "frame"):
+    def __init__(self, name: str, frames: Iterable[str], what: str = "frame",
+                 where: str = "in the model", listing: str = "the model has"):
         self.name = name
         self.frames = list(frames)
         hint = suggest(name, self.frames)
-        msg = f"{what} {name!r} is not in the model{hint}; the model has: {', '.join(self.frames)}"
-        super().__init__(msg)
+        super().__init__(f"{what} {name!r} is not {where}{hint}; {listing}: "
+                         f"{', '.join(self.frames)}")
 
     def __str__(self) -> str:  # KeyError would add quotes around the message
         return str(self.args[0])

@@ -48,8 +48,9 @@ def _at(section: str, source: str | None):
             raise ConfigError(exc.detail, f"{section}.{exc.key_path}".rstrip("."),
                               source) from None
         raise
-    except VicontrolError as exc:
-        raise ConfigError(str(exc), section, source) from None
+    except VicontrolError as exc:  # a robot error may say which key it is about
+        key = getattr(exc, "key_path", "") or ""
+        raise ConfigError(str(exc), f"{section}.{key}".rstrip("."), source) from None
 
 
 @dataclass
@@ -248,6 +249,9 @@ def build_simulator(cfg: dict, source: str | None = None):
     if cfg["environment"] is not None:
         with _at("environment", source):
             env = Environment.from_config(cfg["environment"])
+            # the normal against the task axes, here: later (the generator) it would be
+            # reported under the section being built
+            env.force_direction(plant.rows)
     with _at("simulation", source):
         settings = SimulationSettings.from_config(cfg["simulation"])
     context = BuildContext(plant, nominal, env, settings.control_period, cfg["initial"]["q"])

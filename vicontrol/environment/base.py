@@ -15,7 +15,7 @@ import numpy as np
 
 from vicontrol.environment.surface import ContactSurface
 from vicontrol.exceptions import ParameterError
-from vicontrol.robot.task_frame import task_force_direction
+from vicontrol.robot.task_frame import TASK_AXES, task_force_direction
 
 
 def task_point(point, task_rows) -> np.ndarray:
@@ -184,15 +184,19 @@ class Environment:
         curved surface (``environment.follow_normal``); this is the direction it starts from.
 
         Raises:
-            ParameterError: The normal has no component along the task's translational axes.
+            ParameterError: The normal has no component along the task's translational axes
+                (named ``surface.normal``; the message lists the task's axes).
         """
         normal = self.surface.tangent_plane(near).normal if near is not None else (
             self.surface.normal)
         direction = task_force_direction(normal, task_rows)
         if direction is None:
-            raise ParameterError("surface.normal", normal.tolist(),
-                                 "a normal with a component along the task's translational "
-                                 "axes (x, y, z)")
+            axes = [TASK_AXES[int(r)] for r in np.asarray(task_rows) if r < 3]
+            allowed = (f"a normal with a component along the task's translational axes "
+                       f"({', '.join(axes)})" if axes else
+                       "a task with a translational axis (x, y or z) to press along: the "
+                       f"task axes are {', '.join(TASK_AXES[int(r)] for r in task_rows)}")
+            raise ParameterError("surface.normal", normal.tolist(), allowed)
         return direction
 
     def surface_offset(self, task_rows, near=None) -> float:

@@ -45,14 +45,15 @@ def load_mesh(path: str) -> tuple[np.ndarray, np.ndarray]:
     assimp loader, which reads the coordinates in single precision).
 
     Raises:
-        ParameterError: naming ``mesh`` when the file is missing or cannot be read.
+        ParameterError: naming ``file`` (the key of the ``mesh`` surface) when the file is
+            missing or cannot be read.
     """
     if not os.path.isfile(path):
-        raise ParameterError("mesh", path, "an existing mesh file (STL, OBJ, ...)")
+        raise ParameterError("file", path, "an existing mesh file (STL, OBJ, ...)")
     try:
         bvh = coal.MeshLoader().load(path)
     except Exception as exc:  # coal raises its own types on unreadable files
-        raise ParameterError("mesh", path, f"a mesh file coal can read ({exc})") from None
+        raise ParameterError("file", path, f"a mesh file coal can read ({exc})") from None
     vertices = np.array(bvh.vertices(), dtype=float).reshape(-1, 3)
     faces = np.array([[bvh.tri_indices(k)[i] for i in range(3)] for k in range(bvh.num_tris)],
                      dtype=np.int64).reshape(-1, 3)
@@ -112,7 +113,9 @@ class ConvexMesh(ContactSurface):
         """From a validated ``mesh`` section: a ``file`` or ``vertices`` and ``faces``.
 
         Raises:
-            ParameterError: Both or neither of ``file`` and ``vertices``/``faces``.
+            ParameterError: Both or neither of ``file`` and ``vertices``/``faces``; a file
+                that is missing or unreadable, or a mesh that is not convex (named ``file``, or
+                ``vertices`` when they are given).
         """
         given = config["file"] is not None, config["vertices"] is not None
         if given[0] == given[1] or (config["vertices"] is None) != (config["faces"] is None):
@@ -122,8 +125,16 @@ class ConvexMesh(ContactSurface):
             vertices, faces = load_mesh(os.path.expanduser(config["file"]))
         else:
             vertices, faces = config["vertices"], config["faces"]
-        return cls(vertices, faces, config["position"],
-                   pin.rpy.rpyToMatrix(*map(float, config["rpy"])), config["reference_point"])
+        try:
+            return cls(vertices, faces, config["position"],
+                       pin.rpy.rpyToMatrix(*map(float, config["rpy"])),
+                       config["reference_point"])
+        except ParameterError as exc:
+            if exc.name != "mesh":  # a convexity failure is about the key that gave the mesh
+                raise
+            key = "file" if given[0] else "vertices"
+            raise ParameterError(key, config[key] if given[0] else exc.value,
+                                 exc.allowed) from None
 
     def distance_and_normal(self, p) -> tuple[float, np.ndarray]:
         self._at.setTranslation(np.asarray(p, dtype=float))

@@ -34,6 +34,7 @@ import numpy as np
 import pinocchio as pin
 
 from vicontrol.exceptions import FrameNotFound, RobotLoadError, RobotSourceNotFound, suggest
+from vicontrol.robot.mass_checks import check_moving_mass
 from vicontrol.robot.urdf_checks import check_urdf
 
 __all__ = [
@@ -251,7 +252,9 @@ def load_urdf_string(
     The joints are checked first (:func:`~vicontrol.robot.urdf_checks.check_urdf`): bad
     limits or axes raise :class:`RobotLoadError` naming the joint; a mesh that cannot be
     found adds a warning. What urdfdom prints on a failure becomes the message instead of
-    going to stderr.
+    going to stderr. Once the joints are locked, a moving joint that moves no mass (a
+    singular joint-space inertia) raises :class:`RobotLoadError` naming the joint
+    (:func:`~vicontrol.robot.mass_checks.check_moving_mass`).
 
     Args:
         xml: The URDF text.
@@ -287,6 +290,8 @@ def load_urdf_string(
             to_lock[follower] = rule.multiplier * lead + rule.offset
     if to_lock:
         model, full_q0 = lock_joints(model, to_lock, source, full_q0)
+    check_moving_mass(model, full_q0, source,
+                      {j.get("name"): j.get("type") for j in root.findall("joint")})
     return LoadedRobot(model, xml, tuple(package_dirs), source, full_q0, locked_joints, warnings,
                        mimic_joints=mimics or None)
 
@@ -340,14 +345,18 @@ def lock_joints(model: pin.Model, locked: dict[str, float], source: str,
         The reduced model and the reference positions of its joints.
 
     Raises:
-        FrameNotFound: A locked joint is not in the model (the message lists the joints).
+        FrameNotFound: A locked joint is not in the model (the message lists the joints); its
+            ``key_path`` is ``locked_joints.<name>`` (a scenario reports it under ``robot.``).
     """
     names = [model.names[i] for i in range(1, model.njoints)]
     ids = []
     q_ref = pin.neutral(model) if q_full is None else np.array(q_full, float)
     for name, value in locked.items():
         if not model.existJointName(name):
-            raise FrameNotFound(name, names, what=f"locked joint of {source}")
+            err = FrameNotFound(name, names, what="locked joint", where=f"a joint of {source}",
+                                listing="its joints are")
+            err.key_path = f"locked_joints.{name}"
+            raise err
         jid = model.getJointId(name)
         ids.append(jid)
         joint = model.joints[jid]

@@ -116,9 +116,11 @@ class RobotModel(RobotModelLoaders):
         self.mimic_joints: dict[str, MimicJoint] = dict(mimic_joints or {})
         for follower, rule in self.mimic_joints.items():
             if task_frame in rule.frames:
-                raise RobotLoadError(
+                err = RobotLoadError(
                     f"{source}: task frame {task_frame!r} is moved by mimic joint {follower!r} "
                     f"(which follows {rule.leader!r}); choose a task frame upstream of it")
+                err.key_path = "task_frame"
+                raise err
         if gravity is not None:
             apply_gravity(self.model, gravity)
         self.data = self.model.createData()

@@ -51,10 +51,13 @@ def task_frame_id(model: pin.Model, name: str) -> int:
     at the same placement): the link's (BODY) frame is taken then.
 
     Raises:
-        FrameNotFound: The model has no frame ``name`` (the message lists the frames).
+        FrameNotFound: The model has no frame ``name`` (the message lists the frames); its
+            ``key_path`` is ``task_frame`` (a scenario reports it at ``robot.task_frame``).
     """
     if not model.existFrame(name):
-        raise FrameNotFound(name, [f.name for f in model.frames], what="task frame")
+        err = FrameNotFound(name, [f.name for f in model.frames], what="task frame")
+        err.key_path = "task_frame"
+        raise err
     ids = [i for i, f in enumerate(model.frames) if f.name == name]
     bodies = [i for i in ids if model.frames[i].type == pin.FrameType.BODY]
     return (bodies or ids)[0]
@@ -88,10 +91,12 @@ def task_axis_rows(task_axes: tuple[str, ...] | list[str],
     if len(set(axes)) != len(axes):
         raise RobotLoadError(f"task_axes has a repeated axis: {list(axes)}")
     if len(axes) > nv:
-        raise RobotLoadError(
+        err = RobotLoadError(
             f"{len(axes)} task axes for {nv} joints: the task cannot have more "
             "axes than the arm has joints"
         )
+        err.key_path = "task_axes"
+        raise err
     return axes, np.array([_AXIS_ROW[a] for a in axes])
 
 

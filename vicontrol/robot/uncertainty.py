@@ -118,7 +118,8 @@ def perturb_inertials(
         source_suffix: Appended to the model's ``source`` to name the new model.
 
     Raises:
-        FrameNotFound: a link name is not in the URDF (the message lists the links).
+        FrameNotFound: a link name is not in the URDF (the message lists the links); its
+            ``key_path`` is ``links.<name>`` (a scenario reports it under ``nominal.``).
         InvalidInertia: a perturbed mass is not positive or an inertia not positive definite or
             not physically possible (:func:`~vicontrol.robot.urdf_checks.inertial_problem`).
     """
@@ -127,13 +128,16 @@ def perturb_inertials(
     links = {link.get("name"): link for link in root.findall("link")}
     for name, pert in perturbations.items():
         if name not in links:
-            raise FrameNotFound(name, list(links), what="link")
+            err = FrameNotFound(name, list(links), what="link")
+            err.key_path = f"links.{name}"
+            raise err
         if not isinstance(pert, LinkPerturbation):
             pert = LinkPerturbation.from_dict(pert)
         inertial = links[name].find("inertial")
         if inertial is None:
             raise InvalidInertia(f"link {name!r}", "no <inertial>",
-                                 "a link with an <inertial> element to perturb")
+                                 "a link with an <inertial> element to perturb",
+                                 key_path=f"links.{name}")
         mass_el = inertial.find("mass")
         mass = float(mass_el.get("value"))
         if pert.mass is not None:
