@@ -591,3 +591,30 @@ def test_tool_tip_in_a_scenario_presses_with_the_ball():
     np.testing.assert_allclose(depth, np.asarray(point["depth"][-100:]), atol=1e-3)
     with pytest.raises(ConfigError, match="environment.tool_radius"):
         base.with_overrides({"environment.tool_radius": -0.01})
+
+
+@pytest.mark.parametrize("engine", ["compiled", "python"])
+def test_a_fixed_force_direction_on_a_ball_records_the_true_force(engine):
+    """``follow_normal: false`` on the Panda's ball: the plant pushes along the local normal,
+    so the recorded true force (``force_task``) lies along that normal, at the tool's closest
+    surface point, while ``force_normal`` (and the perfect sensor's reading the controller
+    uses) is its component along the run's fixed force direction. Sliding over the ball tilts
+    the two apart (they were once recorded as the same vector)."""
+    sc = vc.load_scenario("configs/arms/panda/sphere.yaml").with_overrides(
+        {"simulation.engine": engine, "simulation.duration": 4.0})
+    sim = sc.build()
+    r = sim.run()
+    assert r.meta["engine"] == engine
+    env, plant = sim.environment, sim.plant
+    reference = np.asarray(env.surface.normal, float)  # the fixed direction is -reference
+    k = int(np.flatnonzero(r["in_contact"])[-1])  # late in the slide: the normal has turned
+    p = plant.frame_position(r["q"][k])
+    _, local = env.tip_distance_and_normal(p)
+    tilt = math.degrees(math.acos(float(local @ reference)))
+    assert tilt > 10.0
+    force = r["force_task"][k]  # task axes x, y, z: the world force on the environment
+    np.testing.assert_allclose(force / np.linalg.norm(force), -local, atol=1e-12)
+    assert r["force_normal"][k] == pytest.approx(float(-(reference @ force)), rel=1e-12)
+    assert r["force_normal"][k] < np.linalg.norm(force) * math.cos(math.radians(tilt - 1.0))
+    np.testing.assert_array_equal(r["force_normal_measured"], r["force_normal"])
+    assert np.all(r["force_normal"] >= 0.0)

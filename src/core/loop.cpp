@@ -70,10 +70,19 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
   auto t0 = std::chrono::steady_clock::now();
   for (k = 0; k < N; ++k) {
     const double t = double(k) * period;
-    double depth, fn;
-    plant.contact(q, v, depth, fn);
+    double depth, fc;  // the plant's contact force, along its local normal
+    plant.contact(q, v, depth, fc);
     if (follow) normal = plant.local_normal;
-    Eigen::Vector3d fw = plant.has_env ? Eigen::Vector3d(fn * -normal) : Eigen::Vector3d::Zero();
+    Eigen::Vector3d fw = Eigen::Vector3d::Zero();
+    double fn = fc;  // the true force along the force direction
+    if (plant.has_env) {
+      if (curved_fixed) {  // the plant pushes along the local normal, -normal stays fixed
+        fw = fc * -plant.local_normal;
+        fn = -(normal.dot(fw));
+      } else {
+        fw = fc * -normal;
+      }
+    }
     Eigen::Vector3d fwm = fw, twm = Eigen::Vector3d::Zero();  // measured force, torque
     double fnm = fn;
     double orientation_error = NaN;
@@ -193,7 +202,7 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
       events.append(nb::make_tuple("manipulability", k, t, td.manipulability, td.damping));
     }
     err = st.X - ref.X;
-    if ((strict_limits && any_sat) || (!std::isnan(max_force) && fn > max_force) ||
+    if ((strict_limits && any_sat) || (!std::isnan(max_force) && fc > max_force) ||
         (!std::isnan(max_depth) && depth > max_depth) || std::sqrt(err.dot(err)) > divergence_bound) {
       stop = nb::make_tuple("after_control", k, t);
       status = "stopped";

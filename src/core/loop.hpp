@@ -68,6 +68,9 @@ struct Loop {
   RowMat R_d;
   // a curved surface followed per step: the force direction from the local normal
   bool follow = false;
+  // a curved surface not followed: the force direction stays the reference normal's while
+  // the plant pushes along the local one (the true force is recorded whole)
+  bool curved_fixed = false;
   // sensor
   bool sensor_perfect = true, sensor_filter = false;
   // a sensor at another frame (sensing.frame): the torque is measured about its origin

@@ -233,6 +233,9 @@ class Simulator:
         # a curved surface followed per step: the force direction from the local normal
         follow = (env is not None and env.follow_normal and not isinstance(env.surface, Surface)
                   and generator is not None)
+        # a curved surface not followed: the force direction stays the reference normal's,
+        # the plant pushes along the local normal (the true force is recorded whole)
+        curved_fixed = env is not None and not isinstance(env.surface, Surface) and not follow
         task_rows = plant.rows
         rows = plant._row_sel
         has_rotation = bool(np.any(task_rows >= 3))
@@ -290,11 +293,16 @@ class Simulator:
                         R = nominal.data.oMf[frame_id].rotation
                         orientation_error = float(np.linalg.norm(pin.log3(R_d @ R.T)))
                 # --- measure
-                depth, force_normal = true_plant.contact(q, v)
+                depth, force_contact = true_plant.contact(q, v)  # along the local normal
                 if follow:
                     normal = true_plant.contact_normal(q, v)
                     inward = -normal
-                force_world = force_normal * inward if normal is not None else np.zeros(3)
+                if curved_fixed:
+                    force_world = force_contact * -true_plant.contact_normal(q, v)
+                    force_normal = float(-(normal @ force_world))  # along the force direction
+                else:
+                    force_world = force_contact * inward if normal is not None else np.zeros(3)
+                    force_normal = force_contact
                 # the wrench at the task frame: the contact point is its origin, no torque
                 wrench = np.concatenate([force_world, zero3]) if has_rotation else force_world
                 if perfect_sensor:
@@ -340,7 +348,7 @@ class Simulator:
                     callback(t, q)
                 if progress is not None and k % every == 0:
                     progress(k / n_steps)
-                safety.after_control(k, t, out, force_normal, depth, state.X - ref.X)
+                safety.after_control(k, t, out, force_contact, depth, state.X - ref.X)
                 if k == n_steps - 1:
                     break
                 # --- integrate the true model

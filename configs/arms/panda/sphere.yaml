@@ -10,8 +10,9 @@
 # - Force direction: fixed for the run (environment.follow_normal: false), -n at the ball's
 #   point closest to reference_point (the first waypoint, X_d(0)); the plant's contact acts
 #   along the local normal at every step. (The default, follow_normal: true, turns the force
-#   direction with the local normal each step; this file keeps the fixed one it was recorded
-#   with.)
+#   direction with the local normal each step; this file shows the fixed one. The recorded
+#   force_task is the true force, along the local normal; force_normal, the force regulated,
+#   is its component along the fixed direction.)
 #   Sliding 6 cm along y tilts the local normal by asin(0.06 / 0.2) = 17 deg from it and moves
 #   the surface 9 mm back along n: the generator's force loop follows the surface there.
 # - Desired motion (minimum jerk): from 3 cm outside the ball to 2 cm inside it in 0.8 s (the
