@@ -59,7 +59,8 @@ def _tangential_rms(result, surface) -> float:
 
 
 def _check_contact_run(path, result):
-    assert result.ok, result.stop_message
+    # completed, not completed_degraded: inside the URDF's effort and velocity limits
+    assert result.status == "completed", (result.status, result.stop_message)
     m = result.metrics
     assert m["n_contact_phases"] == 1
     ph = m["phases"][0]

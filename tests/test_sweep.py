@@ -271,7 +271,7 @@ def test_cli_sweep(scenario, tmp_path, capsys):
     assert main(["sweep", str(scenario), "--grid", "desired.force=40,50", "--out", str(out),
                  "--workers", "1", "--no-plots"]) == 0
     text = capsys.readouterr().out
-    assert "2 of 2 samples completed" in text and "| RMS force error [N] |" in text
+    assert "2 of 2 samples reached their end (" in text and "| RMS force error [N] |" in text
     assert sorted(p.name for p in (out / "samples").iterdir()) == ["0000-force=40",
                                                                    "0001-force=50"]
 

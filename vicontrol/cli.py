@@ -214,7 +214,9 @@ def cmd_view(args) -> int:
 
 def cmd_sweep(args) -> int:
     from vicontrol.runner import OutputFolderError
+    from vicontrol.simulation.result import reached_end
     from vicontrol.sweep import run_sweep
+    from vicontrol.sweep.summary import reached_end_text
 
     if args.monte_carlo is None and not args.grid:
         raise VicontrolError("nothing to sweep: give --grid KEY=V1,V2,... or --monte-carlo N")
@@ -232,8 +234,8 @@ def cmd_sweep(args) -> int:
         except OutputFolderError as exc:
             raise exc.reworded("choose another --out", "pass --overwrite") from None
     print(res.table(), end="")
-    n_ok = sum(s.status == "completed" for s in res.samples)
-    print(f"{n_ok} of {len(res.samples)} samples completed ({len(res.ran)} run now, "
+    n_end = sum(reached_end(s.status) for s in res.samples)
+    print(f"{reached_end_text(n_end, len(res.samples), res.samples)} ({len(res.ran)} run now, "
           f"{len(res.skipped)} already done)")
     for s in res.samples:
         if s.status != "completed":

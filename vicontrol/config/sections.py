@@ -37,7 +37,8 @@ NONNEG = {"min": 0.0}
 ROBOT = Section({
     "urdf": Str("URDF file (relative to the scenario file that sets it) or an "
                 "example-robot-data name (panda, ur5, z1, ...)"),
-    "task_frame": Str("frame whose origin is the task point; null: the last frame of the model",
+    "task_frame": Str("frame whose origin is the task point; required with a URDF file; with "
+                      "an example-robot-data name, null: the last frame of the model",
                       default=None),
     "task_axes": Vector("placeholder", default=None),  # replaced below (a list of names)
     "gravity": Vector("gravity in world axes; null: Pinocchio's default (0, 0, -9.81)",

@@ -134,7 +134,7 @@ SCHEMA = Section({
     "strict_limits": Bool("stop when a torque is clipped by the effort or rate limit "
                           "(false: clip and count)", default=_D["strict_limits"]),
     "manipulability_warning": Float("warn once when the manipulability drops below this; "
-                                    "null: never", unit="m^m",
+                                    "0: never", unit="m^m",
                                     default=_D["manipulability_warning"], min=0.0),
     "saturation_tolerance_pct": Float(
         "a run with a torque clipped for more than this share of its time ends "

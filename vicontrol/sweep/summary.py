@@ -162,13 +162,22 @@ def _stats_table(summary: dict, fmt: str = "markdown") -> str:
     return render_table(header, rows, fmt)
 
 
+def reached_end_text(n_end: int, n: int, records) -> str:
+    """``"N of M samples reached their end"``, with how many of those are
+    ``completed_degraded`` (the sweep's CLI line and its summary say the same)."""
+    degraded = sum(r.status == "completed_degraded" for r in records)
+    return (f"{n_end} of {n} samples reached their end" + (
+        f" ({degraded} of them completed_degraded: beyond their actuator, not results)"
+        if degraded else ""))
+
+
 def write_summary(out: Path, records: list[SampleRecord], params: list[str], kind: str,
                   summary: dict, title: str) -> list[Path]:
     """Write ``summary.md``, ``summary.csv`` and ``summary.json`` into ``out``; return them."""
     md = (f"# Sweep: {title}\n\n{kind.replace('_', ' ')} over {', '.join(params)}: "
-          f"{summary['n_completed']} of {summary['n_samples']} samples completed. Statistics "
-          "over the completed samples (worst: the largest value; for the steady-state error "
-          "the largest magnitude; nan settling: never settled).\n\n"
+          f"{reached_end_text(summary['n_completed'], summary['n_samples'], records)}. "
+          "Statistics over the samples that reached their end (worst: the largest value; for "
+          "the steady-state error the largest magnitude; nan settling: never settled).\n\n"
           + _stats_table(summary) + "\n## Samples\n\n"
           + _sample_table(records, params, summary, "markdown"))
     write_text_atomic(out / "summary.md", md)
