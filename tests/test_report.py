@@ -63,6 +63,24 @@ def test_run_page_without_plots_has_no_replay(run_folder, tmp_path):
     assert "No figures" in page
 
 
+def test_a_replay_written_into_the_run_folder_is_embedded_in_its_page(run_folder, tmp_path,
+                                                                     capsys):
+    """The page's advice for a missing replay works: `vicontrol view RUN --html
+    RUN/replay.html` writes the replay and the page again, now embedding it; a replay written
+    elsewhere leaves the page as it was."""
+    from vicontrol.cli import main
+
+    _, sc = run_folder
+    folder = write_run(simulate(sc), sc, tmp_path / "later", plots=False, replay=False)
+    assert "No replay" in (folder / REPORT_FILE).read_text(encoding="utf-8")
+    assert main(["view", str(folder), "--html", str(tmp_path / "elsewhere.html")]) == 0
+    assert "No replay" in (folder / REPORT_FILE).read_text(encoding="utf-8")
+    assert main(["view", str(folder), "--html", str(folder / REPLAY_FILE)]) == 0
+    page = (folder / REPORT_FILE).read_text(encoding="utf-8")
+    assert f'<iframe src="{REPLAY_FILE}"' in page and "No replay" not in page
+    assert f"wrote {folder / REPORT_FILE} (its 3D replay embedded)" in capsys.readouterr().out
+
+
 def test_replay_options_of_write_run_and_write_run_report(run_folder, tmp_path):
     """``write_run(replay=False)`` keeps the figures and writes no replay; a later
     ``write_run_report(folder)`` (its default ``replay=True``) writes it and embeds it."""

@@ -224,6 +224,11 @@ SCENE_PARTS = ["surface", "ee_marker", "force/contact/shaft", "force/contact/hea
 
 
 # ---------------------------------------------------------------------------- live
+_JS_MATERIALS_WHOLE = """() => { let whole = true; viewer.scene.traverse(o => {
+  if (o.isMesh && Array.isArray(o.material) && !o.material.every(m => m && m.isMaterial))
+    whole = false; }); return whole; }"""
+
+
 def _check_live(browser, viewer: Viewer):
     pg = Page(browser)
     try:
@@ -234,6 +239,9 @@ def _check_live(browser, viewer: Viewer):
         assert all("Mesh" in k for p, k in kinds.items() if not p.startswith("paths/")), kinds
         # the page is live: the websocket is open and delivered the scene
         assert pg.page.evaluate("() => viewer.connection.readyState") == 1
+        # every entry of every mesh's material list is a material (meshcat's Collada loading
+        # left some of the UR5's .dae parts without one, and they were not drawn)
+        pg.page.wait_for_function(_JS_MATERIALS_WHOLE, timeout=10000)
         full = pg.screenshot()
         empty = _empty_scene(pg)
         box = _robot_box(pg)
@@ -313,6 +321,8 @@ def test_replay_html_offline(browser, example2, tmp_path):
         viewer.animate(r, speed=1.0, fps=30)
         html = viewer.static_html()
     assert "<script" in html and "MeshCat.Viewer" in html
+    assert f"<title>{r.meta.get('scenario_name') or 'run'}: {r.status} (vicontrol replay)</title>" \
+        in html  # a tab says which run it replays
     out = tmp_path / "replay.html"
     out.write_text(html, encoding="utf-8")
     pg = Page(browser, block_network=True)
@@ -833,3 +843,19 @@ def test_surface_from_config():
     with pytest.raises(ParameterError, match="normal"):
         Surface.from_config({"point": [1, 0, 0], "normal": [0, 0, 0]})
 
+
+
+def test_a_replay_ends_on_the_last_sample():
+    """A run stopped between two frames (at 0.391 s, 30 frames per second) ends its replay on
+    the step that stopped it, not on the frame before (the contact and the stop were cut off);
+    a record that is a whole number of frames keeps its frames; a slower replay too."""
+    from vicontrol.viz.replay import frame_samples
+
+    t = np.arange(392) * 1e-3  # 0 .. 0.391 s
+    idx = frame_samples(t, 1.0, 30)
+    assert len(idx) == 13 and idx[-1] == 391 and idx[-2] == 366  # the frame at 11/30 s
+    assert np.all(np.diff(idx) > 0)
+    whole = np.arange(1001) * 1e-3  # 1 s: 31 frames, the last at the last sample
+    assert len(frame_samples(whole, 1.0, 30)) == 31 and frame_samples(whole, 1.0, 30)[-1] == 1000
+    slow = frame_samples(t, 0.5, 30)  # 0.782 s of playback
+    assert len(slow) == 25 and slow[-1] == 391

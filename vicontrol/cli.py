@@ -167,8 +167,10 @@ def cmd_compare(args) -> int:
     write_text_atomic(out / "metrics.csv", csv_text)
     if not args.no_plots:
         plot_compare(results, out / "figures")
-    write_collection_report(out, "Comparison", {n: (d, r.status) for n, r, (_, _, d) in zip(
-        results, results.values(), built, strict=True)}, "metrics.csv")
+    write_collection_report(out, "Comparison: " + " vs ".join(results), {
+        n: (d, r.status) for n, r, (_, _, d) in zip(results, results.values(), built,
+                                                   strict=True)}, "metrics.csv",
+        note=metrics_table_notes(metrics))
     print(md, end="")
     print(f"wrote {out}")
     return _exit_code(results.values())

@@ -14,6 +14,7 @@ import csv
 import html
 import io
 import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -36,7 +37,7 @@ table { border-collapse: collapse; font-size: 0.9em; }
 td, th { border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; }
 th { background: #f2f2f2; } td:first-child, th:first-child { text-align: left; }
 .status { display: inline-block; padding: 0.2em 0.7em; border-radius: 0.3em; color: #fff; }
-.completed { background: #2a7d2e; } .completed_degraded { background: #b26a00; }
+.completed { background: #2a7d2e; } .completed_degraded { background: #8f5500; }
 .other { background: #b3261e; }
 figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
 pre { background: #f6f6f6; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
@@ -51,14 +52,34 @@ def _page(title: str, body: list[str]) -> str:
             + "\n".join(body) + "\n</body></html>\n")
 
 
+def _shown(cell: str) -> str:
+    """A CSV cell as a page shows it: a number to 4 significant digits (the CSV keeps every
+    digit), anything else as it is."""
+    try:
+        value = float(cell)
+    except ValueError:
+        return cell
+    return cell if not math.isfinite(value) or cell.strip().isdigit() else f"{value:.4g}"
+
+
+def _run_warnings(run_dir: Path) -> list:
+    """The warnings of a run folder's ``run.json`` (none when it cannot be read)."""
+    try:
+        record = json.loads((run_dir / "run.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return []
+    warnings = record.get("warnings") if isinstance(record, dict) else None
+    return warnings if isinstance(warnings, list) else []
+
+
 def _csv_table(text: str) -> str:
-    """An HTML table of CSV ``text`` (first row: the header)."""
+    """An HTML table of CSV ``text`` (first row: the header), numbers to 4 digits."""
     rows = list(csv.reader(io.StringIO(text)))
     if not rows:
         return "<p>(no table)</p>"
     head = "".join(f"<th>{html.escape(c)}</th>" for c in rows[0])
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>"
-                   for r in rows[1:])
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(_shown(c))}</td>" for c in r)
+                   + "</tr>" for r in rows[1:])
     return (f'<div class="scroll"><table><thead><tr>{head}</tr></thead><tbody>{body}</tbody>'
             "</table></div>")
 
@@ -80,8 +101,11 @@ def _figures(folder: Path, sub: str = "figures") -> list[str]:
     found = (folder / sub).glob("*.png") if (folder / sub).is_dir() else []
     pngs = sorted(found, key=_figure_order)
     if not pngs:
-        return ["<p>No figures (written with --no-plots, or the run has too few samples).</p>"]
-    return [f'<figure><img src="{sub}/{html.escape(p.name)}" alt="{html.escape(p.stem)}">'
+        return ["<p>No figures (written with <code>--no-plots</code> or "
+                "<code>outputs.plots: false</code>, a sweep's sample without "
+                "<code>--sample-figures</code>, or a run with too few samples).</p>"]
+    return [f'<figure><img src="{sub}/{html.escape(p.name)}" '
+            f'alt="figure: {html.escape(p.stem.replace("_", " "))}">'
             f"<figcaption>{html.escape(p.name)}</figcaption></figure>" for p in pngs]
 
 
@@ -145,7 +169,8 @@ def write_run_report(run_dir, replay: bool = True, stage=None, replay_error: str
     status = record.get("status", "unknown")
     body = [f"<h1>{html.escape(str(name))}</h1>",
             f"<p>Status: {_status(status)}"
-            + (f" &nbsp; stop reason: <code>{html.escape(record['stop_reason'])}</code>"
+            + (f" &nbsp; {'degraded by' if status == 'completed_degraded' else 'stop reason'}: "
+               f"<code>{html.escape(record['stop_reason'])}</code>"
                if record.get("stop_reason") else "") + "</p>"]
     if record.get("stop_message"):
         body.append(f"<p>{html.escape(record['stop_message'])}</p>")
@@ -166,11 +191,13 @@ def write_run_report(run_dir, replay: bool = True, stage=None, replay_error: str
     if (run_dir / REPLAY_FILE).exists():
         body.append(f'<iframe src="{REPLAY_FILE}" title="3D replay"></iframe>'
                     f'<p><a href="{REPLAY_FILE}">open the replay on its own</a>; serve it '
-                    "with <code>vicontrol view RUN_FOLDER</code></p>")
+                    "with <code>vicontrol view RUN_FOLDER</code> (an empty frame: "
+                    f"<code>{REPLAY_FILE}</code> was removed; <code>vicontrol view RUN_FOLDER "
+                    f"--html RUN_FOLDER/{REPLAY_FILE}</code> writes it again)</p>")
     else:
         body.append("<p>No replay" + (f" ({html.escape(why)})" if why else "")
                     + ": write one with <code>vicontrol view RUN_FOLDER --html "
-                    f"RUN_FOLDER/{REPLAY_FILE}</code>.</p>")
+                    f"RUN_FOLDER/{REPLAY_FILE}</code> (this page then embeds it).</p>")
     if stage is not None:
         stage("report")
     body.append("<h2>Figures</h2>")
@@ -185,7 +212,7 @@ def write_run_report(run_dir, replay: bool = True, stage=None, replay_error: str
 
 
 def write_collection_report(folder, title: str, runs: dict, table_file: str | None = None,
-                            figures: str = "figures") -> Path:
+                            figures: str = "figures", note: str = "") -> Path:
     """Write ``index.html`` of a ``compare`` or ``sweep`` folder; return it.
 
     Args:
@@ -195,17 +222,24 @@ def write_collection_report(folder, title: str, runs: dict, table_file: str | No
             ``index.html``, relative to ``folder``).
         table_file: A CSV file of ``folder`` shown as the table (``metrics.csv``).
         figures: Subfolder of ``folder`` whose PNGs are shown.
+        note: A line under the table (what its columns cover).
+
+    Each run is listed with its status and the warnings of its ``run.json``.
     """
     folder = Path(folder)
     body = [f"<h1>{html.escape(title)}</h1>", "<h2>Runs</h2><ul>"]
     for label, (run_dir, status) in runs.items():
         rel = Path(os.path.relpath(Path(run_dir).resolve(), folder.resolve())).as_posix()
+        warnings = _run_warnings(Path(run_dir))
         body.append(f'<li><a href="{html.escape(rel)}/{REPORT_FILE}">{html.escape(label)}</a> '
-                    f"{_status(status)}</li>")
+                    f"{_status(status)}" + ('<ul class="warn">' + "".join(
+                        f"<li>{html.escape(str(w))}</li>" for w in warnings) + "</ul>"
+                        if warnings else "") + "</li>")
     body.append("</ul>")
     if table_file and (folder / table_file).exists():
         body.append(f"<h2>Table ({html.escape(table_file)})</h2>"
-                    + _csv_table((folder / table_file).read_text(encoding="utf-8")))
+                    + _csv_table((folder / table_file).read_text(encoding="utf-8"))
+                    + (f"<p>{html.escape(note)}</p>" if note else ""))
     body.append("<h2>Figures</h2>")
     body += _figures(folder, figures)
     out = folder / REPORT_FILE

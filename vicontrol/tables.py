@@ -180,12 +180,18 @@ def metrics_table_notes(rows: dict[str, dict]) -> str:
         for axis, entry in ((m or {}).get("position") or {}).items():
             if isinstance(entry, dict) and entry.get("role") == "force" and axis not in force_axes:
                 force_axes.append(axis)
-    note = ("Overshoot, settling and ss error: the first contact phase (every phase in "
-            "metrics.json, `phases`); RMS force error: all contact phases; peak force: the "
+    note = ("Overshoot, settling and ss error: the first contact phase (each phase in "
+            "metrics.json, under phases); RMS force error: all contact phases; peak force: the "
             "whole run. RMS e_<axis>: X - X_d over the whole run")
     if force_axes:
         axes = ", ".join(f"e_{a}" for a in force_axes)
         note += (f", except on the force {'axis' if len(force_axes) == 1 else 'axes'} "
                  f"({axes}): free space only (in contact X_d lies inside the surface and the "
                  "task along it is the force; nan for a run always in contact)")
+    stopped = [name for name, m in rows.items()
+               if (m or {}).get("status") not in (None, "completed", "completed_degraded")]
+    if stopped:
+        note += (". A run that did not reach its end (" + ", ".join(stopped) + ") has the "
+                 "metrics of its record up to the stop: a contact phase cut short, its "
+                 "settling and steady-state error over what there is")
     return note + "."

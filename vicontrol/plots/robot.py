@@ -43,6 +43,10 @@ def _effort_limit(result, n: int) -> np.ndarray | None:
     return np.where(np.isfinite(lim) & (lim > 0), lim, np.nan)
 
 
+def _steps(n: int) -> str:
+    return f"{n} step" if n == 1 else f"{n} steps"
+
+
 def torque(results: dict, heading: Callable[[str], str]):
     """Joint torques, one panel per joint; ``None`` when no run recorded ``tau_applied``.
 
@@ -61,8 +65,8 @@ def torque(results: dict, heading: Callable[[str], str]):
     n = _per_joint(first, "tau_applied").shape[1]
     single = len(curves) == 1
     sat = _per_joint(first, "saturated") if single else None
-    frac = (f": saturated {100 * sat.astype(bool).any(axis=1).mean():.1f}% of steps "
-            "(shaded red)" if sat is not None else "")
+    frac = (f": saturated {100 * sat.astype(bool).any(axis=1).mean():.3g} % of steps "
+            "(shaded red, a red band below)" if sat is not None else "")
     fig, axs = figure(n, height=2.3)
     fig.suptitle(heading(("Commanded and applied joint torque" if single
                           else "Applied joint torque") + frac))
@@ -81,7 +85,7 @@ def torque(results: dict, heading: Callable[[str], str]):
                     **LINE["secondary"])
         if sat is not None and j < sat.shape[1] and sat[:, j].any():
             shade_spans(ax, first.t, sat[:, j].astype(bool), "saturated",
-                        f"saturated ({int(sat[:, j].astype(bool).sum())} steps)")
+                        f"saturated ({_steps(int(sat[:, j].astype(bool).sum()))})")
         if limit is not None and np.isfinite(limit[j]):
             for sign in (1.0, -1.0):
                 ax.axhline(sign * limit[j], label="effort limit" if sign > 0 else None,

@@ -37,6 +37,8 @@ RC = {"font.size": 10, "axes.titlesize": 11, "axes.titley": 1.0, "axes.labelsize
       "legend.fontsize": 9,
       "xtick.labelsize": 9, "ytick.labelsize": 9, "lines.linewidth": 1.3,
       "axes.grid": True, "grid.alpha": 0.4, "figure.titlesize": 12,
+      # tick labels hold the values themselves, never an offset ("+5.504e1") to add
+      "axes.formatter.useoffset": False,
       "axes.prop_cycle": matplotlib.cycler(color=["#1f4e9c", "#e07b00", "#2a9d3a", "#7b3fa0",
                                                    "#8c564b", "#d6277f", "#17becf", "#7f7f7f"])}
 #: One colour per method, the same in every figure (keys are lower case, see
@@ -63,6 +65,10 @@ SPAN = {"contact": {"color": "0.88", "zorder": 0, "lw": 0},
         "transient": {"facecolor": "none", "edgecolor": "0.55", "hatch": "///", "lw": 0,
                       "zorder": 0},
         "saturated": {"color": "#ef9a9a", "alpha": 0.5, "zorder": 0, "lw": 0},
+        # a solid band along the bottom of the axes under each saturated span (the spans
+        # of a few ms are too thin to see at full height)
+        "saturated_rug": {"color": "#c62828", "ymin": 0.0, "ymax": 0.045, "zorder": 6,
+                          "lw": 0},
         "outside_limits": {"color": "#ef9a9a", "alpha": 0.35, "zorder": 0, "lw": 0}}
 _PHASE_LABEL = "contact phase"
 
@@ -142,6 +148,9 @@ def fit(fig: Figure) -> None:
     suptitle = fig._suptitle  # noqa: SLF001 - no public accessor of the Text itself
     top = MARGIN["title"] + 0.1
     if suptitle is not None and suptitle.get_text():
+        # its top a fixed 0.1 in below the figure's edge (matplotlib's y = 0.98 is a share of
+        # the height: in a tall figure the title sank onto the first panel's title)
+        suptitle.set_y(1.0 - 0.1 / h)
         box = suptitle.get_window_extent(renderer)
         if box.width > 0.98 * w * px:  # a title wider than the figure: smaller, not cut
             suptitle.set_fontsize(suptitle.get_fontsize() * 0.98 * w * px / box.width)
@@ -149,15 +158,25 @@ def fit(fig: Figure) -> None:
         top += box.height / px
     left = MARGIN["left"]
     axes_width = w - left - MARGIN["edge"]
+    beside_twin = []  # (legend, inches right of its axes that the twin axis's labels take)
     for ax in fig.axes:
         legend = ax.get_legend()
         if legend is None:
             continue
+        lw = legend.get_window_extent(renderer).width / px
+        twins = getattr(ax, "_vicontrol_twins", ())
+        if twins:
+            beyond = max(t.get_tightbbox(renderer).x1 for t in twins) - ax.bbox.x1
+            beyond = beyond / px + 0.1
+            beside_twin.append((legend, beyond))
+            axes_width = min(axes_width, w - left - beyond - lw - MARGIN["edge"])
+            continue
         anchor = legend.get_bbox_to_anchor()
         a = (anchor.x0 - ax.bbox.x0) / max(ax.bbox.width, 1e-9)  # in axes widths
-        lw = legend.get_window_extent(renderer).width / px
         axes_width = min(axes_width, (w - left - lw - MARGIN["edge"]) / max(a, 1.0))
     axes_width = max(axes_width, 0.3 * w)
+    for legend, beyond in beside_twin:
+        legend.set_bbox_to_anchor((1.0 + beyond / axes_width, 0.5))
     row_h = (h - top - MARGIN["bottom"] - (rows - 1) * MARGIN["gap"]) / rows
     fig.subplots_adjust(left=left / w, right=(left + axes_width) / w, top=1 - top / h,
                         bottom=MARGIN["bottom"] / h, hspace=MARGIN["gap"] / max(row_h, 1e-3))
@@ -179,8 +198,14 @@ def shade_spans(ax, t: np.ndarray, mask, role: str, label: str | None = None) ->
     if mask is None or t.size == 0:
         return
     dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    rug = SPAN.get(f"{role}_rug")
+    # a rugged span is drawn at least 0.3 % of the time axis wide (2-3 pixels)
+    least = 0.003 * float(t[-1] - t[0]) if rug is not None else 0.0
     for k, (start, stop) in enumerate(contact_phases(mask)):
-        ax.axvspan(t[start], t[stop - 1] + dt, label=label if k == 0 else None, **SPAN[role])
+        lo, hi = t[start], max(t[stop - 1] + dt, t[start] + least)
+        ax.axvspan(lo, hi, label=label if k == 0 else None, **SPAN[role])
+        if rug is not None:
+            ax.axvspan(lo, hi, **rug)
 
 
 def shade(ax, t: np.ndarray, phase: np.ndarray | None, label: bool = True) -> None:
@@ -200,9 +225,11 @@ def finish(ax, ylabel: str, xlabel: bool = False, legend: bool = True, extra=())
         h, lab = other.get_legend_handles_labels()
         handles, labels = handles + h, labels + lab
     if legend and handles:
-        # outside on the right, so that it never hides a curve
+        # outside on the right, so that it never hides a curve (right of a twin axis's
+        # labels: fit() moves it there once they are measured)
         ax.legend(handles, labels, loc="center left",
                   bbox_to_anchor=(1.09 if extra else 1.01, 0.5), framealpha=0.9)
+        ax._vicontrol_twins = tuple(extra)
 
 
 def robust_range(arrays: Iterable[np.ndarray], lo: float = 1.0, hi: float = 99.0):

@@ -205,13 +205,13 @@ class Simulator:
                                                                 stop_check)
         if progress is not None:
             progress(1.0)
-        if status == "completed":
-            why, note = degradation(st, plant, signals)
-            if why:
-                status, reason, message = "completed_degraded", "actuator_limits", why
-                warnings.append(f"degraded: {why}")
-            if note:  # saturated, within the tolerance: said, not hidden
-                warnings.append(f"actuator: {note}")
+        why, note = degradation(st, plant, signals)
+        if status == "completed" and why:
+            status, reason, message = "completed_degraded", "actuator_limits", why
+            warnings.append(f"degraded: {why}")
+        elif why or note:  # within the tolerance, or up to a stop: said, not hidden
+            warnings.append(("actuator: " if status == "completed" else
+                             "actuator, up to the stop: ") + (why or note))
         meta = self._meta()
         meta["engine"] = engine
         if fallback is not None:

@@ -28,7 +28,13 @@ from vicontrol.sweep.plan import (
     read_json,
     sample_slug,
 )
-from vicontrol.sweep.summary import SweepResult, collect_records, summarize, write_summary
+from vicontrol.sweep.summary import (
+    SweepResult,
+    collect_records,
+    summarize,
+    write_summary,
+    write_sweep_page,
+)
 
 __all__ = ["run_sweep"]
 
@@ -232,4 +238,5 @@ def _run_locked(plan, out: Path, engine: str, scheduler, workers, plots: bool,
         if plots and any(r.metrics for r in records):
             written += plot_summary(records, plan.kind, plan.params, plan.spec, summary,
                                     out / "figures")
+        written.append(write_sweep_page(out, records, plan.title))
     return SweepResult(out, plan.kind, plan.params, records, summary, written, notes)

@@ -20,11 +20,12 @@ from vicontrol.tables import (
     format_metric,
     metric_columns,
     metric_value,
+    metrics_table_notes,
     render_table,
 )
 
-__all__ = ["MAIN_METRICS", "SampleRecord", "SweepResult", "collect_records", "summarize",
-           "write_summary"]
+__all__ = ["MAIN_METRICS", "SampleRecord", "SweepResult", "collect_records", "reached_end_text",
+           "summarize", "write_summary", "write_sweep_page"]
 
 #: Main metrics of the summary (their columns in :data:`vicontrol.tables.METRIC_COLUMNS`:
 #: label, scale for display, worst-case rule). The RMS position error is one column per task
@@ -188,9 +189,15 @@ def write_summary(out: Path, records: list[SampleRecord], params: list[str], kin
                          "metrics": {c: metric_value(r.metrics, c) for c in summary["columns"]}}
                         for r in records]}
     write_text_atomic(out / "summary.json", json.dumps(json_clean(data), indent=2) + "\n")
-    write_collection_report(out, f"Sweep: {title}", {r.name: (r.folder, r.status)
-                                                     for r in records}, "summary.csv")
     return [out / "summary.md", out / "summary.csv", out / "summary.json"]
+
+
+def write_sweep_page(out: Path, records: list[SampleRecord], title: str) -> Path:
+    """Write the sweep's ``index.html`` (after its figures, which it shows)."""
+    return write_collection_report(out, f"Sweep: {title}", {r.name: (r.folder, r.status)
+                                                            for r in records}, "summary.csv",
+                                   note=metrics_table_notes({r.name: r.metrics
+                                                             for r in records if r.metrics}))
 
 
 def collect_records(samples: list[Sample], samples_dir: Path, results: dict[int, dict],

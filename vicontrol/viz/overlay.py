@@ -16,7 +16,9 @@ run's series (``mode: "replay"``, read at the animation's time) or the live view
 sample (``mode: "live"``). It also makes meshcat's time slider work before "play" is pressed:
 meshcat only activates the animation's actions in ``Animator.play()``, so seeking a freshly
 loaded animation moved nothing; the script activates them (without playing) whenever a new
-animation is loaded.
+animation is loaded. And it repairs the material lists meshcat's Collada loading leaves with
+entries that are not materials (multi-material ``.dae`` meshes, such as the UR5's: those parts
+were not drawn), giving each such entry a grey copy of a valid material of the same mesh.
 """
 
 from __future__ import annotations
@@ -75,8 +77,26 @@ _SCRIPT = r"""(() => {
     }
     return {t: d.t[lo], f: d.f[lo], fd: d.fd[lo], contact: d.contact[lo]};
   };
+  // meshcat's Collada loading leaves some entries of a multi-material mesh's material list
+  // not a material (the UR5's shoulder, upper arm and wrists were drawn without those parts):
+  // each such entry takes a grey copy of a valid material of the same mesh
+  const repairMaterials = () => {
+    viewer.scene.traverse(o => {
+      if (!o.isMesh || !Array.isArray(o.material)) return;
+      const valid = o.material.find(m => m && m.isMaterial);
+      if (!valid || o.material.every(m => m && m.isMaterial)) return;
+      o.material = o.material.map(m => {
+        if (m && m.isMaterial) return m;
+        const grey = valid.clone();
+        if (grey.color) grey.color.setHex(0xa0a0a0);
+        return grey;
+      });
+      viewer.set_dirty();
+    });
+  };
   let actions = null;
   const tick = () => {
+    repairMaterials();
     const an = viewer.animator;
     if (an && an.actions !== actions && an.actions.length > 0) {
       actions = an.actions;  // a new animation: activate it so that the slider moves it

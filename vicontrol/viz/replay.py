@@ -67,9 +67,8 @@ class Viewer(Scene):
         contact = (np.asarray(s["in_contact"], bool) if "in_contact" in s
                    else np.zeros(t.size, bool))
         fps = int(fps)
-        n_frames = int(math.floor((t[-1] - t[0]) / speed * fps + 1e-9)) + 1
-        times = t[0] + np.arange(n_frames) * speed / fps
-        idx = np.clip(np.searchsorted(t, times + 1e-12, side="right") - 1, 0, t.size - 1)
+        idx = frame_samples(t, speed, fps)
+        n_frames = len(idx)
         anim = self._mca.Animation(default_framerate=fps)
         viz = self._viz
         live = viz.viewer
@@ -110,12 +109,23 @@ class Viewer(Scene):
         # the still scene (what the page shows before "play") is the run's first sample
         self.display(q[idx[0]], self._force_world(F[idx[0]]), bool(contact[idx[0]]))
         self._vis.set_animation(anim, play=False)
+        name = (getattr(result, "meta", None) or {}).get("scenario_name") or "run"
+        self._page_title = (f"{name}: {getattr(result, 'status', '') or 'recorded'} "
+                            "(vicontrol replay)")
         return anim
 
     @synced
     def static_html(self) -> str:
-        """The scene (and its animation) as one self-contained HTML page that works offline."""
-        return self._vis.static_html()
+        """The scene (and its animation) as one self-contained HTML page that works offline;
+        after :meth:`animate` its title names the run and its status."""
+        page = self._vis.static_html()
+        title = getattr(self, "_page_title", None)
+        if title:
+            import html
+
+            page = page.replace("<title>MeshCat</title>",
+                                f"<title>{html.escape(title)}</title>", 1)
+        return page
 
     def save_html(self, path) -> Path:
         """Write :meth:`static_html` to ``path`` and return it.
@@ -126,6 +136,26 @@ class Viewer(Scene):
         from vicontrol.io import write_output_file
 
         return write_output_file(path, self.static_html())
+
+
+def frame_samples(t: np.ndarray, speed: float, fps: int) -> np.ndarray:
+    """The sample shown by each frame of a replay of the times ``t`` [s] at ``speed`` simulated
+    seconds per second and ``fps`` frames per second: the last sample at or before the frame's
+    time. The frames cover the record to its last sample (a last part-frame shows the end: a
+    run stopped between two frames ends on the step that stopped it)."""
+    n_frames = int(math.ceil((t[-1] - t[0]) / speed * fps - 1e-9)) + 1
+    times = np.minimum(t[0] + np.arange(n_frames) * speed / fps, t[-1])
+    return np.clip(np.searchsorted(t, times + 1e-12, side="right") - 1, 0, t.size - 1)
+
+
+def _embed_in_page(run_dir: Path, written: Path) -> None:
+    """A replay written as the run folder's own ``replay.html`` is embedded in its page: the
+    page (``index.html``) is written again, without making another replay."""
+    from vicontrol.report import REPLAY_FILE, REPORT_FILE, write_run_report
+
+    if written.resolve() == (run_dir / REPLAY_FILE).resolve() and (run_dir / REPORT_FILE).exists():
+        write_run_report(run_dir, replay=False)
+        print(f"wrote {run_dir / REPORT_FILE} (its 3D replay embedded)")
 
 
 def viewer_options(config: dict) -> dict:
@@ -236,6 +266,7 @@ def replay(run_dir, html=None, speed: float = 1.0, zmq_url=None, timeout: float 
         if html:
             out = viewer.save_html(html)
             print(f"wrote {out} (one self-contained file: open it in a browser, offline)")
+            _embed_in_page(Path(run_dir), out)
             return 0
         print(f"meshcat: {viewer.url}  (use the Animations panel to play; Ctrl-C to quit)",
               flush=True)
