@@ -337,3 +337,25 @@ def _rotation_onto_z(normal) -> np.ndarray:
     from vicontrol.trajectory.orientation import smallest_rotation
 
     return smallest_rotation([0.0, 0.0, 1.0], normal)
+
+
+def test_a_force_limit_on_a_ball_with_a_fixed_force_direction_stops_both_engines_alike():
+    """``max_force`` bounds the contact force itself, along the local normal, also where the
+    recorded ``force_normal`` is its component along a fixed direction (a curved surface with
+    ``follow_normal: false``): both engines stop at the same step with the same message (the
+    compiled run once ended in an EngineMismatch error; found by a fuzzer of the two engines)."""
+    runs = []
+    for engine in ("python", "compiled"):
+        scenario = load_scenario(str(ROOT / "configs/arms/ur5/sphere/impedance.yaml"))
+        scenario.config["simulation"].update(duration=SHORT, engine=engine, max_force=10.0)
+        scenario.config["environment"]["follow_normal"] = False
+        runs.append(scenario.build().run())
+    a, b = runs
+    assert b.meta["engine"] == "compiled", b.meta.get("engine_fallback")
+    assert (a.status, a.stop_reason) == ("stopped", "contact_force_limit")
+    assert (a.status, a.stop_reason, a.stop_message) == (b.status, b.stop_reason, b.stop_message)
+    assert a.warnings == b.warnings
+    assert _compare(a, b, RTOL) == {}
+    # the force checked is the contact force, above the fixed direction's component
+    assert float(a.signals["force_normal"][-1]) < 10.0 < float(
+        np.linalg.norm(a.signals["force_task"][-1]))

@@ -204,7 +204,7 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
     err = st.X - ref.X;
     if ((strict_limits && any_sat) || (!std::isnan(max_force) && fc > max_force) ||
         (!std::isnan(max_depth) && depth > max_depth) || std::sqrt(err.dot(err)) > divergence_bound) {
-      stop = nb::make_tuple("after_control", k, t);
+      stop = nb::make_tuple("after_control", k, t, fc);  // fc: the contact force checked
       status = "stopped";
       break;
     }

@@ -246,8 +246,10 @@ def run(sim, safety, progress=None, stop_check=None) -> tuple[dict, str, str, st
                 "damping": float(signals["ctrl_damping"][k])}
         out = SimpleNamespace(info=info, saturated=signals["saturated"][k],
                               tau_cmd=signals["tau_commanded"][k], tau=signals["tau_applied"][k])
+        # the contact force along the local normal, which the core checked (force_normal is
+        # its component along a fixed force direction on a curved surface not followed)
         raised = _raised(lambda: safety.after_control(
-            k, t, out, float(signals["force_normal"][k]), float(signals["depth"][k]),
+            k, t, out, float(rest[0]), float(signals["depth"][k]),
             signals["X"][k] - signals["X_r"][k]))
     else:
         angles, v = rest
