@@ -72,6 +72,15 @@ def _check_contact_run(path, result):
         assert m["position"][a]["rms_error_contact_m"] < MOTION_RMS_M, (a, m["position"][a])
     sim = vc.load_scenario(path).build()
     assert _tangential_rms(result, sim.environment.surface) < MOTION_RMS_M
+    assert m["position_motion_rms_error_contact_m"] < MOTION_RMS_M
+    if sim.follows_normal:  # the metric's normal (the force's) is the surface's at the tool
+        s = result.signals
+        touching = s["contact_phase"].astype(bool) & s["in_contact"].astype(bool)
+        E = (s["X"] - s["X_d"])[touching][:, :3]
+        n = _local_normals(sim.environment.surface, s["X"][touching])
+        Et = E - n * np.sum(E * n, axis=1)[:, None]
+        assert m["position_motion_rms_error_contact_m"] == pytest.approx(
+            float(np.sqrt(np.mean(np.sum(Et**2, axis=1)))), rel=1e-9)
     if "orientation_error_max_deg" in m:  # the rotation axes: the tool's orientation held
         assert m["orientation_error_max_deg"] <= ORIENTATION_MAX_DEG
     assert m["saturated_fraction"] <= SATURATED_FRACTION

@@ -323,7 +323,7 @@ def test_a_prismatic_joints_effort_is_said_in_newtons():
     import matplotlib.pyplot as plt
 
     from vicontrol.plots.robot import joint_angles, torque
-    from vicontrol.simulation.result import compute_metrics
+    from vicontrol.simulation.run_metrics import compute_metrics
     from vicontrol.simulation.safety import degradation
     from vicontrol.simulation.settings import SimulationSettings
     from vicontrol.simulation.simulator import Simulator

@@ -220,3 +220,25 @@ def test_table_notes_name_the_force_axes_of_the_runs():
         "ur5": {"position": {"x": {"role": "motion"}, "z": {"role": "force"}}},
         "wall": {"position": {"x": {"role": "force"}, "y": {"role": "motion"}}}})
     assert "except on the force axes (e_z, e_x): free space only" in two
+
+
+def test_motion_error_is_the_error_off_the_force_direction():
+    """``motion_metrics``: the part of ``X - X_d`` orthogonal to the force direction, a fixed
+    one or one per sample (the true force's; a sample without force not counted)."""
+    from vicontrol.simulation.metrics import motion_metrics
+
+    X_d = np.zeros((4, 3))
+    X = np.array([[0.003, 0.004, 0.0], [0.0, 0.0, 0.02], [0.0, 0.002, 0.0], [0.1, 0.1, 0.1]])
+    contact = np.array([True, True, True, False])
+    fixed = motion_metrics(X, X_d, [0.0, 0.0, -2.0], contact)  # along -z: x, y are motion
+    sizes = np.array([0.005, 0.0, 0.002])
+    assert fixed["position_motion_rms_error_contact_m"] == pytest.approx(
+        np.sqrt(np.mean(sizes**2)), rel=1e-12)
+    assert fixed["position_motion_max_error_contact_m"] == pytest.approx(0.005, rel=1e-12)
+    # per sample: the first along x (its x error is force-controlled), the second without force
+    per_sample = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0, 0]])
+    m = motion_metrics(X, X_d, per_sample, contact)
+    assert m["position_motion_rms_error_contact_m"] == pytest.approx(
+        np.sqrt((0.004**2 + 0.002**2) / 2), rel=1e-12)
+    none = motion_metrics(X, X_d, [0.0, 0.0, 1.0], np.zeros(4, bool))
+    assert math.isnan(none["position_motion_rms_error_contact_m"])

@@ -15,10 +15,10 @@ from vicontrol.simulation.result import (
     RENAMED,
     SIGNAL_PREFIXES,
     SIGNALS,
-    compute_metrics,
     json_clean,
     signals_markdown,
 )
+from vicontrol.simulation.run_metrics import compute_metrics
 from vicontrol.trajectory import paper_sinusoid
 
 from .helpers import ROOT

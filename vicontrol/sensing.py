@@ -122,6 +122,19 @@ class ForceSensor:
         y += self._alpha * (x - y)
         return y.copy()
 
+    def reading(self, wrench, force_world, has_rotation: bool, period: float, origins=None):
+        """The reading of the true ``wrench`` at the task frame (of ``force_world`` alone
+        without rotation task axes), moved back to the task frame's origin when the sensor
+        measures about another frame's: ``origins`` then gives ``(p_o, p_s)``, the task
+        frame's and the sensor frame's origins [m, world] (a callable, called only then)."""
+        if not has_rotation:
+            return self.measure(force_world, period)
+        if origins is None:
+            return self.measure_wrench(wrench, period)
+        p_o, p_s = origins()
+        return wrench_about(self.measure_wrench(wrench_about(wrench, p_o, p_s), period),
+                            p_s, p_o)
+
     def __repr__(self) -> str:
         return (
             f"ForceSensor(noise_std={self.noise_std!r}, bias={self.bias.tolist()}, "

@@ -216,11 +216,9 @@ def parameters(sim) -> dict:
     if sim.environment is not None:
         law = sim.environment.model
         env = _surface(sim.environment.surface)
-        gen = sim.generator
         env.update({"tool_radius": float(sim.environment.tool_radius),
                     # as the Python loop decides it: a curved surface followed per step
-                    "follow": bool(sim.environment.follow_normal and gen is not None
-                                   and type(sim.environment.surface) is not Surface)})
+                    "follow": sim.follows_normal})
         env.update({"model": {Duffing: "duffing", LinearSpringDamper: "linear",
                          HuntCrossley: "hunt_crossley"}[type(law)]})
         env.update({Duffing: lambda: {"a1": law.a1, "a2": law.a2},

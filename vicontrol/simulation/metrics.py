@@ -237,6 +237,40 @@ def orientation_metrics(angle, contact_mask) -> dict:
             "orientation_rms_error_deg": _rms(a)}
 
 
+def motion_metrics(X, X_d, direction, contact_mask) -> dict:
+    """The error of the motion task in contact: ``X - X_d`` (translational task axes) less its
+    part along the force direction, whose axis the force controls. On a plane, or a curved
+    surface with a fixed force direction, it is one direction; on a curved surface followed
+    per step it turns with the local normal, and the world axes' errors then mix in the error
+    along it (``position.<axis>.rms_error_contact_m`` of the UR5's ball: 1.5 mm on x where
+    this is 0.34 mm).
+
+    Args:
+        X, X_d: Task positions and their desired values on the translational axes, shape
+            ``(N, k)`` [m].
+        direction: The force direction, shape ``(k,)`` (fixed) or ``(N, k)`` (per sample:
+            the direction of the true contact force; a sample without force is not counted).
+        contact_mask: Boolean ``(N,)``: the samples to count (the contact phases).
+
+    Returns:
+        ``position_motion_rms_error_contact_m`` and ``position_motion_max_error_contact_m``
+        [m] (nan without a sample to count).
+    """
+    E = np.asarray(X, float) - np.asarray(X_d, float)
+    mask = _check_1d("contact_mask", np.asarray(contact_mask, dtype=bool), E.shape[0])
+    D = np.broadcast_to(np.asarray(direction, float), E.shape)
+    norm = np.linalg.norm(D, axis=1)
+    use = mask & (norm > 0.0)
+    if not use.any():
+        return {"position_motion_rms_error_contact_m": NAN,
+                "position_motion_max_error_contact_m": NAN}
+    n = D[use] / norm[use, None]
+    motion = E[use] - n * np.sum(E[use] * n, axis=1)[:, None]
+    size = np.linalg.norm(motion, axis=1)
+    return {"position_motion_rms_error_contact_m": _rms(size),
+            "position_motion_max_error_contact_m": float(np.max(size))}
+
+
 def torque_metrics(t, tau, saturated=None) -> dict:
     """Joint-torque metrics: peaks, saturation and total variation (chattering).
 

@@ -13,15 +13,7 @@ from typing import NamedTuple
 import numpy as np
 
 from vicontrol.io import RunFolderError, write_npz_atomic, write_text_atomic
-from vicontrol.robot.joints import effort_unit
 from vicontrol.simulation.digests import check_digests, content_digests
-from vicontrol.simulation.metrics import (
-    actuator_metrics,
-    force_metrics,
-    orientation_metrics,
-    position_metrics,
-    torque_metrics,
-)
 
 #: The old name of :func:`vicontrol.io.write_text_atomic`, kept for existing imports.
 write_atomic = write_text_atomic
@@ -228,6 +220,8 @@ class SimulationResult:
     def metrics(self) -> dict:
         """Force, position and torque metrics (computed once, see :mod:`.metrics`)."""
         if self._metrics is None:
+            from vicontrol.simulation.run_metrics import compute_metrics
+
             self._metrics = compute_metrics(self)
         return self._metrics
 
@@ -342,58 +336,10 @@ class SimulationResult:
                    warnings=list(run.get("warnings", [])))
 
 
-def compute_metrics(result: SimulationResult) -> dict:
-    """Metrics of a run: force (normal axis), position per axis, torque.
+def __getattr__(name: str):
+    """``compute_metrics`` from here, as before it had a module of its own."""
+    if name == "compute_metrics":
+        from vicontrol.simulation.run_metrics import compute_metrics
 
-    Position errors ``X - X_d`` are taken on every axis in free space and on the motion axes
-    only in contact phases (along the force direction the task is the force, and ``X_d`` lies
-    inside the environment). ``tracking`` gives ``X - X_r`` (how well the inner loop follows
-    the reference) on every axis. Each entry ``metric: signal`` of ``meta["summary_signals"]``
-    (bounded weights a law declares, e.g. ``theta_norm: ctrl_theta_norm``) adds
-    ``<metric>_max`` (over the run) and ``<metric>_final`` (last sample). A task with
-    rotation axes adds ``orientation_error_max_deg`` and ``orientation_rms_error_deg``, the
-    angle of ``log3(R_d R^T)`` over the contact phases [deg] (its position entries of the
-    rotation axes are in rad). The torque metrics are in N m on a revolute joint and in N on
-    a prismatic one: ``effort_units_per_joint`` (from ``meta["joint_units"]``, absent in
-    records written before it) says which.
-    """
-    s, meta = result.signals, result.meta
-    t = s["t"]
-    out: dict = {"status": result.status, "stop_reason": result.stop_reason,
-                 "duration_s": float(t[-1] - t[0]) if t.size else 0.0,
-                 "n_samples": int(t.size)}
-    if t.size < 2:
-        return out
-    phase = s["contact_phase"].astype(bool)
-    f_d = s["force_normal_desired"]
-    fm = force_metrics(t, s["force_normal"], f_d if phase.any() else np.zeros_like(f_d), phase)
-    if phase.any():
-        fm["force_desired_n"] = float(np.max(f_d[phase]))
-    out.update(fm)
-    axes = list(meta.get("task_axes", [f"axis{j}" for j in range(s["X"].shape[1])]))
-    d = np.asarray(meta.get("force_direction", np.zeros(len(axes))), float)
-    pos = position_metrics(t, s["X"], s["X_d"], axes, free_mask=~phase, contact_mask=phase)
-    trk = position_metrics(t, s["X"], s["X_r"], axes, free_mask=~phase, contact_mask=phase)
-    for j, a in enumerate(axes):
-        if abs(d[j]) > 1e-9 and phase.any():
-            # the force axis in contact: no position task
-            pos[a]["rms_error_contact_m"] = float("nan")
-            e = (s["X"][:, j] - s["X_d"][:, j])[~phase]
-            pos[a]["rms_error_m"] = float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
-        pos[a]["tracking_rms_error_m"] = trk[a]["rms_error_m"]
-        pos[a]["role"] = "force" if abs(d[j]) > 1e-9 else "motion"
-    out["position"] = pos
-    out["position_rms_error_m"] = {a: pos[a]["rms_error_m"] for a in axes}
-    if any(str(a).startswith("r") for a in axes) and "orientation_error" in s:
-        out.update(orientation_metrics(s["orientation_error"], phase))
-    out.update(torque_metrics(t, s["tau_applied"], s["saturated"]))
-    if meta.get("joint_units"):
-        out["effort_units_per_joint"] = [effort_unit(u) for u in meta["joint_units"]]
-    velocity_limit = meta.get("velocity_limit", np.inf)
-    out.update(actuator_metrics(t, s["tau_commanded"], s["tau_applied"], s["saturated"],
-                                s["v"], np.inf if velocity_limit is None else velocity_limit))
-    for metric, signal in meta.get("summary_signals", {}).items():
-        if signal in s:
-            out[f"{metric}_max"] = float(np.nanmax(s[signal]))
-            out[f"{metric}_final"] = float(s[signal][-1])
-    return out
+        return compute_metrics
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

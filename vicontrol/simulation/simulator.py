@@ -42,7 +42,7 @@ from vicontrol.generators.base import Reference, ReferenceGenerator
 from vicontrol.robot.joints import coordinate_units, joint_angles, joint_coordinates
 from vicontrol.robot.model import RobotModel
 from vicontrol.robot.task_frame import row_selector, task_force_direction, task_frame_id
-from vicontrol.sensing import ForceSensor, wrench_about
+from vicontrol.sensing import ForceSensor
 from vicontrol.simulation.plant import Plant
 from vicontrol.simulation.recorder import Recorder
 from vicontrol.simulation.result import SIGNALS, SimulationResult
@@ -118,6 +118,14 @@ class Simulator:
                                 if environment is not None else np.zeros(plant.n_task))
         self.true_plant = Plant(plant, environment, self.disturbance, self.settings.dt,
                                 self.settings.integrator)
+
+    @property
+    def follows_normal(self) -> bool:
+        """Whether the force direction follows the local normal every control step: a curved
+        surface with ``environment.follow_normal`` and a generator (both engines read it)."""
+        env = self.environment
+        return bool(env is not None and env.follow_normal and self.generator is not None
+                    and not isinstance(env.surface, Surface))
 
     @property
     def build_warnings(self) -> list[str]:
@@ -231,8 +239,7 @@ class Simulator:
         env = self.environment
         normal = env.surface.normal if env is not None else None
         # a curved surface followed per step: the force direction from the local normal
-        follow = (env is not None and env.follow_normal and not isinstance(env.surface, Surface)
-                  and generator is not None)
+        follow = self.follows_normal
         # a curved surface not followed: the force direction stays the reference normal's,
         # the plant pushes along the local normal (the true force is recorded whole)
         curved_fixed = env is not None and not isinstance(env.surface, Surface) and not follow
@@ -263,6 +270,9 @@ class Simulator:
         controller.reset()
         sensor.reset()
         perfect_sensor = sensor.is_perfect  # once: its settings do not change during a run
+        sensor_origins = None if self._sensor_frame is None else (lambda: (
+            nominal.data.oMf[frame_id].translation, pin.updateFramePlacement(
+                nominal.model, nominal.data, self._sensor_frame).translation))
         if generator is not None:
             X_d, Xdot_d, _ = sample(0.0)
             if orientation_at is not None:
@@ -308,7 +318,8 @@ class Simulator:
                 if perfect_sensor:
                     wrench_measured, force_normal_measured = wrench, force_normal
                 else:
-                    wrench_measured = self._measure(wrench, force_world, has_rotation, period)
+                    wrench_measured = sensor.reading(wrench, force_world, has_rotation, period,
+                                                     sensor_origins)
                     force_normal_measured = (float(-(normal @ wrench_measured[:3]))
                                              if normal is not None else 0.0)
                 force_task_measured = wrench_measured[rows]
@@ -368,22 +379,6 @@ class Simulator:
             message = f"{type(exc).__name__} at step {k}: {exc}"
         return recorder.signals(), status, reason, message
 
-    def _measure(self, wrench, force_world, has_rotation: bool, period: float):
-        """The sensor's reading of the true ``wrench`` at the task frame (of ``force_world``
-        alone without rotation task axes), moved back to the task frame's origin when the
-        sensor measures about another frame's."""
-        sensor = self.sensor
-        if not has_rotation:
-            return sensor.measure(force_world, period)
-        if self._sensor_frame is None:
-            return sensor.measure_wrench(wrench, period)
-        nominal = self.nominal
-        p_o = nominal.data.oMf[nominal.frame_id].translation
-        p_s = pin.updateFramePlacement(nominal.model, nominal.data,
-                                       self._sensor_frame).translation
-        return wrench_about(sensor.measure_wrench(wrench_about(wrench, p_o, p_s), period),
-                            p_s, p_o)
-
     def _meta(self) -> dict:
         """The record's description of the run (before the caller's ``meta``)."""
         st, plant = self.settings, self.plant
@@ -392,6 +387,7 @@ class Simulator:
             "joint_names": plant.joint_names,
             "joint_units": list(coordinate_units(plant.model)),
             "force_direction": self.force_direction.tolist(),
+            "force_direction_follows_normal": self.follows_normal,
             "settings": asdict(st),
             "robot": plant.source,
             "task_frame": plant.task_frame,
