@@ -47,7 +47,7 @@ def test_a_task_damping_beyond_the_period_bound_warns(tmp_path):
     assert not _warnings(tmp_path, PAPER / "example2_fbavic.yaml")
     warns = _warnings(tmp_path, PAPER / "example2_fbavic.yaml", controller={"k_s": 2000.0})
     assert len(warns) == 1, warns
-    assert warns[0].startswith("task axis x: damping 2000 N s/m (controller: damping = k_s")
+    assert warns[0].startswith("task axis x: damping 2000 N s/m (damping = controller.k_s")
     assert "b T / m = 2.66" in warns[0] and "a stable damping is 752" in warns[0]
 
 
@@ -67,7 +67,8 @@ def test_a_null_space_damping_beyond_the_period_bound_warns(tmp_path):
                       controller={"null_space": {"stiffness": 10.0, "damping": 50.0}})
     assert len(warns) == 1, warns
     assert warns[0].startswith("joint panda_joint7: damping 50 N m s/rad")
-    assert "(controller.null_space: stiffness = stiffness, damping = damping)" in warns[0]
+    assert ("(stiffness = controller.null_space.stiffness, "
+            "damping = controller.null_space.damping)") in warns[0]
     assert "b T / m = 7.71" in warns[0] and "a stable damping is 6.487 N m s/rad" in warns[0]
 
 
@@ -119,3 +120,17 @@ def test_a_non_unit_surface_normal_is_normalised_with_a_warning():
     assert any("has length 2" in w and "normalised" in w for w in sim.build_warnings)
     np.testing.assert_array_equal(sim.environment.surface.normal, [-1.0, 0.0, 0.0])
     assert not any("normalised" in w for w in sc.build().build_warnings)
+
+
+def test_gravity_above_an_effort_limit_at_the_start_is_said():
+    """The paper's arm at Example 2's start needs 16.85 N m on joint 1 against gravity: with a
+    10 N m effort limit the build warns, naming the joint and both numbers; with the arm's
+    200 N m, nothing."""
+    sc = vc.load_scenario(PAPER / "example2_fbavic.yaml")
+    sim = sc.with_overrides({"controller.effort_limit": 10.0}).build()
+    gravity = np.abs(sim.plant.gravity_vector(sim.q0))
+    warns = [w for w in sim.build_warnings if "gravity alone" in w]
+    assert len(warns) == 1 and gravity[0] > 10.0 > gravity[1]
+    assert f"gravity alone needs {gravity[0]:.4g} N m on joint joint1" in warns[0]
+    assert "above its effort limit 10 N m" in warns[0]
+    assert not [w for w in sc.build().build_warnings if "gravity alone" in w]

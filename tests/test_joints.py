@@ -367,3 +367,79 @@ def test_a_prismatic_joints_effort_is_said_in_newtons():
                "q": np.zeros((n, 2))}
     why, _ = degradation(SimulationSettings(), arm, signals)
     assert "most on joint 0 (rail, 100.0 %, peak commanded 250 N)" in why
+
+
+CLASH_ARM = """<robot name="clash"><link name="world"/>
+  <link name="upper"><inertial><origin xyz="0.25 0 0"/><mass value="1.0"/><inertia ixx="0.001"
+    iyy="0.02" izz="0.02" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="gripper"><inertial><origin xyz="0.05 0 0"/><mass value="0.2"/><inertia
+    ixx="0.0001" iyy="0.0001" izz="0.0001" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="tool"/>
+  <link name="carriage"><inertial><mass value="2.0"/><inertia ixx="0.01" iyy="0.01"
+    izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="rail" type="prismatic"><parent link="world"/><child link="carriage"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="200" velocity="0.5"/></joint>
+  <joint name="shoulder" type="revolute"><parent link="carriage"/><child link="upper"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="80" velocity="3"/></joint>
+  <joint name="gripper" type="revolute"><parent link="upper"/><child link="gripper"/>
+    <origin xyz="0.5 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="5"
+    velocity="3"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="gripper"/><child link="tool"/>
+    <origin xyz="0.1 0 0"/></joint></robot>"""
+
+
+def test_a_locked_joint_named_like_a_link_is_locked():
+    """A joint and a link of the same name (the so100's ``gripper``): locking the joint works
+    (Pinocchio's reduced model looked it up among all frames and failed: an internal error),
+    and the link keeps its name."""
+    import pinocchio as pin
+
+    arm = RobotModel.from_urdf_string(CLASH_ARM, "tool", ("x", "y"), [0.0, 0.0, -9.81],
+                                      locked_joints={"gripper": 0.4})
+    assert arm.joint_names == ["rail", "shoulder"]
+    assert any(f.name == "gripper" and f.type == pin.FrameType.BODY for f in arm.model.frames)
+    p = arm.frame_position(np.array([0.0, 0.0]))  # the tool at the locked gripper's angle
+    np.testing.assert_allclose(p[:2], [0.5 + 0.1 * np.cos(0.4), 0.1 * np.sin(0.4)], atol=1e-12)
+
+
+def test_a_mimic_tag_on_a_fixed_joint_is_ignored():
+    """A ``<mimic>`` on a fixed joint (example-robot-data's talos_arm has them) makes it no
+    follower: the arm loads (it was refused, naming a locked joint the user never wrote)."""
+    xml = CLASH_ARM.replace(
+        '<joint name="tool_joint" type="fixed"><parent link="gripper"/><child link="tool"/>',
+        '<joint name="tool_joint" type="fixed"><parent link="gripper"/><child link="tool"/>'
+        '<mimic joint="gripper" multiplier="1.0"/>')
+    assert "<mimic" in xml
+    arm = RobotModel.from_urdf_string(xml, "tool", ("x", "y"), [0.0, 0.0, -9.81])
+    assert arm.joint_names == ["rail", "shoulder", "gripper"]
+    assert arm.mimic_positions(np.zeros(3)) == {}
+
+
+def test_a_floating_example_robot_is_refused_with_its_urdf_path():
+    """example-robot-data's so100 loader adds a floating base to an arm's URDF: refused, with
+    the URDF's path to load it fixed to the world, which works."""
+    from pathlib import Path
+
+    with pytest.raises(RobotLoadError, match="has a floating base") as info:
+        RobotModel.from_example_robot_data("so100")
+    path = Path(str(info.value).rsplit("robot.urdf: ", 1)[1])
+    assert path.name == "so100.urdf" and path.is_file() and ".." not in path.parts
+    arm = RobotModel.from_urdf(path, "jaw", locked_joints={"gripper": 0.0})
+    assert arm.nv == 5
+
+
+def test_a_point_mass_link_takes_a_random_nominal_perturbation():
+    """A link with zero rotational inertia (a point mass, a thin rod: the URDF checks accept
+    it) is perturbed like any other (the nominal model refused it: baxter, finger_edu)."""
+    from vicontrol.robot.uncertainty import perturb_inertials, random_perturbation
+
+    xml = CLASH_ARM.replace('<mass value="0.2"/><inertia\n    ixx="0.0001" iyy="0.0001" '
+                            'izz="0.0001"', '<mass value="0.2"/><inertia\n    ixx="0" iyy="0" '
+                            'izz="0"')
+    assert 'ixx="0" iyy="0" izz="0"' in xml
+    arm = RobotModel.from_urdf_string(xml, "tool", ("x", "y"), [0.0, 0.0, -9.81])
+    perturbation = random_perturbation(arm, seed=3)
+    assert "gripper" in perturbation
+    nominal = perturb_inertials(arm, perturbation)
+    link = nominal.model.inertias[nominal.model.getJointId("gripper")]
+    assert link.mass == pytest.approx(0.2 * perturbation["gripper"].mass_scale, rel=1e-12)

@@ -244,6 +244,14 @@ URDF_CASES = [
     ("effort nan", LIMIT_TAG, '<limit lower="-1" upper="1" effort="nan" velocity="20"/>',
      "joint1", ["effort = 'nan'", "finite"]),
     ("no limit", LIMIT_TAG, "", "joint1", ["no <limit>", "effort and velocity"]),
+    # a continuous joint whose <limit> gives effort 0 (example-robot-data's
+    # double_pendulum_continuous): refused as a revolute one is, not left to the controller
+    ("continuous effort 0",
+     '<joint name="joint1" type="revolute">\n    <parent link="base"/>\n    <child link="link1"/>'
+     '\n    <axis xyz="0 0 1"/>\n    ' + LIMIT_TAG,
+     '<joint name="joint1" type="continuous">\n    <parent link="base"/>\n    <child '
+     'link="link1"/>\n    <axis xyz="0 0 1"/>\n    <limit effort="0" velocity="0"/>', "joint1",
+     ["(continuous)", "effort = 0", "positive"]),
     ("zero axis", AXIS_TAG, '<axis xyz="0 0 0"/>', "joint1", ["axis", "zero length"]),
     ("axis not numbers", AXIS_TAG, '<axis xyz="0 a 1"/>', "joint1",
      ["axis xyz = '0 a 1'", "three finite numbers"]),

@@ -99,7 +99,8 @@ def check_null_space_gains(sim) -> list[str]:
         out += sampled_gain_warnings(
             f"joint {name}", posture.stiffness, posture.damping, float(inertia[j]), period,
             ("N m/rad", "N m s/rad", "kg m^2"),
-            "controller.null_space: stiffness = stiffness, damping = damping")
+            "stiffness = controller.null_space.stiffness, "
+            "damping = controller.null_space.damping")
     return out
 
 
@@ -122,7 +123,7 @@ def check_task_gains(sim) -> list[str]:
     for i, axis in enumerate(sim.nominal.task_axes):
         out += sampled_gain_warnings(
             f"task axis {axis}", float(gains.stiffness[i]), float(gains.damping[i]),
-            float(inertia[i]), period, ("N/m", "N s/m", "kg"), f"controller: {gains.keys}")
+            float(inertia[i]), period, ("N/m", "N s/m", "kg"), gains.keys)
     if not out:
         out += coupled_damping_warnings(task_dynamics.M_x, gains, period,
                                         sim.nominal.task_axes)
@@ -296,9 +297,29 @@ def check_orientation_target(sim) -> list[str]:
             "or slerp there (docs/task-space.md)"]
 
 
+def check_gravity_within_effort(sim) -> list[str]:
+    """Warn when gravity alone at the initial posture needs more torque than a joint's effort
+    limit: the arm cannot hold itself there and the run starts saturated (the true model's
+    ``G(q0)`` against the limit the controller applies)."""
+    from vicontrol.controllers.limits import EffortLimit
+    from vicontrol.robot.joints import coordinate_units, effort_unit
+
+    limits = [lim.limit for lim in getattr(sim.controller, "limits", [])
+              if isinstance(lim, EffortLimit)]
+    if not limits:
+        return []
+    gravity = np.abs(np.asarray(sim.plant.gravity_vector(sim.q0), float))
+    units = coordinate_units(sim.plant.model)
+    return [f"initial.q: gravity alone needs {gravity[j]:.4g} {effort_unit(units[j])} on joint "
+            f"{name} at the initial posture, above its effort limit {limits[0][j]:.4g} "
+            f"{effort_unit(units[j])} (controller.effort_limit, else the URDF's): the arm "
+            "cannot hold itself there; start from another posture or give the joint more effort"
+            for j, name in enumerate(sim.plant.joint_names) if gravity[j] > limits[0][j]]
+
+
 #: Every check, in the order they run.
-CHECKS = (check_posture_inside_limits, check_initial_position, check_null_space_gains,
-          check_task_gains, check_orientation_target)
+CHECKS = (check_posture_inside_limits, check_initial_position, check_gravity_within_effort,
+          check_null_space_gains, check_task_gains, check_orientation_target)
 
 
 def before_running(sim) -> list[str]:

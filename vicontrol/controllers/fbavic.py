@@ -183,7 +183,8 @@ class FBAVIC(TaskLaw):
         """In free space ``F = k_s (E_s' + Lambda E_s) + ...``: damping ``k_s``, stiffness
         ``k_s lambda_free``."""
         return TaskGains(self.k_s * self.lambda_free, self.k_s.copy(),
-                         "damping = k_s, stiffness = k_s lambda_free")
+                         "damping = controller.k_s, "
+                         "stiffness = controller.k_s * controller.lambda_free")
 
     @classmethod
     def from_config(cls, cfg: dict, context) -> FBAVIC:

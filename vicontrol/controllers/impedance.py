@@ -47,10 +47,10 @@ class ImpedanceController(TaskLaw):
 
     def task_gains(self, task_dynamics) -> TaskGains:
         """Stiffness ``K``, damping ``D`` (given, or from ``zeta`` and ``M_0x``)."""
-        keys = ("damping = damping" if self.D is not None
-                else "damping = 2 damping_ratio sqrt(stiffness M_x)")
+        keys = ("damping = controller.damping" if self.D is not None else
+                "damping = 2 controller.damping_ratio sqrt(controller.stiffness M_x)")
         return TaskGains(self.K.copy(), np.array(self._damping(task_dynamics)),
-                         f"stiffness = stiffness, {keys}")
+                         f"stiffness = controller.stiffness, {keys}")
 
     def task_wrench(self, t, state, task_dynamics, reference, force_task_measured,
                     force_normal_measured, period) -> TaskWrench:

@@ -13,7 +13,7 @@ run as it is. Each robot is looked up once per process (the files are package da
 from __future__ import annotations
 
 import functools
-from os.path import join
+from os.path import join, normpath
 from pathlib import Path
 from typing import NamedTuple
 
@@ -34,7 +34,8 @@ class ExampleRobotFiles(NamedTuple):
     package_dirs: tuple[str, ...]
     #: The SRDF reference posture (the neutral configuration without an SRDF).
     q0: np.ndarray
-    #: The name of the last frame of the full model (the tool frame of most arms).
+    #: The name of the last frame of the full model (often the tool, not always: give
+    #: ``task_frame``).
     last_frame: str
 
 
@@ -54,9 +55,22 @@ def _loader_class(name: str):
     if cls.free_flyer:
         raise RobotLoadError(
             f"example-robot-data robot {name!r} has a floating base; vicontrol controls "
-            "fixed-base arms (for example panda, ur5, ur10, z1, kinova, xarm7, so100)"
+            "fixed-base arms (for example panda, ur5, ur10, z1, kinova, xarm7); to use its "
+            f"URDF with the base fixed to the world, give its path as robot.urdf"
+            f"{_urdf_path_hint(cls)}"
         )
     return cls
+
+
+def _urdf_path_hint(cls) -> str:
+    """``": <path of the loader's URDF>"``, or ``""`` when it cannot be found."""
+    try:
+        from example_robot_data.utils import getModelPath
+
+        relative = join(cls.path, cls.urdf_subpath, cls.urdf_filename)
+        return f": {normpath(join(cls.model_path or getModelPath(relative), relative))}"
+    except Exception:  # noqa: BLE001 - only a hint
+        return ""
 
 
 def _without_meshes(cls) -> ExampleRobotFiles:

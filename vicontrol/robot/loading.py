@@ -123,7 +123,7 @@ def mimic_joints(root: ET.Element, source: str) -> dict[str, MimicJoint]:
     out = {}
     for name, j in joints.items():
         m = j.find("mimic")
-        if m is None:
+        if m is None or j.get("type") == "fixed":  # a fixed joint has nothing to follow
             continue
         leader = m.get("joint")
         if leader not in joints:
@@ -316,7 +316,7 @@ def load_example_robot(name: str, *, locked_joints=None) -> LoadedRobot:
     """Build the Pinocchio model of an ``example-robot-data`` robot (``panda``, ``ur5``, ...).
 
     ``q0`` is the robot's reference posture and ``default_task_frame`` the last frame of its
-    full model (the tool frame of most arms).
+    full model (often the tool, not always: give ``task_frame``).
 
     Raises:
         RobotLoadError: When the loaders are missing, the name is unknown (the message lists
@@ -364,10 +364,41 @@ def lock_joints(model: pin.Model, locked: dict[str, float], source: str,
             q_ref[joint.idx_q:joint.idx_q + 2] = np.cos(float(value)), np.sin(float(value))
         else:
             q_ref[joint.idx_q] = float(value)
-    reduced = pin.buildReducedModel(model, ids, q_ref)
+    reduced = _restore_frame_names(pin.buildReducedModel(_joint_names_unique(model), ids,
+                                                         q_ref))
     keep = [model.joints[j].idx_q + k for j in range(1, model.njoints) if j not in ids
             for k in range(model.joints[j].nq)]
     return reduced, q_ref[keep]
+
+
+#: Appended to a link's frame that has a joint's name while the joints are locked.
+_CLASH = "#vicontrol-link"
+
+
+def _joint_names_unique(model: pin.Model) -> pin.Model:
+    """A copy of ``model`` whose frames other than joints' do not take a joint's name: Pinocchio's
+    ``buildReducedModel`` looks a locked joint up by its name among all frames and fails when a
+    link has it too ("Several frames match the filter", the so100's ``gripper``)."""
+    joints = set(model.names[1:])
+    clashing = [i for i, f in enumerate(model.frames)
+                if f.name in joints and f.type != pin.FrameType.JOINT]
+    if not clashing:
+        return model
+    model = pin.Model(model)
+    for i in clashing:
+        frame = model.frames[i]
+        frame.name += _CLASH
+        model.frames[i] = frame
+    return model
+
+
+def _restore_frame_names(model: pin.Model) -> pin.Model:
+    """The names :func:`_joint_names_unique` changed, back as the URDF has them."""
+    for i, frame in enumerate(model.frames):
+        if frame.name.endswith(_CLASH):
+            frame.name = frame.name[:-len(_CLASH)]
+            model.frames[i] = frame
+    return model
 
 
 def apply_gravity(model: pin.Model, gravity: np.ndarray | list[float]) -> None:

@@ -78,7 +78,8 @@ class RobotModelLoaders:
                                 locked_joints=None):
         """Build from an ``example-robot-data`` robot name (``panda``, ``ur5``, ...).
 
-        ``task_frame`` defaults to the last frame of the model (the tool frame of most arms).
+        ``task_frame`` defaults to the last frame of the model (often the tool, not always:
+        baxter's is a sonar ring; give it).
         """
         loaded = load_example_robot(name, locked_joints=locked_joints)
         return cls.from_loaded(loaded, task_frame, task_axes, gravity)

@@ -176,9 +176,6 @@ def perturb_inertials(
                                  mass if attribute == "mass" else I3.tolist(),
                                  f"a physically possible body, not one with {found}; allowed: "
                                  f"{allowed}")
-        if np.linalg.eigvalsh(I3)[0] <= 0.0:
-            raise InvalidInertia(f"links.{name}.inertia", I3.tolist(),
-                                 "a positive-definite rotational inertia")
         for k in keys:
             it.set(k, repr(vals[k]))
     new_xml = ET.tostring(root, encoding="unicode")
