@@ -134,3 +134,19 @@ def test_gravity_above_an_effort_limit_at_the_start_is_said():
     assert f"gravity alone needs {gravity[0]:.4g} N m on joint joint1" in warns[0]
     assert "above its effort limit 10 N m" in warns[0]
     assert not [w for w in sc.build().build_warnings if "gravity alone" in w]
+
+
+def test_a_start_deep_in_the_environment_is_said():
+    """Example 2's tool starts at x = 0.8 m: with the wall's surface at 0.72 m (the wall beyond
+    it, along +x) it starts 80 mm deep, where the Duffing wall pushes 307 N at rest, more than
+    twice F_d = 50 N: the build warns; 50 mm deep (75 N) does not."""
+    sc = vc.load_scenario(PAPER / "example2_fbavic.yaml")
+    x0 = float(sc.build().plant.frame_position(sc.build().q0)[0])
+    assert x0 == pytest.approx(0.8, abs=1e-9)
+    deep = sc.with_overrides({"environment.surface.point": [x0 - 0.08, 0.0, 0.0]}).build()
+    warns = [w for w in deep.build_warnings if "inside the environment" in w]
+    force = 8.0 * 0.08 + 6e5 * 0.08**3  # a1 D + a2 D^3
+    assert len(warns) == 1 and "starts 80.0 mm inside" in warns[0]
+    assert f"the contact force at rest is {force:.4g} N (more than 100 N" in warns[0]
+    shallow = sc.with_overrides({"environment.surface.point": [x0 - 0.05, 0.0, 0.0]}).build()
+    assert not [w for w in shallow.build_warnings if "inside the environment" in w]

@@ -317,9 +317,31 @@ def check_gravity_within_effort(sim) -> list[str]:
             for j, name in enumerate(sim.plant.joint_names) if gravity[j] > limits[0][j]]
 
 
+def check_initial_contact(sim) -> list[str]:
+    """Warn when the tool starts so deep in the environment that the contact force there (the
+    contact law at rest) is above twice the largest of ``F_d`` and 1 N: the run would begin
+    with an impact (a start on the path's first point, inside the surface)."""
+    env = sim.environment
+    if env is None:
+        return []
+    signed, _ = env.tip_distance_and_normal(sim.plant.frame_position(sim.q0))
+    if signed >= 0.0:
+        return []
+    force = float(env.model.force(-signed, 0.0))
+    desired = sim.force_desired
+    bound = 2.0 * max(abs(float(desired(0.0) if callable(desired) else desired)), 1.0)
+    if force <= bound:
+        return []
+    return [f"initial.q: the tool starts {-signed * 1e3:.1f} mm inside the environment, where "
+            f"the contact force at rest is {force:.4g} N (more than {bound:g} N, twice F_d): "
+            "the run begins with an impact; start outside the surface (initial.q, or the "
+            "desired motion's first point)"]
+
+
 #: Every check, in the order they run.
-CHECKS = (check_posture_inside_limits, check_initial_position, check_gravity_within_effort,
-          check_null_space_gains, check_task_gains, check_orientation_target)
+CHECKS = (check_posture_inside_limits, check_initial_position, check_initial_contact,
+          check_gravity_within_effort, check_null_space_gains, check_task_gains,
+          check_orientation_target)
 
 
 def before_running(sim) -> list[str]:
