@@ -3,19 +3,11 @@
 :func:`resolve_robot_source` is the one rule that tells a URDF path from an example-robot-data
 name. :func:`load_urdf_file`, :func:`load_urdf_string` and :func:`load_example_robot` check the
 URDF (:func:`~vicontrol.robot.urdf_checks.check_urdf`), build the Pinocchio model, lock the
-joints asked for (:func:`lock_joints`) and return a :class:`LoadedRobot`, from which
-:class:`~vicontrol.robot.model.RobotModel` is built. :func:`apply_gravity` sets the gravity
-vector of a model.
+joints asked for (:func:`~vicontrol.robot.locking.lock_joints`) and return a
+:class:`LoadedRobot`, from which :class:`~vicontrol.robot.model.RobotModel` is built.
+:func:`apply_gravity` sets the gravity vector of a model.
 
-Mimic joints (``<mimic joint="leader" multiplier="m" offset="o"/>``): Pinocchio 4 builds them
-(``buildModelFromXML(..., mimic=True)``) but its ABA, Coriolis matrix and ``M^-1`` refuse the
-mimic joint type, and the plant and the controllers need all three. So a mimicking joint is
-locked out of the dynamic model (:func:`lock_joints`) at ``m * q_leader + o`` of the reference
-posture, and :class:`MimicJoint` keeps the rule, from which
-:meth:`~vicontrol.robot.model.RobotModel.mimic_positions` drives it from its leader at every
-state. The follower no longer counts as an independent joint (it is not in ``q``, ``v`` or
-``tau``); what is neglected is its motion relative to its parent in the inertia (a gripper
-finger's few grams), and a task frame carried by a follower is refused, naming the joint.
+Locked and mimic joints: :mod:`vicontrol.robot.locking`.
 
 Every failure raises :class:`~vicontrol.exceptions.RobotLoadError` (or
 :class:`~vicontrol.exceptions.FrameNotFound` for a locked joint that does not exist).
@@ -33,7 +25,8 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from vicontrol.exceptions import FrameNotFound, RobotLoadError, RobotSourceNotFound, suggest
+from vicontrol.exceptions import RobotLoadError, RobotSourceNotFound
+from vicontrol.robot.locking import MimicJoint, lock_joints, mimic_joints
 from vicontrol.robot.mass_checks import check_moving_mass
 from vicontrol.robot.urdf_checks import check_urdf
 
@@ -41,15 +34,12 @@ __all__ = [
     "ROBOT_NAME",
     "URDF_FILE",
     "LoadedRobot",
-    "MimicJoint",
     "RobotSource",
     "apply_gravity",
     "example_robot_names",
     "load_example_robot",
     "load_urdf_file",
     "load_urdf_string",
-    "lock_joints",
-    "mimic_joints",
     "parse_urdf_xml",
     "read_urdf_file",
     "resolve_robot_source",
@@ -89,65 +79,6 @@ def resolve_robot_source(source: str | os.PathLike) -> RobotSource:
     s = str(source)
     is_path = "/" in s or os.sep in s or s.endswith(".urdf") or os.path.exists(s)
     return RobotSource(URDF_FILE if is_path else ROBOT_NAME, s)
-
-
-class MimicJoint(NamedTuple):
-    """A joint that mimics another: ``q_follower = multiplier * q_leader + offset``.
-
-    Attributes:
-        leader: Name of the joint followed.
-        multiplier: Ratio [rad/rad, m/m or the mixed unit of the two joints].
-        offset: Offset [rad or m].
-        frames: Names of the frames the follower moves (its child links and their subtree).
-    """
-
-    leader: str
-    multiplier: float
-    offset: float
-    frames: tuple[str, ...] = ()
-
-
-def mimic_joints(root: ET.Element, source: str) -> dict[str, MimicJoint]:
-    """The ``<mimic>`` joints of a parsed URDF, follower name -> :class:`MimicJoint`.
-
-    Raises:
-        RobotLoadError: A ``<mimic>`` without ``joint``, naming a joint that does not exist, or
-            with a multiplier or offset that is not a number (the message names the joint).
-    """
-    joints = {j.get("name"): j for j in root.findall("joint")}
-    children: dict[str, list[str]] = {}
-    for j in joints.values():
-        parent, child = j.find("parent"), j.find("child")
-        if parent is not None and child is not None:
-            children.setdefault(parent.get("link"), []).append(j.get("name"))
-    out = {}
-    for name, j in joints.items():
-        m = j.find("mimic")
-        if m is None or j.get("type") == "fixed":  # a fixed joint has nothing to follow
-            continue
-        leader = m.get("joint")
-        if leader not in joints:
-            raise RobotLoadError(f"{source}: joint {name!r} mimics {leader!r}, which is not a "
-                                 f"joint of the URDF{suggest(str(leader), list(joints))}")
-        try:
-            mult, off = float(m.get("multiplier", 1.0)), float(m.get("offset", 0.0))
-        except ValueError:
-            raise RobotLoadError(f"{source}: joint {name!r}: <mimic> multiplier and offset must "
-                                 f"be numbers, got {m.get('multiplier')!r}, "
-                                 f"{m.get('offset')!r}") from None
-        out[name] = MimicJoint(leader, mult, off, _subtree_frames(joints, children, name))
-    return out
-
-
-def _subtree_frames(joints: dict, children: dict, name: str) -> tuple[str, ...]:
-    """Names of the joints and links moved by joint ``name`` (its child link, downstream)."""
-    frames, todo = [], [name]
-    while todo:
-        j = todo.pop()
-        link = joints[j].find("child").get("link")
-        frames += [j, link]
-        todo += children.get(link, [])
-    return tuple(frames)
 
 
 class LoadedRobot(NamedTuple):
@@ -329,76 +260,6 @@ def load_example_robot(name: str, *, locked_joints=None) -> LoadedRobot:
                               source=f"example-robot-data:{name}", locked_joints=locked_joints,
                               q0=files.q0)
     return loaded._replace(default_task_frame=files.last_frame)
-
-
-def lock_joints(model: pin.Model, locked: dict[str, float], source: str,
-                q_full: np.ndarray | None) -> tuple[pin.Model, np.ndarray]:
-    """Remove joints from ``model``, fixed at the given positions.
-
-    Args:
-        model: The full Pinocchio model (not modified).
-        locked: Joint name -> position [rad or m].
-        source: Where the model came from, for the message of an unknown joint.
-        q_full: Reference positions of the full model [rad or m], or ``None`` (neutral).
-
-    Returns:
-        The reduced model and the reference positions of its joints.
-
-    Raises:
-        FrameNotFound: A locked joint is not in the model (the message lists the joints); its
-            ``key_path`` is ``locked_joints.<name>`` (a scenario reports it under ``robot.``).
-    """
-    names = [model.names[i] for i in range(1, model.njoints)]
-    ids = []
-    q_ref = pin.neutral(model) if q_full is None else np.array(q_full, float)
-    for name, value in locked.items():
-        if not model.existJointName(name):
-            err = FrameNotFound(name, names, what="locked joint", where=f"a joint of {source}",
-                                listing="its joints are")
-            err.key_path = f"locked_joints.{name}"
-            raise err
-        jid = model.getJointId(name)
-        ids.append(jid)
-        joint = model.joints[jid]
-        if joint.nq == 2:  # continuous: (cos, sin) of the angle
-            q_ref[joint.idx_q:joint.idx_q + 2] = np.cos(float(value)), np.sin(float(value))
-        else:
-            q_ref[joint.idx_q] = float(value)
-    reduced = _restore_frame_names(pin.buildReducedModel(_joint_names_unique(model), ids,
-                                                         q_ref))
-    keep = [model.joints[j].idx_q + k for j in range(1, model.njoints) if j not in ids
-            for k in range(model.joints[j].nq)]
-    return reduced, q_ref[keep]
-
-
-#: Appended to a link's frame that has a joint's name while the joints are locked.
-_CLASH = "#vicontrol-link"
-
-
-def _joint_names_unique(model: pin.Model) -> pin.Model:
-    """A copy of ``model`` whose frames other than joints' do not take a joint's name: Pinocchio's
-    ``buildReducedModel`` looks a locked joint up by its name among all frames and fails when a
-    link has it too ("Several frames match the filter", the so100's ``gripper``)."""
-    joints = set(model.names[1:])
-    clashing = [i for i, f in enumerate(model.frames)
-                if f.name in joints and f.type != pin.FrameType.JOINT]
-    if not clashing:
-        return model
-    model = pin.Model(model)
-    for i in clashing:
-        frame = model.frames[i]
-        frame.name += _CLASH
-        model.frames[i] = frame
-    return model
-
-
-def _restore_frame_names(model: pin.Model) -> pin.Model:
-    """The names :func:`_joint_names_unique` changed, back as the URDF has them."""
-    for i, frame in enumerate(model.frames):
-        if frame.name.endswith(_CLASH):
-            frame.name = frame.name[:-len(_CLASH)]
-            model.frames[i] = frame
-    return model
 
 
 def apply_gravity(model: pin.Model, gravity: np.ndarray | list[float]) -> None:

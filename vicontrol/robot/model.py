@@ -34,12 +34,8 @@ from vicontrol.exceptions import RobotLoadError
 from vicontrol.robot.ik import solve_task_position, wrap_revolute_angles
 from vicontrol.robot.joint_limits import JointLimits
 from vicontrol.robot.joints import check_joint_kinds, configuration, joint_angles
-from vicontrol.robot.loading import (
-    MimicJoint,
-    apply_gravity,
-    example_robot_names,
-    parse_urdf_xml,
-)
+from vicontrol.robot.loading import apply_gravity, example_robot_names, parse_urdf_xml
+from vicontrol.robot.locking import MimicJoint
 from vicontrol.robot.model_loaders import RobotModelLoaders
 from vicontrol.robot.state import RobotState, configuration_vector, joint_vector
 from vicontrol.robot.task_dynamics import (
