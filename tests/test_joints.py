@@ -443,3 +443,17 @@ def test_a_point_mass_link_takes_a_random_nominal_perturbation():
     nominal = perturb_inertials(arm, perturbation)
     link = nominal.model.inertias[nominal.model.getJointId("gripper")]
     assert link.mass == pytest.approx(0.2 * perturbation["gripper"].mass_scale, rel=1e-12)
+
+
+def test_meshes_of_a_package_deep_above_the_urdf_are_found():
+    """example-robot-data's so100.urdf, loaded by path, names its meshes
+    ``package://example-robot-data/robots/...``: the package is four folders above the file,
+    and is found (each of its 14 meshes was a missing-mesh warning)."""
+    from pathlib import Path
+
+    with pytest.raises(RobotLoadError, match="has a floating base") as info:
+        RobotModel.from_example_robot_data("so100")
+    path = Path(str(info.value).rsplit("robot.urdf: ", 1)[1])
+    assert "package://example-robot-data/" in path.read_text(encoding="utf-8")
+    arm = RobotModel.from_urdf(path, "jaw", locked_joints={"gripper": 0.0})
+    assert arm.warnings == []

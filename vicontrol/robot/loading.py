@@ -231,14 +231,14 @@ def load_urdf_file(path: str | os.PathLike, *, package_dirs=(), locked_joints=No
                    q0=None) -> LoadedRobot:
     """Build the Pinocchio model of a URDF file (see :func:`load_urdf_string`).
 
-    ``package_dirs`` defaults to the file's folder, its parent and grandparent (so
-    ``package://<pkg>/meshes/...`` resolves for ``<pkg>/<file>`` and the ROS layout
-    ``<pkg>/urdf/<file>``).
+    ``package_dirs`` defaults to the file's folder and every folder above it, nearest first
+    (so ``package://<pkg>/meshes/...`` resolves for ``<pkg>/<file>``, the ROS layout
+    ``<pkg>/urdf/<file>`` and a package deeper in its tree: example-robot-data's
+    ``package://example-robot-data/robots/...`` from a file under ``share/example-robot-data``).
     """
     p = Path(path)
     xml = read_urdf_file(p)
-    dirs = tuple(package_dirs) or (str(p.parent), str(p.parent.parent),
-                                   str(p.parent.parent.parent))
+    dirs = tuple(package_dirs) or tuple(str(d) for d in p.absolute().parents)
     return load_urdf_string(xml, package_dirs=dirs, source=str(p), locked_joints=locked_joints,
                             q0=q0, base_dir=p.parent)
 

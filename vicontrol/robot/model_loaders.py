@@ -65,9 +65,9 @@ class RobotModelLoaders:
     @classmethod
     def from_urdf(cls, path: str | os.PathLike, task_frame: str, task_axes=("x", "y", "z"),
                   gravity=None, *, package_dirs=(), locked_joints=None, q0=None):
-        """Build from a URDF file. ``package_dirs`` defaults to the file's folder, its parent
-        and grandparent (so ``package://<pkg>/meshes/...`` resolves for ``<pkg>/<file>`` and
-        the ROS layout ``<pkg>/urdf/<file>``)."""
+        """Build from a URDF file. ``package_dirs`` defaults to the file's folder and every
+        folder above it, nearest first (so ``package://<pkg>/meshes/...`` resolves for
+        ``<pkg>/<file>``, the ROS layout ``<pkg>/urdf/<file>`` and a package further up)."""
         loaded = load_urdf_file(path, package_dirs=package_dirs, locked_joints=locked_joints,
                                 q0=q0)
         return cls.from_loaded(loaded, task_frame, task_axes, gravity)
