@@ -150,3 +150,18 @@ def test_a_start_deep_in_the_environment_is_said():
     assert f"the contact force at rest is {force:.4g} N (more than 100 N" in warns[0]
     shallow = sc.with_overrides({"environment.surface.point": [x0 - 0.05, 0.0, 0.0]}).build()
     assert not [w for w in shallow.build_warnings if "inside the environment" in w]
+
+
+def test_a_ramped_desired_force_is_judged_at_its_top():
+    """30 mm deep the Duffing wall pushes 16.4 N at rest: no warning for F_d = 50 N, given as
+    a constant or as a ramp from 0 (judged at its top, not at its t = 0 value)."""
+    from vicontrol.checks import check_initial_contact
+
+    sc = vc.load_scenario(PAPER / "example2_fbavic.yaml")
+    x0 = float(sc.build().plant.frame_position(sc.build().q0)[0])
+    sim = sc.with_overrides({"environment.surface.point": [x0 - 0.03, 0.0, 0.0]}).build()
+    assert check_initial_contact(sim) == []
+    sim.force_desired = lambda t: min(50.0, 500.0 * t)
+    assert check_initial_contact(sim) == []
+    sim.force_desired = lambda t: min(5.0, 50.0 * t)  # 5 N at most: 16.4 N is an impact
+    assert len(check_initial_contact(sim)) == 1

@@ -616,5 +616,13 @@ def test_a_fixed_force_direction_on_a_ball_records_the_true_force(engine):
     np.testing.assert_allclose(force / np.linalg.norm(force), -local, atol=1e-12)
     assert r["force_normal"][k] == pytest.approx(float(-(reference @ force)), rel=1e-12)
     assert r["force_normal"][k] < np.linalg.norm(force) * math.cos(math.radians(tilt - 1.0))
-    np.testing.assert_array_equal(r["force_normal_measured"], r["force_normal"])
     assert np.all(r["force_normal"] >= 0.0)
+    # a noisy sensor measures the whole force; the controller reads its part along the fixed
+    # direction
+    noisy = sc.with_overrides({"sensing.noise_std": 0.2, "sensing.seed": 4}).build().run()
+    assert noisy.meta["engine"] == engine
+    touching = np.flatnonzero(noisy["in_contact"])
+    measured = noisy["force_task_measured"][touching]
+    assert np.max(np.abs(measured - noisy["force_task"][touching])) > 0.05  # the noise
+    np.testing.assert_allclose(noisy["force_normal_measured"][touching],
+                               -(measured @ reference), rtol=1e-12, atol=1e-12)

@@ -207,13 +207,12 @@ def _start_force_direction(sim, p0):
     start, as the run's first step has them (the local normal at the tool on a curved surface
     with ``follow_normal``), or ``None`` without a generator or an environment."""
     from vicontrol.environment.base import task_point
-    from vicontrol.environment.surface import Surface
     from vicontrol.robot.task_frame import task_force_direction
 
     env, generator, rows = sim.environment, sim.generator, sim.plant.rows
     if env is None or generator is None:
         return None
-    if env.follow_normal and not isinstance(env.surface, Surface):
+    if sim.follows_normal:
         signed, normal = env.tip_distance_and_normal(p0)
         d = task_force_direction(normal, rows)
         if d is not None:
@@ -301,26 +300,25 @@ def check_gravity_within_effort(sim) -> list[str]:
     """Warn when gravity alone at the initial posture needs more torque than a joint's effort
     limit: the arm cannot hold itself there and the run starts saturated (the true model's
     ``G(q0)`` against the limit the controller applies)."""
-    from vicontrol.controllers.limits import EffortLimit
     from vicontrol.robot.joints import coordinate_units, effort_unit
 
-    limits = [lim.limit for lim in getattr(sim.controller, "limits", [])
-              if isinstance(lim, EffortLimit)]
-    if not limits:
+    limit = sim.effort_limit()
+    if isinstance(limit, str):  # "unlimited"
         return []
     gravity = np.abs(np.asarray(sim.plant.gravity_vector(sim.q0), float))
     units = coordinate_units(sim.plant.model)
     return [f"initial.q: gravity alone needs {gravity[j]:.4g} {effort_unit(units[j])} on joint "
-            f"{name} at the initial posture, above its effort limit {limits[0][j]:.4g} "
+            f"{name} at the initial posture, above its effort limit {limit[j]:.4g} "
             f"{effort_unit(units[j])} (controller.effort_limit, else the URDF's): the arm "
             "cannot hold itself there; start from another posture or give the joint more effort"
-            for j, name in enumerate(sim.plant.joint_names) if gravity[j] > limits[0][j]]
+            for j, name in enumerate(sim.plant.joint_names) if gravity[j] > limit[j]]
 
 
 def check_initial_contact(sim) -> list[str]:
     """Warn when the tool starts so deep in the environment that the contact force there (the
-    contact law at rest) is above twice the largest of ``F_d`` and 1 N: the run would begin
-    with an impact (a start on the path's first point, inside the surface)."""
+    contact law at rest) is above twice the largest of ``F_d`` over the run (a ramped one at
+    its top) and 1 N: the run would begin with an impact (a start on the path's first point,
+    inside the surface)."""
     env = sim.environment
     if env is None:
         return []
@@ -328,8 +326,9 @@ def check_initial_contact(sim) -> list[str]:
     if signed >= 0.0:
         return []
     force = float(env.model.force(-signed, 0.0))
-    desired = sim.force_desired
-    bound = 2.0 * max(abs(float(desired(0.0) if callable(desired) else desired)), 1.0)
+    times = (np.linspace(0.0, sim.settings.duration, 201) if callable(sim.force_desired)
+             else [0.0])
+    bound = 2.0 * max(max(abs(sim.desired_force(float(t))) for t in times), 1.0)
     if force <= bound:
         return []
     return [f"initial.q: the tool starts {-signed * 1e3:.1f} mm inside the environment, where "

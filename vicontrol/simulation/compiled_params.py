@@ -204,9 +204,8 @@ def parameters(sim) -> dict:
         nominal.orientation_reference = sim.orientation_at(0.0)
     else:
         X_d, Xdot_d, Xddot_d = _trajectory_samples(sim.trajectory, times)
-    fd = sim.force_desired
-    f_d = (np.array([float(fd(float(t))) for t in times]) if callable(fd)
-           else np.full(n_steps, float(fd)))
+    f_d = (np.array([sim.desired_force(float(t)) for t in times])
+           if callable(sim.force_desired) else np.full(n_steps, sim.desired_force(0.0)))
     model = plant.model
     idx_q, cont = np.zeros(plant.nv), np.zeros(plant.nv)
     for j in range(1, model.njoints):

@@ -160,14 +160,15 @@ class Simulator:
         return {"name": model.name, **{k: getattr(model, k) for c in type(model).__mro__
                                         for k in getattr(c, "__slots__", ())}}
 
-    def _effort_limit(self):
+    def effort_limit(self):
         """The effort limit the controller applies, per joint [N m], or ``"unlimited"``."""
         for limit in getattr(self.controller, "limits", []):
             if isinstance(limit, EffortLimit):
                 return limit.limit.tolist()
         return UNLIMITED
 
-    def _desired_force(self, t: float) -> float:
+    def desired_force(self, t: float) -> float:
+        """``F_d`` at ``t`` [N] (a number, or a function of time)."""
         fd = self.force_desired
         return float(fd(t)) if callable(fd) else float(fd)
 
@@ -334,7 +335,7 @@ class Simulator:
                             signed = env.tip_distance_and_normal(p)[0]
                             generator.follow_surface(
                                 d, float(d @ task_point(p - signed * normal, task_rows)))
-                    ref = generator.step(t, X_d, Xdot_d, Xddot_d, self._desired_force(t),
+                    ref = generator.step(t, X_d, Xdot_d, Xddot_d, self.desired_force(t),
                                          force_normal_measured,
                                          actuator_saturated=saturated_before)
                 else:
@@ -392,7 +393,7 @@ class Simulator:
             "robot": plant.source,
             "task_frame": plant.task_frame,
             "velocity_limit": plant.limits.velocity.tolist(),
-            "effort_limit": self._effort_limit(),
+            "effort_limit": self.effort_limit(),
             "position_limit": [plant.limits.lower.tolist(), plant.limits.upper.tolist()],
             "contact_model": self._contact_model_meta(),
             "summary_signals": {name: f"ctrl_{name}" for name in getattr(

@@ -168,7 +168,8 @@ def reached_end_text(n_end: int, n: int, records) -> str:
     ``completed_degraded`` (the sweep's CLI line and its summary say the same)."""
     degraded = sum(r.status == "completed_degraded" for r in records)
     return (f"{n_end} of {n} samples reached their end" + (
-        f" ({degraded} of them completed_degraded: beyond their actuator, not results)"
+        f" ({degraded} of them completed_degraded: beyond their actuator; the statistics "
+        "include them)"
         if degraded else ""))
 
 
