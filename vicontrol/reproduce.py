@@ -36,7 +36,9 @@ from vicontrol.reproduce_measures import (  # noqa: F401  (re-exported for the t
     UNLIMITED,
     _label,
     fmt,
+    hard_monte_carlo,
     oscillation_count,
+    saturated_in_contact,
     summarize,
     table_header,
     table_row,
@@ -47,21 +49,6 @@ from vicontrol.reproduce_measures import (  # noqa: F401  (re-exported for the t
     yes_no,
 )
 from vicontrol.runner import simulate
-
-
-def _hard_monte_carlo(n: int, work: Path) -> dict | None:
-    """The hard case's Monte Carlo of ``n`` samples (a local sweep); its summary statistics."""
-    if n <= 0:
-        return None
-    import tempfile
-
-    from vicontrol.sweep import run_sweep
-
-    with tempfile.TemporaryDirectory(dir=work) as tmp:
-        res = run_sweep(HARD_MONTE_CARLO, monte_carlo=n, seed=1, out_dir=Path(tmp) / "mc",
-                        plots=False)
-    return {"n": n, "ok": sum(s.status == "completed" for s in res.samples),
-            "table": res.table(), "stats": res.summary["stats"]}
 
 
 def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> Path:
@@ -86,7 +73,7 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
         S[key]["ss_pct"] = abs(res[key].metrics["force_steady_state_error_pct"])
         print(f"{key}: {res[key].status} in {wall[key]:.1f} s", file=sys.stderr)
     t0 = time.perf_counter()
-    monte_carlo = _hard_monte_carlo(monte_carlo_samples, out.parent)
+    monte_carlo = hard_monte_carlo(monte_carlo_samples, out.parent)
     wall_monte_carlo = time.perf_counter() - t0
 
     def pair_fig(a, b, name):
@@ -314,7 +301,10 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
       "`F_d` at contact and the force loop commands kilonewton-metres: the 200 N m actuator "
       "clips it and both methods overshoot far more than the paper's figures suggest (the "
       "unlimited table at the end shows the same runs without the clip). The tuned sets ramp "
-      "`F_d` in over 0.2 s and stay inside the actuator outside the path's out-of-reach "
+      "`F_d` in over 0.2 s; in contact they saturate on "
+      + " and ".join(f"{saturated_in_contact(res[k])}" for k in ("e2_fbavic_tuned",
+                                                                  "e2_fbic_tuned"))
+      + " samples (FBAVIC, FBIC), the rest of their saturation is the path's out-of-reach "
       "window.")
     w("")
     figure_links("Example 2", figs["e2"], figs["e2t"])

@@ -196,3 +196,24 @@ PAPER_FIGURES = {
                  "position_y": "Paper Fig. 8", "impedance": "Paper Fig. 9",
                  "fls": "Paper Fig. 10"},
 }
+
+
+def saturated_in_contact(result) -> int:
+    """The samples of a run with a joint clipped while the tool touches the surface."""
+    saturated = np.asarray(result["saturated"], bool).reshape(result.n_samples, -1).any(axis=1)
+    return int(np.sum(saturated & np.asarray(result["in_contact"], bool)))
+
+
+def hard_monte_carlo(n: int, work: Path) -> dict | None:
+    """The hard case's Monte Carlo of ``n`` samples (a local sweep); its summary statistics."""
+    if n <= 0:
+        return None
+    import tempfile
+
+    from vicontrol.sweep import run_sweep
+
+    with tempfile.TemporaryDirectory(dir=work) as tmp:
+        res = run_sweep(HARD_MONTE_CARLO, monte_carlo=n, seed=1, out_dir=Path(tmp) / "mc",
+                        plots=False)
+    return {"n": n, "ok": sum(s.status == "completed" for s in res.samples),
+            "table": res.table(), "stats": res.summary["stats"]}
