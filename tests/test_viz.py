@@ -859,3 +859,27 @@ def test_a_replay_ends_on_the_last_sample():
     assert len(frame_samples(whole, 1.0, 30)) == 31 and frame_samples(whole, 1.0, 30)[-1] == 1000
     slow = frame_samples(t, 0.5, 30)  # 0.782 s of playback
     assert len(slow) == 25 and slow[-1] == 391
+
+
+def test_the_camera_frames_a_whole_ball(ur5):
+    """A sphere no larger than the reach is framed whole (its six extreme points, the bottom of
+    the UR5's ball was cut off); a plane keeps its drawn rectangle's four corners."""
+    from vicontrol.environment import Sphere
+
+    ball = Sphere(centre=[0.45, 0.10, -0.10], radius=0.2)
+    with Viewer(ur5, ball, timeout=10.0) as viewer:
+        corners = viewer.surface_corners()
+        assert corners.shape == (6, 3)
+        np.testing.assert_allclose(corners.min(axis=0), [0.25, -0.10, -0.30], atol=1e-12)
+        np.testing.assert_allclose(corners.max(axis=0), [0.65, 0.30, 0.10], atol=1e-12)
+        target = np.asarray(viewer._camera["target"])
+        distance = np.linalg.norm(np.asarray(viewer._camera["position"]) - target)
+        # every extreme point of the ball inside the view cone of the camera
+        view = (target - np.asarray(viewer._camera["position"])) / distance
+        for p in corners:
+            ray = p - np.asarray(viewer._camera["position"])
+            angle = np.degrees(np.arccos(ray @ view / np.linalg.norm(ray)))
+            assert angle < 75.0 / 2  # meshcat's vertical field of view, 75 deg
+    p0 = ur5.frame_position(ur5.q0)
+    with Viewer(ur5, Surface(p0 + [0.1, 0.0, 0.0], [-1.0, 0.0, 0.0]), timeout=10.0) as viewer:
+        assert viewer.surface_corners().shape == (4, 3)

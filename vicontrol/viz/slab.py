@@ -87,8 +87,17 @@ class SurfaceSlab:
         self.surface_rectangle = rect
 
     def surface_corners(self) -> np.ndarray:
-        """The four corners of the drawn surface rectangle, world axes [m], shape (4, 3)
-        (empty without a surface)."""
+        """The four corners of the drawn surface rectangle, world axes [m], shape (4, 3); for a
+        sphere or a box no larger than the reach, the points that bound it (the camera frames
+        the whole ball: the UR5's was cut off at the bottom); empty otherwise."""
+        s = self.surface
+        name = getattr(s, "name", "plane")
+        if name == "sphere" and s.radius <= self.reach:
+            return np.asarray(s.centre) + s.radius * np.vstack([np.eye(3), -np.eye(3)])
+        if name == "box" and np.linalg.norm(s.half_extents) <= self.reach:
+            signs = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)])
+            return np.asarray(s.centre) + (signs * np.asarray(s.half_extents)) @ np.asarray(
+                s.rotation).T
         r = self.surface_rectangle
         if r is None:
             return np.zeros((0, 3))
