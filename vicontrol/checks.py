@@ -206,17 +206,15 @@ def _start_force_direction(sim, p0):
     """The generator's force direction ``d`` (task vector) and surface position ``x_e`` at the
     start, as the run's first step has them (the local normal at the tool on a curved surface
     with ``follow_normal``), or ``None`` without a generator or an environment."""
-    from vicontrol.environment.base import task_point
-    from vicontrol.robot.task_frame import task_force_direction
-
     env, generator, rows = sim.environment, sim.generator, sim.plant.rows
     if env is None or generator is None:
         return None
-    if sim.follows_normal:
-        signed, normal = env.tip_distance_and_normal(p0)
-        d = task_force_direction(normal, rows)
-        if d is not None:
-            return d, float(d @ task_point(p0 - signed * normal, rows)) + generator.surface_error
+    if sim.follows_normal:  # the tangent plane at the tool, as the first step follows it
+        try:
+            return (env.force_direction(rows, p0),
+                    env.surface_offset(rows, p0) + generator.surface_error)
+        except ParameterError:  # a normal off the task axes there: the generator's own
+            pass
     return np.asarray(generator.d, float), float(generator.x_e)
 
 

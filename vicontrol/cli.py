@@ -209,6 +209,12 @@ def cmd_view(args) -> int:
             code = replay(args.run_dir, html=args.html, speed=args.speed,
                           zmq_url=args.zmq_url, timeout=args.viz_timeout,
                           wait=not args.no_wait)
+            if code == 0 and args.html:  # the run's own replay.html: its page embeds it
+                from vicontrol.report import embed_written_replay
+
+                page = embed_written_replay(args.run_dir, args.html)
+                if page is not None:
+                    print(f"wrote {page} (its 3D replay embedded)")
         except _Terminated:
             pass
     return _signal_exit(received, code)

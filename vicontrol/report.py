@@ -134,6 +134,17 @@ def write_replay(run_dir, timeout: float = 10.0) -> Path:
     return run_dir / REPLAY_FILE
 
 
+def embed_written_replay(run_dir, written) -> Path | None:
+    """After a replay was written to ``written``: when that is the run folder's own
+    :data:`REPLAY_FILE`, write the folder's page again (without another replay) so that it
+    embeds it; the page, or None."""
+    run_dir = Path(run_dir)
+    if (Path(written).resolve() != (run_dir / REPLAY_FILE).resolve()
+            or not (run_dir / REPORT_FILE).exists()):
+        return None
+    return write_run_report(run_dir, replay=False)
+
+
 def replay_or_why(run_dir) -> str:
     """Write the run's replay (:func:`write_replay`); why it could not be written, or ``""``."""
     try:

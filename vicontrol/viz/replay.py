@@ -148,16 +148,6 @@ def frame_samples(t: np.ndarray, speed: float, fps: int) -> np.ndarray:
     return np.clip(np.searchsorted(t, times + 1e-12, side="right") - 1, 0, t.size - 1)
 
 
-def _embed_in_page(run_dir: Path, written: Path) -> None:
-    """A replay written as the run folder's own ``replay.html`` is embedded in its page: the
-    page (``index.html``) is written again, without making another replay."""
-    from vicontrol.report import REPLAY_FILE, REPORT_FILE, write_run_report
-
-    if written.resolve() == (run_dir / REPLAY_FILE).resolve() and (run_dir / REPORT_FILE).exists():
-        write_run_report(run_dir, replay=False)
-        print(f"wrote {run_dir / REPORT_FILE} (its 3D replay embedded)")
-
-
 def viewer_options(config: dict) -> dict:
     """The :class:`Viewer` keywords a validated scenario sets: ``desired_force`` (F_d,
     ``desired.force``), ``force_scale`` and ``camera`` (section ``viz``), and with a
@@ -266,7 +256,6 @@ def replay(run_dir, html=None, speed: float = 1.0, zmq_url=None, timeout: float 
         if html:
             out = viewer.save_html(html)
             print(f"wrote {out} (one self-contained file: open it in a browser, offline)")
-            _embed_in_page(Path(run_dir), out)
             return 0
         print(f"meshcat: {viewer.url}  (use the Animations panel to play; Ctrl-C to quit)",
               flush=True)
