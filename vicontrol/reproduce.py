@@ -287,7 +287,8 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
       f"as printed (`controller.adaptive.anti_windup: none`) the tuned FBAVIC's `||Theta||` "
       f"peaks at {fmt(eq41['theta_max'])} (last 5 s range {fmt(eq41['theta_late'])}) "
       f"instead of {fmt(S['e2_fbavic_tuned']['theta_max'])}, with an overshoot of "
-      f"{fmt(eq41['overshoot'])} % and an RMS force error of {fmt(eq41['rms_f'])} N.")
+      f"{fmt(eq41['overshoot'])} % and an RMS force error of {fmt(eq41['rms_f'])} N (status "
+      f"{eq41['status']}, saturated {fmt(eq41['sat'])} % of the time, as the tuned runs).")
     w("")
     w("Why. With `e* = F_d - F_e` in `s` (Eq. 31-32) and `Lambda = 0.1`, the controller itself "
       "closes a stiff force loop (`k_s Lambda = 50` N of command per N of error): the force "
