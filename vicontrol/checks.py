@@ -43,7 +43,7 @@ import math
 import numpy as np
 
 from vicontrol.exceptions import ParameterError
-from vicontrol.robot.joints import coordinate_units
+from vicontrol.robot.joints import coordinate_units, effort_unit
 
 
 def sampled_gain_warnings(name: str, stiffness: float, damping: float, inertia: float,
@@ -150,7 +150,7 @@ def coupled_damping_warnings(M_x, gains, period: float, axes) -> list[str]:
     main = [str(axes[i]) for i in np.argsort(-np.abs(direction))[:2]]
     return [f"task damping on the coupled task inertia: T max eig(M_x^-1 D) = {a:.3g} at the "
             f"controller period T = {period:g} s, unstable (needs < 2), mostly along axes "
-            f"{', '.join(main)} (controller: {gains.keys}); lower the damping there by a "
+            f"{', '.join(main)} ({gains.keys}); lower the damping there by a "
             f"factor {a:.3g} or more"]
 
 
@@ -298,8 +298,6 @@ def check_gravity_within_effort(sim) -> list[str]:
     """Warn when gravity alone at the initial posture needs more torque than a joint's effort
     limit: the arm cannot hold itself there and the run starts saturated (the true model's
     ``G(q0)`` against the limit the controller applies)."""
-    from vicontrol.robot.joints import coordinate_units, effort_unit
-
     limit = sim.effort_limit()
     if isinstance(limit, str):  # "unlimited"
         return []
@@ -330,7 +328,8 @@ def check_initial_contact(sim) -> list[str]:
     if force <= bound:
         return []
     return [f"initial.q: the tool starts {-signed * 1e3:.1f} mm inside the environment, where "
-            f"the contact force at rest is {force:.4g} N (more than {bound:g} N, twice F_d): "
+            f"the contact force at rest is {force:.4g} N (more than {bound:g} N, twice the "
+            "larger of F_d and 1 N): "
             "the run begins with an impact; start outside the surface (initial.q, or the "
             "desired motion's first point)"]
 

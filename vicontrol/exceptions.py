@@ -13,7 +13,15 @@ from collections.abc import Iterable
 
 
 class VicontrolError(Exception):
-    """Base class of every error vicontrol raises on purpose."""
+    """Base class of every error vicontrol raises on purpose.
+
+    Attributes:
+        key_path: Dotted path of the key the error is about, relative to the section that
+            built the object (``"task_frame"``; a scenario reports it at ``robot.task_frame``),
+            or ``""``.
+    """
+
+    key_path: str = ""
 
 
 class ConfigError(VicontrolError, ValueError):
@@ -76,6 +84,10 @@ class InverseKinematicsError(ConfigError):
 class RobotLoadError(VicontrolError):
     """A robot description could not be loaded (missing file, malformed URDF, unknown name)."""
 
+    def __init__(self, message: str, *, key_path: str = ""):
+        self.key_path = key_path
+        super().__init__(message)
+
 
 class RobotSourceNotFound(RobotLoadError):
     """The robot named is not there: no such URDF file, not a file, or an unknown
@@ -91,7 +103,9 @@ class FrameNotFound(VicontrolError, KeyError):
     """
 
     def __init__(self, name: str, frames: Iterable[str], what: str = "frame",
-                 where: str = "in the model", listing: str = "the model has"):
+                 where: str = "in the model", listing: str = "the model has", *,
+                 key_path: str = ""):
+        self.key_path = key_path
         self.name = name
         self.frames = list(frames)
         hint = suggest(name, self.frames)

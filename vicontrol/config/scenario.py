@@ -49,8 +49,7 @@ def _at(section: str, source: str | None):
                               source) from None
         raise
     except VicontrolError as exc:  # a robot error may say which key it is about
-        key = getattr(exc, "key_path", "") or ""
-        raise ConfigError(str(exc), f"{section}.{key}".rstrip("."), source) from None
+        raise ConfigError(str(exc), f"{section}.{exc.key_path}".rstrip("."), source) from None
 
 
 @dataclass
@@ -200,7 +199,9 @@ def build_robot(cfg: dict, source: str | None = None):
     with _at("robot", source):
         urdf = cfg["urdf"]
         if cfg["task_frame"] is None and resolve_robot_source(urdf).kind == URDF_FILE:
-            raise ConfigError("task_frame is required with a URDF file", "task_frame")
+            raise ConfigError(f"task_frame is required with a URDF file ({urdf}); give the "
+                              "name of one of its frames, the tool's link for example",
+                              "task_frame")
         try:
             return RobotModel.load(urdf, cfg["task_frame"], tuple(cfg["task_axes"]),
                                    cfg["gravity"], locked_joints=cfg["locked_joints"] or None)
@@ -269,10 +270,7 @@ def build_simulator(cfg: dict, source: str | None = None):
         if sensor.frame is not None:
             from vicontrol.robot.task_frame import task_frame_id
 
-            try:
-                task_frame_id(plant.model, sensor.frame)
-            except VicontrolError as exc:
-                raise ConfigError(str(exc), "frame") from None
+            task_frame_id(plant.model, sensor.frame, what="sensor frame", key_path="frame")
     init = cfg["initial"]
     with _at("initial", source):
         context.check_size("q", init["q"], tuple({plant.nq, plant.nv}), "joint",

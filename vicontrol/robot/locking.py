@@ -106,10 +106,8 @@ def lock_joints(model: pin.Model, locked: dict[str, float], source: str,
     q_ref = pin.neutral(model) if q_full is None else np.array(q_full, float)
     for name, value in locked.items():
         if not model.existJointName(name):
-            err = FrameNotFound(name, names, what="locked joint", where=f"a joint of {source}",
-                                listing="its joints are")
-            err.key_path = f"locked_joints.{name}"
-            raise err
+            raise FrameNotFound(name, names, what="locked joint", where=f"a joint of {source}",
+                                listing="its joints are", key_path=f"locked_joints.{name}")
         jid = model.getJointId(name)
         ids.append(jid)
         joint = model.joints[jid]

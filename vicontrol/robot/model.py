@@ -112,11 +112,10 @@ class RobotModel(RobotModelLoaders):
         self.mimic_joints: dict[str, MimicJoint] = dict(mimic_joints or {})
         for follower, rule in self.mimic_joints.items():
             if task_frame in rule.frames:
-                err = RobotLoadError(
+                raise RobotLoadError(
                     f"{source}: task frame {task_frame!r} is moved by mimic joint {follower!r} "
-                    f"(which follows {rule.leader!r}); choose a task frame upstream of it")
-                err.key_path = "task_frame"
-                raise err
+                    f"(which follows {rule.leader!r}); choose a task frame upstream of it",
+                    key_path="task_frame")
         if gravity is not None:
             apply_gravity(self.model, gravity)
         self.data = self.model.createData()

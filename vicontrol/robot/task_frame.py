@@ -46,18 +46,20 @@ TASK_AXES = TRANSLATION_AXES + ROTATION_AXES
 _AXIS_ROW = {"x": 0, "y": 1, "z": 2, "rx": 3, "ry": 4, "rz": 5}
 
 
-def task_frame_id(model: pin.Model, name: str) -> int:
-    """Id of the frame ``name``. A link and the fixed joint into it can share a name (they sit
-    at the same placement): the link's (BODY) frame is taken then.
+def task_frame_id(model: pin.Model, name: str, what: str = "task frame",
+                  key_path: str = "task_frame") -> int:
+    """Id of the frame ``name`` (the ``what`` of the message: the task frame, a sensor's
+    frame). A link and the fixed joint into it can share a name (they sit at the same
+    placement): the link's (BODY) frame is taken then.
 
     Raises:
         FrameNotFound: The model has no frame ``name`` (the message lists the frames); its
-            ``key_path`` is ``task_frame`` (a scenario reports it at ``robot.task_frame``).
+            ``key_path`` is ``key_path`` (the task frame's is reported at
+            ``robot.task_frame``).
     """
     if not model.existFrame(name):
-        err = FrameNotFound(name, [f.name for f in model.frames], what="task frame")
-        err.key_path = "task_frame"
-        raise err
+        raise FrameNotFound(name, [f.name for f in model.frames], what=what,
+                            key_path=key_path)
     ids = [i for i, f in enumerate(model.frames) if f.name == name]
     bodies = [i for i in ids if model.frames[i].type == pin.FrameType.BODY]
     return (bodies or ids)[0]
@@ -91,12 +93,9 @@ def task_axis_rows(task_axes: tuple[str, ...] | list[str],
     if len(set(axes)) != len(axes):
         raise RobotLoadError(f"task_axes has a repeated axis: {list(axes)}")
     if len(axes) > nv:
-        err = RobotLoadError(
+        raise RobotLoadError(
             f"{len(axes)} task axes for {nv} joints: the task cannot have more "
-            "axes than the arm has joints"
-        )
-        err.key_path = "task_axes"
-        raise err
+            "axes than the arm has joints", key_path="task_axes")
     return axes, np.array([_AXIS_ROW[a] for a in axes])
 
 

@@ -120,17 +120,15 @@ def perturb_inertials(
     Raises:
         FrameNotFound: a link name is not in the URDF (the message lists the links); its
             ``key_path`` is ``links.<name>`` (a scenario reports it under ``nominal.``).
-        InvalidInertia: a perturbed mass is not positive or an inertia not positive definite or
-            not physically possible (:func:`~vicontrol.robot.urdf_checks.inertial_problem`).
+        InvalidInertia: a perturbed mass is not positive or an inertia not physically possible
+            (:func:`~vicontrol.robot.urdf_checks.inertial_problem`; a point mass is allowed).
     """
     xml = _require_xml(robot)
     root = parse_urdf_xml(xml, robot.source)
     links = {link.get("name"): link for link in root.findall("link")}
     for name, pert in perturbations.items():
         if name not in links:
-            err = FrameNotFound(name, list(links), what="link")
-            err.key_path = f"links.{name}"
-            raise err
+            raise FrameNotFound(name, list(links), what="link", key_path=f"links.{name}")
         if not isinstance(pert, LinkPerturbation):
             pert = LinkPerturbation.from_dict(pert)
         inertial = links[name].find("inertial")

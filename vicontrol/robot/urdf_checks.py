@@ -103,15 +103,15 @@ def _check_joint(joint: ET.Element, source: str) -> None:
         }
     except ValueError as exc:
         raise bad(f"<limit> {exc}") from None
-    given = ("effort", "velocity") if kind in LIMITED_TYPES else tuple(
-        key for key in ("effort", "velocity")
-        if kind == "continuous" and limit.get(key) is not None)
     if kind in LIMITED_TYPES and vals["lower"] > vals["upper"]:
         raise bad(f"lower = {vals['lower']:g} > upper = {vals['upper']:g}; allowed: "
                   "lower <= upper")
-    # a continuous joint's effort and velocity, when given, are limits like a revolute's
+    if kind not in (*LIMITED_TYPES, "continuous"):
+        return
+    # a continuous joint's effort and velocity, when given, are limits like a revolute's (not
+    # given, they read 1.0 above: no limit to check)
     for key, unit in (("effort", "N m or N"), ("velocity", "rad/s or m/s")):
-        if key in given and vals[key] <= 0.0:
+        if vals[key] <= 0.0:
             raise bad(f"{key} = {vals[key]:g} is not a positive limit [{unit}]")
 
 

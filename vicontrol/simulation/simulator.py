@@ -97,7 +97,8 @@ class Simulator:
         self.disturbance = disturbance or NoDisturbance()
         self.sensor = sensor or ForceSensor()
         self._sensor_frame = (None if self.sensor.frame is None
-                              else task_frame_id(nominal.model, self.sensor.frame))
+                              else task_frame_id(nominal.model, self.sensor.frame,
+                                                 what="sensor frame", key_path="frame"))
         self.settings = settings or SimulationSettings()
         self.meta = dict(meta or {})
         #: Warnings of the checks before running (the scenario builder adds them).
