@@ -98,3 +98,15 @@ def test_saturation_within_the_tolerance_is_said_not_hidden(full_run):
     never = full_run(PAPER / "hard" / "model_low.yaml")  # never saturates: nothing to say
     assert never.metrics["saturated_time_pct"] == 0.0
     assert not any(w.startswith("actuator:") for w in never.warnings)
+
+
+@pytest.mark.slow
+def test_a_short_saturation_is_not_rounded_to_zero(full_run):
+    """The Panda saturates 0.02 % of its run, within the default 1 %: its warning gives that
+    share to two digits, not as 0.0 %."""
+    r = full_run(ROOT / "configs/arms/panda/fbavic.yaml")
+    pct = r.metrics["saturated_time_pct"]
+    assert r.status == "completed" and 0.0 < pct < 0.1
+    notes = [w for w in r.warnings if w.startswith("actuator: within the tolerance: ")]
+    assert len(notes) == 1 and f"torque saturated {pct:.2g} % of the time" in notes[0], notes
+    assert "(tolerated: 1 %)" in notes[0] and "0.0 %" not in notes[0]

@@ -364,7 +364,8 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
       "RMS position errors above are dominated by that stretch, for every method alike.")
     w("- In contact the x error against `X_d` is not a tracking error: `X_d` lies up to 0.6 m "
       "inside the wall; the task there is the force.")
-    w("- Wall times of these runs: " + ", ".join(f"{k} {wall[k]:.2f} s" for k in
+    w("- Wall times of these runs (the printed Example 2, `completed_degraded`: speed "
+      "numbers only): " + ", ".join(f"{k} {wall[k]:.2f} s" for k in
                                                 ("e2_fbavic", "e2_fbic")) + ".")
     w("")
     out.write_text("\n".join(L), encoding="utf-8")

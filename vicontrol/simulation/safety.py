@@ -114,6 +114,12 @@ class SafetyChecks:
         return False
 
 
+def _percent(pct: float) -> str:
+    """A share of the run in % to one decimal, or to two digits below 0.1 % (a Panda run that
+    saturates 0.02 % of the time does not read "0.0 %")."""
+    return f"{pct:.1f}" if pct == 0.0 or pct >= 0.1 else f"{pct:.2g}"
+
+
 def degradation(settings, model, signals: dict) -> tuple[str, str]:
     """The actuator verdict of a completed run: ``(why, note)``. ``why`` says why the run is
     degraded (saturated longer than tolerated, or above a velocity limit), naming the joint,
@@ -129,9 +135,9 @@ def degradation(settings, model, signals: dict) -> tuple[str, str]:
     units = coordinate_units(model.model)
     j = int(np.argmax(m["saturated_time_pct_per_joint"]))
     saturation = (
-        f"torque saturated {m['saturated_time_pct']:.1f} % of the time (tolerated: "
+        f"torque saturated {_percent(m['saturated_time_pct'])} % of the time (tolerated: "
         f"{settings.saturation_tolerance_pct:g} %), most on joint {j} "
-        f"({model.joint_names[j]}, {m['saturated_time_pct_per_joint'][j]:.1f} %, peak "
+        f"({model.joint_names[j]}, {_percent(m['saturated_time_pct_per_joint'][j])} %, peak "
         f"commanded {m['torque_commanded_peak_nm_per_joint'][j]:.4g} "
         f"{effort_unit(units[j])})")
     reasons, note = [], ""
