@@ -162,3 +162,43 @@ def test_progress_covers_writing_the_folder():
                      stream.getvalue())
     progress.written()
     assert re.search(r" \.\.\. done in [0-9.]+ s\n$", stream.getvalue())
+
+
+def test_the_run_folders_replay_has_the_scenarios_viewer_options(tmp_path, monkeypatch):
+    """``replay.html`` of a run folder is set up as ``vicontrol view`` sets it up (one
+    :func:`~vicontrol.viz.replay.run_viewer`): the scenario's camera, force scale and F_d reach
+    the viewer (the folder's replay once took none of them)."""
+    import importlib
+
+    from vicontrol.report import write_replay
+
+    # the module (vicontrol.viz.replay, the attribute, is its function replay)
+    replay_module = importlib.import_module("vicontrol.viz.replay")
+
+    made = []
+
+    class Recorded:
+        def __init__(self, robot, surface, **options):
+            made.append(options)
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+        def animate(self, result):
+            self.n_samples = result.n_samples
+
+        def static_html(self):
+            return "<html></html>"
+
+    sc = load_scenario(shortened(tmp_path, PAPER / "example2_fbavic.yaml", 0.05,
+                                 viz={"force_scale": 0.02,
+                                      "camera": {"position": [0.5, -3.0, 1.0]}}))
+    folder = write_run(simulate(sc), sc, tmp_path / "run", plots=False, replay=False)
+    monkeypatch.setattr(replay_module, "Viewer", Recorded)
+    assert write_replay(folder).read_text(encoding="utf-8") == "<html></html>"
+    assert len(made) == 1
+    assert made[0]["force_scale"] == 0.02 and made[0]["desired_force"] == 50.0
+    assert made[0]["camera"] == {"position": [0.5, -3.0, 1.0], "target": None}

@@ -100,9 +100,8 @@ def _cmd_run(args) -> int:
     from vicontrol.tables import metrics_table, metrics_table_notes
 
     if args.realtime and not args.viz:
-        print("error: --realtime paces the live view: give --viz too (a run without a viewer "
-              "runs as fast as it can)", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        raise VicontrolError("--realtime paces the live view: give --viz too (a run without a "
+                             "viewer runs as fast as it can)")
     path = args.scenario or DEFAULT_SCENARIO
     sc, sim = prepare(path)  # bad input is exit 2, before any viewer starts
     out = (Path(args.out) if args.out else
@@ -161,7 +160,8 @@ def cmd_compare(args) -> int:
         metrics[name] = result.metrics
         if result.status != "completed":
             print(f"{name}: {result.status}: {result.stop_message}", file=sys.stderr)
-    md = metrics_table(metrics) + "\n" + metrics_table_notes(metrics) + "\n"
+    notes = metrics_table_notes(metrics)
+    md = metrics_table(metrics) + "\n" + notes + "\n"
     csv_text = metrics_table(metrics, "csv")
     write_text_atomic(out / "metrics.md", md)
     write_text_atomic(out / "metrics.csv", csv_text)
@@ -170,7 +170,7 @@ def cmd_compare(args) -> int:
     write_collection_report(out, "Comparison: " + " vs ".join(results), {
         n: (d, r.status) for n, r, (_, _, d) in zip(results, results.values(), built,
                                                    strict=True)}, "metrics.csv",
-        note=metrics_table_notes(metrics))
+        note=notes)
     print(md, end="")
     print(f"wrote {out}")
     return _exit_code(results.values())
@@ -222,7 +222,6 @@ def cmd_view(args) -> int:
 
 def cmd_sweep(args) -> int:
     from vicontrol.runner import OutputFolderError
-    from vicontrol.simulation.result import reached_end
     from vicontrol.sweep import run_sweep
     from vicontrol.sweep.summary import reached_end_text
 
@@ -242,8 +241,7 @@ def cmd_sweep(args) -> int:
         except OutputFolderError as exc:
             raise exc.reworded("choose another --out", "pass --overwrite") from None
     print(res.table(), end="")
-    n_end = sum(reached_end(s.status) for s in res.samples)
-    print(f"{reached_end_text(n_end, len(res.samples), res.samples)} ({len(res.ran)} run now, "
+    print(f"{reached_end_text(res.samples)} ({len(res.ran)} run now, "
           f"{len(res.skipped)} already done)")
     for s in res.samples:
         if s.status != "completed":

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ctypes
 import errno
+import json
 import os
 import re
 import shutil
@@ -29,7 +30,7 @@ from vicontrol.exceptions import VicontrolError
 
 __all__ = ["FolderBusy", "HIDDEN_FOLDER", "RunFolderError", "clean_stale", "copy_atomic",
            "files_atomic", "folder_atomic", "folder_lock", "pid_alive", "probe_writable",
-           "write_npz_atomic", "write_text_atomic"]
+           "read_json", "write_npz_atomic", "write_text_atomic"]
 
 #: The hidden folders this module makes next to a folder it writes (``partial``: the new
 #: contents; ``trash``: the old folder on its way out), with the id of the writing process.
@@ -77,6 +78,14 @@ def _through_temporary(path, fill: Callable[[int, str], None]) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def read_json(path: Path):
+    """The JSON in ``path``, or None when it is missing or not JSON."""
+    try:
+        return json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
 
 
 def write_text_atomic(path, text: str) -> None:

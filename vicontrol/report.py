@@ -19,7 +19,7 @@ import os
 import sys
 from pathlib import Path
 
-from vicontrol.io import write_text_atomic
+from vicontrol.io import read_json, write_text_atomic
 
 __all__ = ["REPLAY_FILE", "REPORT_FILE", "replay_or_why", "write_collection_report",
            "write_run_report"]
@@ -53,8 +53,8 @@ def _page(title: str, body: list[str]) -> str:
 
 
 def _shown(cell: str) -> str:
-    """A CSV cell as a page shows it: a number to 4 significant digits (the CSV keeps every
-    digit), anything else as it is."""
+    """A CSV cell as a page shows it: a number to 4 significant digits (a sweep's
+    ``summary.csv`` keeps every digit), anything else as it is."""
     try:
         value = float(cell)
     except ValueError:
@@ -64,12 +64,15 @@ def _shown(cell: str) -> str:
 
 def _run_warnings(run_dir: Path) -> list:
     """The warnings of a run folder's ``run.json`` (none when it cannot be read)."""
-    try:
-        record = json.loads((run_dir / "run.json").read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return []
+    record = read_json(run_dir / "run.json")
     warnings = record.get("warnings") if isinstance(record, dict) else None
     return warnings if isinstance(warnings, list) else []
+
+
+def _warning_list(warnings) -> str:
+    """Warnings as an HTML list, ``""`` for none."""
+    return ('<ul class="warn">' + "".join(f"<li>{html.escape(str(w))}</li>" for w in warnings)
+            + "</ul>" if warnings else "")
 
 
 def _csv_table(text: str) -> str:
@@ -121,15 +124,15 @@ def write_replay(run_dir, timeout: float = 10.0) -> Path:
         VicontrolError: Not a run folder, or too few samples.
         ViewerUnavailable: No meshcat server could start.
     """
-    from vicontrol.viz.replay import Viewer, load_run_scene
+    from vicontrol.viz.replay import run_viewer
 
     run_dir = Path(run_dir)
-    result, robot, surface = load_run_scene(run_dir)
     # meshcat prints its URL on stdout when it starts a server: keep stdout for the CLI's output
-    with contextlib.redirect_stdout(sys.stderr), Viewer(robot, surface, timeout=timeout,
-                                                        q0=result["q"][0]) as viewer:
-        viewer.animate(result)
-        html_text = viewer.static_html()
+    with contextlib.redirect_stdout(sys.stderr):
+        result, viewer = run_viewer(run_dir, timeout=timeout)
+        with viewer:
+            viewer.animate(result)
+            html_text = viewer.static_html()
     write_text_atomic(run_dir / REPLAY_FILE, html_text)
     return run_dir / REPLAY_FILE
 
@@ -186,9 +189,7 @@ def write_run_report(run_dir, replay: bool = True, stage=None, replay_error: str
     if record.get("stop_message"):
         body.append(f"<p>{html.escape(record['stop_message'])}</p>")
     warnings = record.get("warnings") or []
-    body.append("<h2>Warnings</h2>" + ("<ul class=\"warn\">" + "".join(
-        f"<li>{html.escape(w)}</li>" for w in warnings) + "</ul>" if warnings
-        else "<p>None.</p>"))
+    body.append("<h2>Warnings</h2>" + (_warning_list(warnings) or "<p>None.</p>"))
     body.append("<h2>Metrics</h2>" + (
         _csv_table(metrics_table({str(name): metrics}, "csv"))
         + f"<p>{html.escape(metrics_table_notes({str(name): metrics}))}</p>"
@@ -243,9 +244,7 @@ def write_collection_report(folder, title: str, runs: dict, table_file: str | No
         rel = Path(os.path.relpath(Path(run_dir).resolve(), folder.resolve())).as_posix()
         warnings = _run_warnings(Path(run_dir))
         body.append(f'<li><a href="{html.escape(rel)}/{REPORT_FILE}">{html.escape(label)}</a> '
-                    f"{_status(status)}" + ('<ul class="warn">' + "".join(
-                        f"<li>{html.escape(str(w))}</li>" for w in warnings) + "</ul>"
-                        if warnings else "") + "</li>")
+                    f"{_status(status)}{_warning_list(warnings)}</li>")
     body.append("</ul>")
     if table_file and (folder / table_file).exists():
         body.append(f"<h2>Table ({html.escape(table_file)})</h2>"

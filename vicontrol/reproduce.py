@@ -105,7 +105,7 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
       f"Machine: {platform.machine()}, Python {platform.python_version()}, "
       f"{sum(wall.values()):.1f} s for {len(jobs)} runs"
       + (f" and {wall_monte_carlo:.1f} s for {monte_carlo['n']} Monte Carlo samples "
-         "(2 worker processes)." if monte_carlo else "."))
+         f"({monte_carlo['workers']} worker processes)." if monte_carlo else "."))
     w("")
     w("**The actuator.** Every run below has the arm's actuator of `robots/two_link_paper.urdf`: "
       "200 N m and 20 rad/s per joint (the paper gives none; the reasoning is departure 11 of "
@@ -333,7 +333,7 @@ def write_reproduction(out_dir: Path = DOCS, monte_carlo_samples: int = 100) -> 
     w("")
     if monte_carlo:
         w(f"Monte Carlo (`{HARD_MONTE_CARLO.relative_to(ROOT).as_posix()}`, "
-          f"{monte_carlo['n']} samples, seed 1; {monte_carlo['ok']} completed): the wall's "
+          f"{monte_carlo['n']} samples, seed 1; {monte_carlo['reached']}): the wall's "
           "a1, a2 within +-30 % and the generator's model of the wall position off by a normal "
           "error of 3 mm standard deviation (`generator.surface_error`), the generator keeping "
           "the paper's a1, a2 and x_e = 1 m, so both are its model error; a random nominal "
@@ -378,7 +378,8 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="python -m vicontrol.reproduce",
         description=f"Run the paper's scenarios ({len(RUNS)} shipped runs, {len(UNLIMITED)} "
-        f"with an unlimited actuator, {len(HARD)} of the hard case and its Monte Carlo), "
+        f"with an unlimited actuator, {len(HARD)} of the hard case and its Monte Carlo, and "
+        "the tuned FBAVIC under Eq. (41) as printed), "
         "measure, judge each "
         "claim of the paper, and write reproduction.md with its figures (img/reproduction/).")
     p.add_argument("--out", metavar="DIR", type=Path, default=DOCS,

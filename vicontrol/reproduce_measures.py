@@ -211,9 +211,11 @@ def hard_monte_carlo(n: int, work: Path) -> dict | None:
     import tempfile
 
     from vicontrol.sweep import run_sweep
+    from vicontrol.sweep.engines import cores
+    from vicontrol.sweep.summary import reached_end_text
 
     with tempfile.TemporaryDirectory(dir=work) as tmp:
         res = run_sweep(HARD_MONTE_CARLO, monte_carlo=n, seed=1, out_dir=Path(tmp) / "mc",
                         plots=False)
-    return {"n": n, "ok": sum(s.status == "completed" for s in res.samples),
+    return {"n": n, "reached": reached_end_text(res.samples), "workers": min(cores(), n),
             "table": res.table(), "stats": res.summary["stats"]}

@@ -188,8 +188,10 @@ def metrics_table_notes(rows: dict[str, dict]) -> str:
         note += (f", except on the force {'axis' if len(force_axes) == 1 else 'axes'} "
                  f"({axes}): free space only (in contact X_d lies inside the surface and the "
                  "task along it is the force; nan for a run always in contact)")
+    from vicontrol.simulation.result import reached_end  # not at the top: it loads pinocchio
+
     stopped = [name for name, m in rows.items()
-               if (m or {}).get("status") not in (None, "completed", "completed_degraded")]
+               if (m or {}).get("status") is not None and not reached_end(m["status"])]
     if stopped:
         note += (". A run that did not reach its end (" + ", ".join(stopped) + ") has the "
                  "metrics of its record up to the stop: a contact phase cut short, its "

@@ -11,6 +11,7 @@ from vicontrol.plots.envelope import line
 from vicontrol.plots.panels import ordered_runs
 from vicontrol.plots.series import contact_phase, position_limits
 from vicontrol.plots.style import LINE, SPAN, figure, finish, robust_range, shade, shade_spans
+from vicontrol.robot.joints import effort_unit
 
 __all__ = ["joint_angles", "torque"]
 
@@ -97,8 +98,8 @@ def torque(results: dict, heading: Callable[[str], str]):
         if lim is not None:
             ax.set_ylim(*lim)
         ax.set_title(f"({chr(97 + j)}) {joints[j]}", loc="left")
-        unit = units[j]
-        finish(ax, "force [N]" if unit == "m" else "torque [N m]" if unit == "rad"
+        effort = {"m": "force", "rad": "torque"}.get(units[j])  # else an old record's "rad or m"
+        finish(ax, f"{effort} [{effort_unit(units[j])}]" if effort
                else "torque [N m] or force [N]", xlabel=j == len(axs) - 1)
     return fig
 

@@ -14,14 +14,14 @@ from vicontrol.config.engine import show, validate
 from vicontrol.config.loader import load_document
 from vicontrol.config.scenario import SCENARIO, SCENARIO_PATH_KEYS, Scenario
 from vicontrol.exceptions import ConfigError
-from vicontrol.io import RunFolderError
+from vicontrol.io import RunFolderError, read_json
 from vicontrol.naming import slug
 from vicontrol.runner import OutputFolderError
 from vicontrol.simulation.digests import check_digests
 from vicontrol.sweep.params import apply_overrides, draw_monte_carlo, parse_grid
 
 __all__ = ["DONE", "OVERRIDES", "PLAN", "Sample", "SweepFolderError", "SweepPlan", "check_sample",
-           "finished", "make_plan", "plan_difference", "read_json", "sample_slug"]
+           "finished", "make_plan", "plan_difference", "sample_slug"]
 
 #: Written last into a sample folder: the sample finished (its fingerprint and status).
 DONE = "done.json"
@@ -150,14 +150,6 @@ def check_sample(sample: Sample, source: str, files: list[str], build: bool) -> 
     except ConfigError as exc:
         raise _context(exc, sample) from None
     sample.fingerprint = _fingerprint(cfg)
-
-
-def read_json(path: Path):
-    """The JSON in ``path``, or None when it is missing or not JSON."""
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
 
 
 def finished(folder: Path) -> dict | None:

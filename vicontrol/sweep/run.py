@@ -12,7 +12,7 @@ from pathlib import Path
 import yaml
 
 from vicontrol.exceptions import ConfigError, VicontrolError
-from vicontrol.io import folder_lock, write_text_atomic
+from vicontrol.io import folder_lock, read_json, write_text_atomic
 from vicontrol.progress import SweepProgress
 from vicontrol.simulation.result import json_clean
 from vicontrol.sweep.engines import ENGINES, cores, require_dask, run_dask, run_local
@@ -25,7 +25,6 @@ from vicontrol.sweep.plan import (
     finished,
     make_plan,
     plan_difference,
-    read_json,
     sample_slug,
 )
 from vicontrol.sweep.summary import (

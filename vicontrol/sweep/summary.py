@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 
 from vicontrol.config.engine import show
-from vicontrol.io import write_text_atomic
+from vicontrol.io import read_json, write_text_atomic
 from vicontrol.report import write_collection_report
 from vicontrol.simulation.result import json_clean, reached_end
-from vicontrol.sweep.plan import Sample, finished, read_json
+from vicontrol.sweep.plan import Sample, finished
 from vicontrol.tables import (
     METRIC_COLUMNS,
     format_metric,
@@ -163,11 +163,13 @@ def _stats_table(summary: dict, fmt: str = "markdown") -> str:
     return render_table(header, rows, fmt)
 
 
-def reached_end_text(n_end: int, n: int, records) -> str:
-    """``"N of M samples reached their end"``, with how many of those are
-    ``completed_degraded`` (the sweep's CLI line and its summary say the same)."""
+def reached_end_text(records) -> str:
+    """``"N of M samples reached their end"`` of ``records``, with how many of those are
+    ``completed_degraded`` (the sweep's CLI line, its summary and the reproduction say the
+    same)."""
+    n_end = sum(reached_end(r.status) for r in records)
     degraded = sum(r.status == "completed_degraded" for r in records)
-    return (f"{n_end} of {n} samples reached their end" + (
+    return (f"{n_end} of {len(records)} samples reached their end" + (
         f" ({degraded} of them completed_degraded: beyond their actuator; the statistics "
         "include them)"
         if degraded else ""))
@@ -177,7 +179,7 @@ def write_summary(out: Path, records: list[SampleRecord], params: list[str], kin
                   summary: dict, title: str) -> list[Path]:
     """Write ``summary.md``, ``summary.csv`` and ``summary.json`` into ``out``; return them."""
     md = (f"# Sweep: {title}\n\n{kind.replace('_', ' ')} over {', '.join(params)}: "
-          f"{reached_end_text(summary['n_completed'], summary['n_samples'], records)}. "
+          f"{reached_end_text(records)}. "
           "Statistics over the samples that reached their end (worst: the largest value; for "
           "the steady-state error the largest magnitude; nan settling: never settled).\n\n"
           + _stats_table(summary) + "\n## Samples\n\n"

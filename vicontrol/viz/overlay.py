@@ -79,9 +79,11 @@ _SCRIPT = r"""(() => {
   };
   // meshcat's Collada loading leaves some entries of a multi-material mesh's material list
   // not a material (the UR5's shoulder, upper arm and wrists were drawn without those parts):
-  // each such entry takes a grey copy of a valid material of the same mesh
-  const repairMaterials = () => {
-    viewer.scene.traverse(o => {
+  // each such entry takes a grey copy of a valid material of the same mesh; done to each
+  // object as meshcat puts it in the scene (set_object, also after an asynchronous load) and
+  // once to what is there already, not on every frame
+  const repairMaterials = root => {
+    root.traverse(o => {
       if (!o.isMesh || !Array.isArray(o.material)) return;
       const valid = o.material.find(m => m && m.isMaterial);
       if (!valid || o.material.every(m => m && m.isMaterial)) return;
@@ -94,9 +96,14 @@ _SCRIPT = r"""(() => {
       viewer.set_dirty();
     });
   };
+  if (!viewer.__vicontrolRepairs) {
+    viewer.__vicontrolRepairs = true;
+    const setObject = viewer.set_object.bind(viewer);
+    viewer.set_object = (path, object) => { repairMaterials(object); setObject(path, object); };
+    repairMaterials(viewer.scene);
+  }
   let actions = null;
   const tick = () => {
-    repairMaterials();
     const an = viewer.animator;
     if (an && an.actions !== actions && an.actions.length > 0) {
       actions = an.actions;  // a new animation: activate it so that the slider moves it

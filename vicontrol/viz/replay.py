@@ -11,6 +11,7 @@ import filecmp
 import math
 import sys
 import time
+from html import escape
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +34,9 @@ class Viewer(Scene):
         ViewerUnavailable: meshcat is not installed, the server did not start, or nothing answers
             at ``zmq_url`` within ``timeout``.
     """
+
+    #: The title of :meth:`static_html`'s page once :meth:`animate` has loaded a run.
+    _page_title: str | None = None
 
     @synced
     def animate(self, result, speed: float = 1.0, fps: int = 30, paths: bool = True):
@@ -104,14 +108,13 @@ class Viewer(Scene):
         f_n = np.asarray(s["force_normal"], float) if "force_normal" in s else nan
         f_d = (np.asarray(s["force_normal_desired"], float) if "force_normal_desired" in s
                else np.full(t.size, self.desired_force))
-        self.set_readout(t[idx], f_n[idx], f_d[idx], contact[idx],
-                         getattr(result, "status", "") or "recorded", speed=speed)
+        status = getattr(result, "status", "") or "recorded"
+        self.set_readout(t[idx], f_n[idx], f_d[idx], contact[idx], status, speed=speed)
         # the still scene (what the page shows before "play") is the run's first sample
         self.display(q[idx[0]], self._force_world(F[idx[0]]), bool(contact[idx[0]]))
         self._vis.set_animation(anim, play=False)
         name = (getattr(result, "meta", None) or {}).get("scenario_name") or "run"
-        self._page_title = (f"{name}: {getattr(result, 'status', '') or 'recorded'} "
-                            "(vicontrol replay)")
+        self._page_title = f"{name}: {status} (vicontrol replay)"
         return anim
 
     @synced
@@ -119,12 +122,9 @@ class Viewer(Scene):
         """The scene (and its animation) as one self-contained HTML page that works offline;
         after :meth:`animate` its title names the run and its status."""
         page = self._vis.static_html()
-        title = getattr(self, "_page_title", None)
-        if title:
-            import html
-
+        if self._page_title:
             page = page.replace("<title>MeshCat</title>",
-                                f"<title>{html.escape(title)}</title>", 1)
+                                f"<title>{escape(self._page_title)}</title>", 1)
         return page
 
     def save_html(self, path) -> Path:
@@ -221,6 +221,24 @@ def load_run_view(run_dir):
     return result, robot, surface, viewer_options(cfg)
 
 
+def run_viewer(run_dir, zmq_url=None, timeout: float = 5.0):
+    """The result of a run folder and a :class:`Viewer` of its scene with the options its
+    scenario sets (:func:`viewer_options`: camera, force scale, F_d, the tool's ball), on the
+    meshcat server at ``zmq_url`` or a new one: ``(result, viewer)``. The one way a run's
+    replay is set up (``vicontrol view`` and the run folder's ``replay.html``).
+
+    Raises:
+        VicontrolError: Not a run folder, or the run has fewer than 2 samples.
+        ViewerUnavailable: No meshcat server could start.
+    """
+    result, robot, surface, options = load_run_view(run_dir)
+    if result.n_samples < 2:
+        raise VicontrolError(f"{run_dir}: the run has {result.n_samples} sample(s), nothing to "
+                             "replay")
+    return result, Viewer(robot, surface, zmq_url=zmq_url, timeout=timeout,
+                          q0=result["q"][0], **options)
+
+
 def replay(run_dir, html=None, speed: float = 1.0, zmq_url=None, timeout: float = 5.0,
            wait: bool = True) -> int:
     """Replay ``run_dir`` (see ``vicontrol view --help``); returns a CLI exit code.
@@ -241,13 +259,8 @@ def replay(run_dir, html=None, speed: float = 1.0, zmq_url=None, timeout: float 
     """
     if not speed > 0:
         raise VicontrolError(f"--speed = {speed!r} is invalid: expected a positive factor")
-    result, robot, surface, options = load_run_view(run_dir)
-    if result.n_samples < 2:
-        raise VicontrolError(f"{run_dir}: the run has {result.n_samples} sample(s), nothing to "
-                             "replay")
     try:
-        viewer = Viewer(robot, surface, zmq_url=zmq_url, timeout=timeout, q0=result["q"][0],
-                        **options)
+        result, viewer = run_viewer(run_dir, zmq_url=zmq_url, timeout=timeout)
     except ViewerUnavailable as exc:
         print(f"no viewer: {exc}", file=sys.stderr)
         return 1
