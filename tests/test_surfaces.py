@@ -626,3 +626,15 @@ def test_a_fixed_force_direction_on_a_ball_records_the_true_force(engine):
     assert np.max(np.abs(measured - noisy["force_task"][touching])) > 0.05  # the noise
     np.testing.assert_allclose(noisy["force_normal_measured"][touching],
                                -(measured @ reference), rtol=1e-12, atol=1e-12)
+
+
+def test_a_bad_mesh_file_is_named_by_its_path(tmp_path):
+    """A file whose contents make no convex solid (a flat square: no extent along its
+    normal) is reported at ``file`` with the path, not at ``vertices`` with the array."""
+    path = tmp_path / "flat.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n", encoding="utf-8")
+    with pytest.raises(ConfigError) as info:
+        _env_from({"type": "mesh", "file": str(path)})
+    assert info.value.key_path == "surface.file"
+    assert f"file = {str(path)!r} is invalid: expected a mesh file whose faces are" in str(
+        info.value)

@@ -122,13 +122,14 @@ class ForceSensor:
         y += self._alpha * (x - y)
         return y.copy()
 
-    def reading(self, wrench, force_world, has_rotation: bool, period: float, origins=None):
-        """The reading of the true ``wrench`` at the task frame (of ``force_world`` alone
-        without rotation task axes), moved back to the task frame's origin when the sensor
-        measures about another frame's: ``origins`` then gives ``(p_o, p_s)``, the task
-        frame's and the sensor frame's origins [m, world] (a callable, called only then)."""
-        if not has_rotation:
-            return self.measure(force_world, period)
+    def reading(self, wrench, period: float, origins=None):
+        """The reading of the true ``wrench`` at the task frame (the force alone, 3 values,
+        without rotation task axes; ``[f; tau]`` with them), moved back to the task frame's
+        origin when the sensor measures about another frame's: ``origins`` then gives
+        ``(p_o, p_s)``, the task frame's and the sensor frame's origins [m, world] (a
+        callable, called only then)."""
+        if len(wrench) == 3:
+            return self.measure(wrench, period)
         if origins is None:
             return self.measure_wrench(wrench, period)
         p_o, p_s = origins()

@@ -56,7 +56,7 @@ inline void task_dynamics(const NominalState& s, double threshold, double max_da
     s_min = half_tr - std::sqrt(std::max(half_tr * half_tr - (a * c - b * b), 0.0));
   } else {
     td.A_sym = 0.5 * (A + A.transpose());
-    A = td.A_sym;
+    A.swap(td.A_sym);  // A is the symmetric part now (its buffers exchanged, no copy)
     td.eigen.compute(A, Eigen::EigenvaluesOnly);
     s_min = td.eigen.eigenvalues()(0);
   }
@@ -231,7 +231,6 @@ struct Law {
   bool has_prev_force_error = false;
   double prev_force_error = 0;
   Mat xi;               // (m, p) of the last wrench
-  Vec s_last;
   bool pending = false;
   // impedance
   Vec K, D, zeta;
@@ -309,7 +308,6 @@ struct Law {
       coriolis_term.noalias() = td.C_x * ff_velocity;
       w = w + inertia_term + coriolis_term + td.G_x;
     }
-    s_last = s;
     pending = true;
     info.s = s;
     info.fls_output = fls_output;
@@ -321,7 +319,7 @@ struct Law {
     if (pending) {
       pending = false;
       bool skip = false;
-      s_adapt = s_last;  // the s of Eq. (41): the wrench's, or zero under leakage
+      s_adapt = s;  // the s of Eq. (41): the wrench's (kept), or zero under leakage
       if (saturated && anti_windup != 2) {
         if (anti_windup == 0) skip = true;
         else s_adapt.setZero();

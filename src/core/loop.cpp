@@ -44,7 +44,7 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
   }
   const int S_mu = rec.add("ctrl_manipulability", 1), S_damp = rec.add("ctrl_damping", 1);
 
-  Vec q = q0, v = v0, angles, prev_angles;
+  Vec q = q0, v = v0, angles;
   angles_of(q, nullptr, angles);
   law.reset();
   for (Limit& L : limits) L.has_prev = false;
@@ -76,12 +76,8 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
     Eigen::Vector3d fw = Eigen::Vector3d::Zero();
     double fn = fc;  // the true force along the force direction
     if (plant.has_env) {
-      if (curved_fixed) {  // the plant pushes along the local normal, -normal stays fixed
-        fw = fc * -plant.local_normal;
-        fn = -(normal.dot(fw));
-      } else {
-        fw = fc * -normal;
-      }
+      fw = fc * -plant.local_normal;  // the plant pushes along its local normal
+      if (curved_fixed) fn = -(normal.dot(fw));  // a fixed direction on a curve: its component
     }
     Eigen::Vector3d fwm = fw, twm = Eigen::Vector3d::Zero();  // measured force, torque
     double fnm = fn;
@@ -128,7 +124,7 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
     Xd = X_d.row(k).transpose();
     Xdd = Xdot_d.row(k).transpose();
     Xddd = Xddot_d.row(k).transpose();
-    if (has_gen && follow) {  // task_force_direction of robot/task_frame.py, then the surface
+    if (follow) {  // (follows_normal: with a generator)  // task_force_direction of robot/task_frame.py, then the surface
       dn.setZero();
       for (int i = 0; i < m; ++i) if (rows[i] < 3) dn[i] = -normal[rows[i]];
       const double norm = std::sqrt(dn.dot(dn));
@@ -210,8 +206,7 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
     }
     if (k == N - 1) break;
     plant.integrate(q, v, tau, t, substeps, k);
-    prev_angles = angles;
-    angles_of(q, &prev_angles, angles);
+    angles_of(q, &angles, angles);  // each angle unwrapped against its own last value
     // safety.after_integration
     bool bad = !(angles.allFinite() && v.allFinite());
     int jout = -1;

@@ -78,7 +78,7 @@ void Loop::parse_environment(const nb::dict& e) {
   S.kind = surface == "plane" ? Solid::PLANE : surface == "sphere" ? Solid::SPHERE
          : surface == "cylinder" ? Solid::CYLINDER : surface == "mesh" ? Solid::MESH
          : Solid::BOX;
-  curved_fixed = S.kind != Solid::PLANE && !follow;
+  curved_fixed = flag(e, "curved_fixed");
   if (S.kind == Solid::MESH) {
     S.mesh = make_mesh(mat(e, "vertices"), mat(e, "faces"), num(e, "gjk_tolerance"),
                        num(e, "epa_tolerance"));

@@ -114,8 +114,9 @@ class ConvexMesh(ContactSurface):
 
         Raises:
             ParameterError: Both or neither of ``file`` and ``vertices``/``faces``; a file
-                that is missing or unreadable, or a mesh that is not convex (named ``file``, or
-                ``vertices`` when they are given).
+                that is missing or unreadable; a mesh that is not convex, flat or too small
+                (named ``file`` with its path when it comes from one, else ``vertices`` or
+                ``faces``).
         """
         given = config["file"] is not None, config["vertices"] is not None
         if given[0] == given[1] or (config["vertices"] is None) != (config["faces"] is None):
@@ -130,11 +131,13 @@ class ConvexMesh(ContactSurface):
                        pin.rpy.rpyToMatrix(*map(float, config["rpy"])),
                        config["reference_point"])
         except ParameterError as exc:
-            if exc.name != "mesh":  # a convexity failure is about the key that gave the mesh
-                raise
-            key = "file" if given[0] else "vertices"
-            raise ParameterError(key, config[key] if given[0] else exc.value,
-                                 exc.allowed) from None
+            if given[0] and exc.name in ("vertices", "faces", "mesh"):
+                # what the file holds: the error is about the key that gave it, the path
+                raise ParameterError("file", config["file"],
+                                     f"a mesh file whose {exc.name} are {exc.allowed}") from None
+            if exc.name == "mesh":  # a convexity failure: about the vertices given
+                raise ParameterError("vertices", exc.value, exc.allowed) from None
+            raise
 
     def distance_and_normal(self, p) -> tuple[float, np.ndarray]:
         self._at.setTranslation(np.asarray(p, dtype=float))

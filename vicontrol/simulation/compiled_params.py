@@ -216,8 +216,10 @@ def parameters(sim) -> dict:
         law = sim.environment.model
         env = _surface(sim.environment.surface)
         env.update({"tool_radius": float(sim.environment.tool_radius),
-                    # as the Python loop decides it: a curved surface followed per step
-                    "follow": sim.follows_normal})
+                    # as the Python loop decides them: a curved surface followed per step,
+                    # or one whose normal is not the fixed force direction
+                    "follow": sim.follows_normal,
+                    "curved_fixed": sim.fixed_direction_on_a_curve})
         env.update({"model": {Duffing: "duffing", LinearSpringDamper: "linear",
                          HuntCrossley: "hunt_crossley"}[type(law)]})
         env.update({Duffing: lambda: {"a1": law.a1, "a2": law.a2},

@@ -14,6 +14,7 @@ import numpy as np
 
 from vicontrol.io import RunFolderError, write_npz_atomic, write_text_atomic
 from vicontrol.simulation.digests import check_digests, content_digests
+from vicontrol.simulation.run_metrics import compute_metrics  # importable here: its old home
 
 #: The old name of :func:`vicontrol.io.write_text_atomic`, kept for existing imports.
 write_atomic = write_text_atomic
@@ -220,8 +221,6 @@ class SimulationResult:
     def metrics(self) -> dict:
         """Force, position and torque metrics (computed once, see :mod:`.metrics`)."""
         if self._metrics is None:
-            from vicontrol.simulation.run_metrics import compute_metrics
-
             self._metrics = compute_metrics(self)
         return self._metrics
 
@@ -334,12 +333,3 @@ class SimulationResult:
                    stop_reason=run.get("stop_reason", ""),
                    stop_message=run.get("stop_message", ""),
                    warnings=list(run.get("warnings", [])))
-
-
-def __getattr__(name: str):
-    """``compute_metrics`` from here, as before it had a module of its own."""
-    if name == "compute_metrics":
-        from vicontrol.simulation.run_metrics import compute_metrics
-
-        return compute_metrics
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -129,6 +129,16 @@ class Simulator:
                     and not isinstance(env.surface, Surface))
 
     @property
+    def fixed_direction_on_a_curve(self) -> bool:
+        """Whether the plant pushes along a local normal that is not the force direction: a
+        curved surface whose normal is not followed (:attr:`follows_normal` false), where the
+        recorded ``force_normal`` is the contact force's component along the fixed direction
+        (both engines read it)."""
+        env = self.environment
+        return bool(env is not None and not isinstance(env.surface, Surface)
+                    and not self.follows_normal)
+
+    @property
     def build_warnings(self) -> list[str]:
         """The warnings known before running: the generator's, the plant's and those of the
         checks (:mod:`vicontrol.checks`) added to :attr:`warnings`."""
@@ -244,7 +254,7 @@ class Simulator:
         follow = self.follows_normal
         # a curved surface not followed: the force direction stays the reference normal's,
         # the plant pushes along the local normal (the true force is recorded whole)
-        curved_fixed = env is not None and not isinstance(env.surface, Surface) and not follow
+        curved_fixed = self.fixed_direction_on_a_curve
         task_rows = plant.rows
         rows = plant._row_sel
         has_rotation = bool(np.any(task_rows >= 3))
@@ -281,7 +291,6 @@ class Simulator:
                 nominal.orientation_reference = orientation_at(0.0)
             start = nominal.compute(q, v)
             generator.reset(start.X, start.Xdot, X_d, Xdot_d)
-        inward = -normal if normal is not None else None  # the force's direction on the robot
         every = max(1, n_steps // 100)
         status, reason, message = "completed", "", ""
         k = 0
@@ -306,22 +315,23 @@ class Simulator:
                         orientation_error = float(np.linalg.norm(pin.log3(R_d @ R.T)))
                 # --- measure
                 depth, force_contact = true_plant.contact(q, v)  # along the local normal
-                if follow:
-                    normal = true_plant.contact_normal(q, v)
-                    inward = -normal
-                if curved_fixed:
-                    force_world = force_contact * -true_plant.contact_normal(q, v)
-                    force_normal = float(-(normal @ force_world))  # along the force direction
+                if env is not None:
+                    local_normal = true_plant.contact_normal(q, v)  # where it pushes (memo)
+                    if follow:
+                        normal = local_normal
+                    force_world = force_contact * -local_normal
+                    # along the force direction: the whole force, or on a curve with a fixed
+                    # direction its component there
+                    force_normal = (float(-(normal @ force_world)) if curved_fixed
+                                    else force_contact)
                 else:
-                    force_world = force_contact * inward if normal is not None else np.zeros(3)
-                    force_normal = force_contact
+                    force_world, force_normal = np.zeros(3), force_contact
                 # the wrench at the task frame: the contact point is its origin, no torque
                 wrench = np.concatenate([force_world, zero3]) if has_rotation else force_world
                 if perfect_sensor:
                     wrench_measured, force_normal_measured = wrench, force_normal
                 else:
-                    wrench_measured = sensor.reading(wrench, force_world, has_rotation, period,
-                                                     sensor_origins)
+                    wrench_measured = sensor.reading(wrench, period, sensor_origins)
                     force_normal_measured = (float(-(normal @ wrench_measured[:3]))
                                              if normal is not None else 0.0)
                 force_task_measured = wrench_measured[rows]
