@@ -30,7 +30,7 @@ from vicontrol.exceptions import VicontrolError
 
 __all__ = ["FolderBusy", "HIDDEN_FOLDER", "RunFolderError", "clean_stale", "copy_atomic",
            "files_atomic", "folder_atomic", "folder_lock", "pid_alive", "probe_writable",
-           "read_json", "write_npz_atomic", "write_text_atomic"]
+           "read_json", "remove_folder", "write_npz_atomic", "write_text_atomic"]
 
 #: The hidden folders this module makes next to a folder it writes (``partial``: the new
 #: contents; ``trash``: the old folder on its way out), with the id of the writing process.
@@ -217,6 +217,16 @@ try:
     _LIBC = ctypes.CDLL(None, use_errno=True)
 except OSError:  # pragma: no cover - no C library to call
     _LIBC = None
+
+
+def remove_folder(path) -> None:
+    """Remove the folder ``path`` whole: renamed first to a hidden ``trash`` folder next to it
+    (as :func:`folder_atomic` does with an old folder), so that a killed removal never leaves
+    part of the old folder at ``path``."""
+    path = Path(path)
+    trash = _hidden(path, "trash")
+    os.replace(path, trash / path.name)
+    shutil.rmtree(trash, ignore_errors=True)
 
 
 def _swap_in(tmp: Path, path: Path) -> None:

@@ -164,9 +164,11 @@ class OutputFolderError(ConfigError):
     """
 
     def __init__(self, what: str, folder: Path, not_empty: bool,
-                 choose: str = "choose another folder", force: str = "pass overwrite=True"):
+                 choose: str = "choose another folder", force: str = "pass overwrite=True",
+                 problem: str | None = None):
         self.what, self.folder, self.not_empty = what, folder, not_empty
-        problem = "exists and is not empty" if not_empty else "is a file, not a folder"
+        if problem is None:
+            problem = "exists and is not empty" if not_empty else "is a file, not a folder"
         remedy = f"{choose} or {force}" if not_empty else choose
         super().__init__(f"{what} {folder} {problem}: {remedy}", "outputs")
 

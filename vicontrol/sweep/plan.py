@@ -16,7 +16,7 @@ from vicontrol.config.scenario import SCENARIO, SCENARIO_PATH_KEYS, Scenario
 from vicontrol.exceptions import ConfigError
 from vicontrol.io import RunFolderError, read_json
 from vicontrol.naming import slug
-from vicontrol.runner import OutputFolderError
+from vicontrol.runner import OutputFolderError  # the sweep runs runs: the layer above
 from vicontrol.simulation.digests import check_digests
 from vicontrol.sweep.params import apply_overrides, draw_monte_carlo, parse_grid
 
@@ -180,9 +180,9 @@ class SweepFolderError(OutputFolderError):
 
     def __init__(self, folder: Path, why: str, choose: str = "choose another folder",
                  force: str = "pass overwrite=True"):
-        self.what, self.folder, self.not_empty, self.why = "sweep folder", Path(folder), True, why
-        ConfigError.__init__(self, f"sweep folder {folder} holds a different sweep ({why}): "
-                             f"{choose} or {force}", "outputs")
+        self.why = why
+        super().__init__("sweep folder", Path(folder), True, choose, force,
+                         problem=f"holds a different sweep ({why})")
 
     def reworded(self, choose: str, force: str) -> SweepFolderError:
         """The same error with other remedies (``"choose another --out"``, ``"pass

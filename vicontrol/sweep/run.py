@@ -5,14 +5,12 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import yaml
 
 from vicontrol.exceptions import ConfigError, VicontrolError
-from vicontrol.io import folder_lock, read_json, write_text_atomic
+from vicontrol.io import folder_lock, read_json, remove_folder, write_text_atomic
 from vicontrol.progress import SweepProgress
 from vicontrol.simulation.result import json_clean
 from vicontrol.sweep.engines import ENGINES, cores, require_dask, run_dask, run_local
@@ -111,15 +109,6 @@ def run_sweep(scenario_path, grid=None, monte_carlo: int | None = None, seed: in
                            sample_figures, sample_csv, overwrite)
 
 
-def _remove_folder(out: Path) -> None:
-    """Remove the folder ``out`` whole: renamed first to the hidden name
-    ``.<name>.trash-<pid>-<tag>`` next to it (as :func:`vicontrol.io.folder_atomic` does with an
-    old folder), so a killed removal never leaves part of the old sweep at ``out``."""
-    trash = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.trash-{os.getpid()}-"))
-    os.replace(out, trash / out.name)
-    shutil.rmtree(trash, ignore_errors=True)
-
-
 def _csv_wanted(folder: Path) -> bool:
     """Whether the scenario a sample folder ran asks for ``signals.csv`` (``outputs.csv``)."""
     try:
@@ -157,14 +146,10 @@ def _run_locked(plan, out: Path, engine: str, scheduler, workers, plots: bool,
     sdir = out / "samples"
     resume = (out / PLAN).is_file() and not overwrite
 
-    # validate (and build) every sample first; find the finished ones
-    found = {}
+    # validate every sample first (its fingerprint); a folder of another plan is refused
+    # before anything is built
     for s in samples:
-        done = finished(sdir / s.name) if resume else None
-        check_sample(s, source, files, build=done is None)
-        if done is not None:
-            found[s.index] = done
-
+        check_sample(s, source, files, build=False)
     plan_doc = {"scenario": os.path.abspath(source), "files": files, "kind": plan.kind,
                 "parameters": plan.params, **plan.spec, "engine": engine,
                 "samples": [{"index": s.index, "name": s.name, "overrides": s.overrides,
@@ -174,12 +159,16 @@ def _run_locked(plan, out: Path, engine: str, scheduler, workers, plots: bool,
         why = plan_difference(read_json(out / PLAN), json.loads(plan_text), sdir)
         if why is not None:
             raise SweepFolderError(out, why)
+    # build what is still to run (a bad build is refused before any sample runs); keep the
+    # finished samples
     todo, reused = [], {}
     for s in samples:
-        done = found.get(s.index)
+        done = finished(sdir / s.name) if resume else None
         if done is None:
+            check_sample(s, source, files, build=True)
             todo.append(s)
         elif done.get("fingerprint") != s.fingerprint:
+            # the plan matched: a sample folder edited or copied in by hand
             raise VicontrolError(
                 f"{sdir / s.name} holds a finished run of another scenario or other "
                 "overrides (the scenario files or the sweep changed): choose another --out "
@@ -188,7 +177,7 @@ def _run_locked(plan, out: Path, engine: str, scheduler, workers, plots: bool,
             reused[s.index] = done
 
     if overwrite and out.is_dir() and any(out.iterdir()):
-        _remove_folder(out)
+        remove_folder(out)
     out.mkdir(parents=True, exist_ok=True)
     write_text_atomic(out / PLAN, plan_text)
 
