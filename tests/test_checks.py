@@ -165,3 +165,27 @@ def test_a_ramped_desired_force_is_judged_at_its_top():
     assert check_initial_contact(sim) == []
     sim.force_desired = lambda t: min(5.0, 50.0 * t)  # 5 N at most: 16.4 N is an impact
     assert len(check_initial_contact(sim)) == 1
+
+
+@pytest.mark.parametrize("name, joint, ratio", [("ur10", "wrist_3_joint", 3.80),
+                                                ("xarm7", "joint7", 14.31)])
+def test_the_null_space_damping_of_the_docs_breaks_the_bound_on_light_wrists(name, joint, ratio):
+    """docs/your-arm.md: 2 N m s/rad, which suits the Panda and the UR5, breaks
+    ``b T / M_jj < 2`` at 1 ms on the UR10's and the xarm7's last joint at their reference
+    postures, and the check says so; on the Panda and the UR5 it holds."""
+    from vicontrol.robot.model import RobotModel
+
+    def lightest(robot_name):
+        arm = RobotModel.load(robot_name)
+        inertia = np.diag(arm.mass_matrix(arm.q0))
+        j = int(np.argmin(inertia))
+        return arm.joint_names[j], float(inertia[j])
+
+    found, inertia = lightest(name)
+    assert found == joint and 2.0 * 1e-3 / inertia == pytest.approx(ratio, abs=0.01)
+    warns = sampled_gain_warnings(f"joint {joint}", 10.0, 2.0, inertia, 1e-3,
+                                  ("N m/rad", "N m s/rad", "kg m^2"), "null_space")
+    assert len(warns) == 1 and f"b T / m = {ratio:.3g}" in warns[0]
+    for fine in ("panda", "ur5"):
+        assert not sampled_gain_warnings("joint", 10.0, 2.0, lightest(fine)[1], 1e-3,
+                                         ("N m/rad", "N m s/rad", "kg m^2"), "null_space")

@@ -38,6 +38,11 @@ def test_run_writes_folder_and_metrics(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "completed" in text and str(out) in text and "| run |" in text
     m = json.loads((out / "metrics.json").read_text())
+    # under the table, the line that says what its columns cover (README)
+    from vicontrol.tables import metrics_table_notes
+
+    note = metrics_table_notes({"run": m})
+    assert note.startswith("Overshoot, settling") and note in text
     for key in ("force_desired_n", "force_overshoot_pct", "force_settling_time_s",
                 "force_steady_state_error_n", "force_steady_state_error_pct",
                 "force_rms_error_n", "position_rms_error_m"):

@@ -4,6 +4,7 @@ renders, the links resolve, no console error."""
 
 from __future__ import annotations
 
+import html
 import json
 import re
 from pathlib import Path
@@ -45,6 +46,12 @@ def test_run_folder_has_its_page(run_folder, capsys):
     record = json.loads((folder / "run.json").read_text(encoding="utf-8"))
     assert record["status"] in page and "Example 2: FBAVIC" in page
     assert "force_overshoot_pct" not in page  # the table shows the labels, not the keys
+    # under the table, the line that says what its columns cover (README)
+    from vicontrol.tables import metrics_table_notes
+
+    metrics = json.loads((folder / "metrics.json").read_text(encoding="utf-8"))
+    note = metrics_table_notes({"run": metrics})  # the names matter only for a stopped run
+    assert "first contact phase" in note and html.escape(note) in page
     for png in (folder / "figures").glob("*.png"):
         assert f'src="figures/{png.name}"' in page
     assert "scenario.yaml" in page and "controller:" in page  # the scenario as run

@@ -410,3 +410,38 @@ def test_a_loader_with_its_own_init_runs_as_it_is():
         cls.__init__ = original
         example_robots._files.cache_clear()
     assert calls == [1]
+
+
+#: example-robot-data's bravo7_gripper: its two finger joints move links without <inertial>.
+BRAVO_FINGERS = {"bravo_finger1_joint": 0.0, "bravo_finger2_joint": 0.0}
+
+
+def test_bravo7_gripper_loads_only_with_its_massless_fingers_locked():
+    """docs/your-arm.md and docs/reliability.md (cases 27 and 31): the gripper's finger
+    joints move no mass, so the arm is refused naming the first of them; with the fingers
+    locked it loads, and gravity at its reference posture needs 9.67 N m on joint2, above
+    that joint's 9 N m effort limit (the build warning of case 31)."""
+    from vicontrol.exceptions import RobotLoadError
+    from vicontrol.robot.model import RobotModel
+
+    with pytest.raises(RobotLoadError, match="joint 'bravo_finger1_joint' .*moves no mass"):
+        RobotModel.load("bravo7_gripper")
+    arm = RobotModel.load("bravo7_gripper", locked_joints=BRAVO_FINGERS)
+    assert arm.nv == 6 and "bravo_finger1_joint" not in arm.joint_names
+    gravity = np.abs(arm.gravity_vector(arm.q0))
+    j = arm.joint_names.index("joint2")
+    assert arm.limits.effort[j] == 9.0 and gravity[j] == pytest.approx(9.667, abs=1e-3)
+    assert gravity[j] > arm.limits.effort[j]
+
+
+@pytest.mark.parametrize("name", ["panda", "ur3", "ur5", "ur10", "z1", "kinova", "xarm7",
+                                  "baxter"])
+def test_example_robots_pass_the_mass_checks(name):
+    """docs/reliability.md case 27: the example-robot-data arms it names load as before the
+    mass checks, without a warning, and their joint-space inertia at the reference posture is
+    positive definite."""
+    from vicontrol.robot.model import RobotModel
+
+    arm = RobotModel.load(name)
+    assert arm.warnings == []
+    assert float(np.linalg.eigvalsh(arm.mass_matrix(arm.q0))[0]) > 0.0
