@@ -133,8 +133,9 @@ class ConvexMesh(ContactSurface):
         except ParameterError as exc:
             if given[0] and exc.name in ("vertices", "faces", "mesh"):
                 # what the file holds: the error is about the key that gave it, the path
-                raise ParameterError("file", config["file"],
-                                     f"a mesh file whose {exc.name} are {exc.allowed}") from None
+                allowed = (exc.allowed if exc.name == "mesh"
+                           else f"a mesh file whose {exc.name} are {exc.allowed}")
+                raise ParameterError("file", config["file"], allowed) from None
             if exc.name == "mesh":  # a convexity failure: about the vertices given
                 raise ParameterError("vertices", exc.value, exc.allowed) from None
             raise

@@ -62,24 +62,32 @@ def _loader_class(name: str):
     return cls
 
 
+def _paths(cls) -> tuple[str, str]:
+    """The folder a loader's files are under and its URDF's path, from its class attributes.
+
+    Raises:
+        OSError: example-robot-data does not find the folder (``getModelPath``).
+    """
+    from example_robot_data.utils import getModelPath
+
+    relative = join(cls.path, cls.urdf_subpath, cls.urdf_filename)
+    model_path = cls.model_path or getModelPath(relative)
+    return model_path, join(model_path, relative)
+
+
 def _urdf_path_hint(cls) -> str:
     """``": <path of the loader's URDF>"``, or ``""`` when it cannot be found."""
     try:
-        from example_robot_data.utils import getModelPath
-
-        relative = join(cls.path, cls.urdf_subpath, cls.urdf_filename)
-        return f": {normpath(join(cls.model_path or getModelPath(relative), relative))}"
-    except Exception:  # noqa: BLE001 - only a hint
+        return f": {normpath(_paths(cls)[1])}"
+    except Exception:  # noqa: BLE001 - only a hint (getModelPath raises its own types)
         return ""
 
 
 def _without_meshes(cls) -> ExampleRobotFiles:
     """The files of a loader that keeps ``RobotLoader.__init__``, from its class attributes."""
-    from example_robot_data.utils import getModelPath, readParamsFromSrdf
+    from example_robot_data.utils import readParamsFromSrdf
 
-    relative = join(cls.path, cls.urdf_subpath, cls.urdf_filename)
-    model_path = cls.model_path or getModelPath(relative)
-    urdf_path = join(model_path, relative)
+    model_path, urdf_path = _paths(cls)
     model = pin.buildModelFromUrdf(urdf_path)
     q0 = pin.neutral(model)
     if cls.srdf_filename:
