@@ -7,6 +7,7 @@ injected fault, an override) simulates it itself, as short as its property allow
 use a full-length run are marked ``slow`` (registered in pyproject.toml; CI runs them).
 """
 
+import signal
 from functools import cache
 
 import numpy as np
@@ -26,6 +27,16 @@ def _erd(name, frame):
 def _full_run(path):
     """``vc.simulate(path)`` at the scenario's own duration, once per session and path."""
     return vc.simulate(path)
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _sighup_at_its_default():
+    """The tests send SIGHUP to the processes they start and check what vicontrol does with
+    it. Under ``nohup`` SIGHUP is ignored, children inherit that, and vicontrol rightly leaves
+    an ignored SIGHUP ignored, so those tests would fail on the shell's choice: the processes
+    the tests start begin with SIGHUP at its default."""
+    if hasattr(signal, "SIGHUP") and signal.getsignal(signal.SIGHUP) == signal.SIG_IGN:
+        signal.signal(signal.SIGHUP, signal.SIG_DFL)
 
 
 @pytest.fixture(scope="session")

@@ -124,7 +124,7 @@ nb::dict Loop::run(nb::object progress, long max_steps, nb::object stop_check) {
     Xd = X_d.row(k).transpose();
     Xdd = Xdot_d.row(k).transpose();
     Xddd = Xddot_d.row(k).transpose();
-    if (follow) {  // (follows_normal: with a generator)  // task_force_direction of robot/task_frame.py, then the surface
+    if (follow) {  // (with a generator) task_force_direction of robot/task_frame.py, then the surface
       dn.setZero();
       for (int i = 0; i < m; ++i) if (rows[i] < 3) dn[i] = -normal[rows[i]];
       const double norm = std::sqrt(dn.dot(dn));
